@@ -57,4 +57,5 @@ SPEC = BlockSpec(
         out("x_tor", "m", "Spring DTE on the line of action, rb (theta2 - theta3)"),
     ],
     cls=AntibacklashSpring,
+    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
 )

@@ -170,4 +170,5 @@ SPEC = BlockSpec(
         out("E_diss", "J", "Energy dissipated by hysteresis and viscous damping since the start"),
     ],
     cls=Clutch,
+    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
 )

@@ -78,4 +78,5 @@ SPEC = BlockSpec(
         out("a", "rad/s2", "Angular acceleration from the torques currently applied"),
     ],
     cls=Inertia,
+    node=("phi", "w", TORQUE_INPUTS),
 )

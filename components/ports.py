@@ -113,6 +113,12 @@ class BlockSpec:
     stop_time: float = 0.1
     doc: str = ""
     cross_checks: Sequence[Callable] = field(default_factory=tuple)
+    # Power bonds, declared rather than guessed from names.  A force element lists
+    # (torque output, speed input) pairs: the torque it applies through a flange and the speed
+    # of that flange.  A node (a block that owns a flange's motion: Inertia, SpeedSource) names
+    # its angle and speed outputs and the torque inputs that load it.
+    bonds: Sequence[tuple] = ()
+    node: Optional[tuple] = None  # (phi output, w output, (torque inputs, ...))
 
     @property
     def parameters(self):

@@ -97,6 +97,7 @@ SPEED_SOURCE = BlockSpec(
         out("tau", "N.m", "Torque the source delivers to hold the speed"),
     ],
     cls=SpeedSource,
+    node=("phi", "w", TORQUE_INPUTS),
 )
 
 LOAD = BlockSpec(
@@ -110,4 +111,5 @@ LOAD = BlockSpec(
         out("P", "W", "Power absorbed by the load"),
     ],
     cls=Load,
+    bonds=(("tau", "w"),),
 )

@@ -53,4 +53,5 @@ SPEC = BlockSpec(
         out("w_rel", "rad/s", "Relative speed w_b - w_a"),
     ],
     cls=SpringDamper,
+    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
 )

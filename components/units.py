@@ -1,5 +1,8 @@
 """SI units used by the blocks, with their base-unit exponents for FMI's UnitDefinitions."""
 
+# FMI 2.0 BaseUnit exponents in the order the standard lists them
+BASE_ORDER = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
 # unit name -> exponents of (kg, m, s, rad); FMI 2.0 BaseUnit attributes
 UNITS = {
     "1": {},

@@ -22,9 +22,7 @@ from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, 
 from pythonfmu.enums import Fmi2Status
 
 from ..ports import INPUT, OUTPUT, PARAMETER, BlockSpec
-from ..units import UNITS
-
-_BASE_ORDER = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+from ..units import BASE_ORDER, UNITS
 
 
 class BlockSlave(Fmi2Slave):
@@ -139,7 +137,7 @@ class BlockSlave(Fmi2Slave):
         units_used = sorted({v.unit for v in spec.variables if v.type == "Real"})
         unit_defs = Element("UnitDefinitions")
         for u in units_used:
-            base = {k: str(e) for k, e in sorted(UNITS[u].items(), key=lambda kv: _BASE_ORDER.index(kv[0]))}
+            base = {k: str(e) for k, e in sorted(UNITS[u].items(), key=lambda kv: BASE_ORDER.index(kv[0]))}
             SubElement(SubElement(unit_defs, "Unit", {"name": u}), "BaseUnit", base)
         # FMI 2.0 schema order: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, ...
         root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_defs)

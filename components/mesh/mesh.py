@@ -292,4 +292,5 @@ SPEC = BlockSpec(
             type="Integer"),
     ],
     cls=GearMesh,
+    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
 )

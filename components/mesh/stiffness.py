@@ -83,6 +83,12 @@ def seed004_pair(gear: int) -> dict:
             "ratio": ratio, "J_gear": J, "width": width, "beta": beta}
 
 
+def rectangular_mean(k_s, k_d, eps_alpha):
+    """Mean of the single/double-tooth wave over a mesh period: one pair for 2 - eps_alpha of it,
+    two for eps_alpha - 1."""
+    return k_s * (2.0 - eps_alpha) + k_d * (eps_alpha - 1.0)
+
+
 def cai_single_pair(v, eps, eps_alpha, C_a):
     """Eq. (5) divided by k_p, with v = X / X_z; zero outside the contact length."""
     if v < 0.0 or v > eps:
@@ -129,7 +135,7 @@ class MeshStiffness:
                                      "[1, 2) for the single/double-tooth (rectangular) stiffness")
             self.eps_alpha = eps_alpha
             self.k_s, self.k_d = k_s, k_d
-            self.k_mean = k_s * (2.0 - eps_alpha) + k_d * (eps_alpha - 1.0)
+            self.k_mean = rectangular_mean(k_s, k_d, eps_alpha)
         elif model == CAI:
             if not (1.0 < eps < 3.0):
                 raise ParameterError(block, "eps", eps, "(1, 3): range of Cai's formula, seed 004 eq. (5)")
