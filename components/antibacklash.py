@@ -7,8 +7,9 @@ Between the fixed gear g2 (flange a) and the free gear g3 (flange b):
 (seed 000: T23 = ktor(delta-theta + theta3 - theta2), delta-theta = Tpre/ktor,
 with the equivalent damping c23 of the spring).  This is a spring-damper with
 phi_rel = theta3 - theta2 and unstretched angle phi_rel0 = -Tpre/ktor, so it
-calls the spring-damper equation.  The torque on g2 is +T23 and on g3 -T23:
-the preload turns g3 back against g2 and the two clamp the pinion tooth.
+calls the spring-damper equation, and a two-flange compliant element with tau = T23: the
+torque on g2 is +T23 and on g3 -T23, so the preload turns g3 back against g2 and the two
+clamp the pinion tooth.
 
 Seed 000 also writes T23 = ktor(dtheta0 - flag (theta2 - theta3)) with a
 rotation flag; that flag only flips its angle convention in reversal.  Our
@@ -21,23 +22,42 @@ x_tor = rb2 (theta2 - theta3) is the seed's DTE of the spring.
 """
 from __future__ import annotations
 
+import sys
+
+from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
+from .kernel import kernel
 from .ports import BlockSpec, out, param
-from .spring_damper import FLANGE_INPUTS, spring_damper_torque
+from .spring_damper import spring_damper_torque
 
 
-class AntibacklashSpring:
-    def __init__(self, ktor, Tpre, c23, rb):
-        self.ktor, self.Tpre, self.c23, self.rb = ktor, Tpre, c23, rb
-        self.phi_rel0 = -Tpre / ktor
+def prepare(p):
+    return (p["ktor"], p["c23"], -p["Tpre"] / p["ktor"], p["rb"])
 
-    def outputs(self, t, u):
-        phi_a, w_a, phi_b, w_b = u
-        phi_rel = phi_b - phi_a
-        T23 = spring_damper_torque(self.ktor, self.c23, self.phi_rel0, phi_rel, w_b - w_a)
-        return (T23, -T23, T23, phi_rel, -self.rb * phi_rel)
 
-    def step(self, t, h, u):
-        pass
+def initial(P):
+    return ()
+
+
+def has_memory(P):
+    return False
+
+
+@kernel
+def start(P, S, t, u):
+    return S
+
+
+@kernel
+def evaluate(P, S, t, u):
+    ktor, c23, phi_rel0, rb = P
+    phi_rel, w_rel = relative(u)
+    y = compliant(spring_damper_torque(ktor, c23, phi_rel0, phi_rel, w_rel), phi_rel, w_rel)
+    return y + (-rb * phi_rel,), ()
+
+
+@kernel
+def update(P, S, t, h, u, y, z):
+    return S
 
 
 SPEC = BlockSpec(
@@ -50,12 +70,9 @@ SPEC = BlockSpec(
         param("c23", "N.m.s/rad", "Torsional damping of the spring", 0.0, min=0.0),
         param("rb", "m", "Base radius of g2/g3, for x_tor", 0.05, min=0.0, exclusive_min=True),
         *FLANGE_INPUTS,
-        out("tau_a", "N.m", "Torque applied to the fixed gear g2 (flange a), +T23"),
-        out("tau_b", "N.m", "Torque applied to the free gear g3 (flange b), -T23"),
-        out("T23", "N.m", "Spring torque between g2 and g3"),
-        out("phi_rel", "rad", "theta3 - theta2"),
+        *compliant_outputs("the fixed gear g2", "Spring torque T23 = ktor (Tpre/ktor + theta3 - theta2) + c23 (w3 - w2)"),
         out("x_tor", "m", "Spring DTE on the line of action, rb (theta2 - theta3)"),
     ],
-    cls=AntibacklashSpring,
-    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
+    kernel=sys.modules[__name__],
+    bonds=FLANGE_BONDS,
 )

@@ -1,8 +1,11 @@
 """Clutch (torsional damper of the clutch disc) with two-stage stiffness and hysteresis.
 
-Seed 004, eq. (1)-(3).  dtheta = phi_a - phi_b is the paper's Delta-theta:
-flange a is the flywheel (engine) side, flange b the hub, so dtheta > 0 is
-the drive direction.
+Seed 004, eq. (1)-(3).  The law is written in the paper's Delta-theta,
+dtheta = phi_a - phi_b = -phi_rel: flange a is the flywheel (engine) side,
+flange b the hub, so dtheta > 0 is the drive direction.  The block's ports
+keep the convention of every two-flange element (components.interfaces):
+phi_rel = phi_b - phi_a and tau = -T_c, so the torque on the flywheel is
+-T_c and on the hub +T_c.
 
     T_k(dtheta) = k1 dtheta                                   |dtheta| < theta12     (1)
                 = sign(dtheta) [k1 theta12 + k2 (|dtheta| - theta12)]   otherwise
@@ -40,13 +43,17 @@ work), so an energy balance of a system can be closed.
 """
 from __future__ import annotations
 
-from .ports import BlockSpec, out, param
-from .spring_damper import FLANGE_INPUTS
+import sys
+
+from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, loss_output
+from .kernel import kernel
+from .ports import BlockSpec, out, param, rule
 from .units import DEG
 
 IDLE, DRIVE, COAST = 0, 1, -1
 
 
+@kernel
 def stage_of(dtheta, theta12):
     if dtheta > theta12:
         return DRIVE
@@ -55,6 +62,7 @@ def stage_of(dtheta, theta12):
     return IDLE
 
 
+@kernel
 def elastic_torque(dtheta, k1, k2, theta12):
     """Eq. (1)."""
     if dtheta > theta12:
@@ -64,6 +72,7 @@ def elastic_torque(dtheta, k1, k2, theta12):
     return k1 * dtheta
 
 
+@kernel
 def hysteresis_bounds(stage, H1, H2):
     """Lower and upper branch of eq. (2) in a stage."""
     if stage == DRIVE:
@@ -73,6 +82,7 @@ def hysteresis_bounds(stage, H1, H2):
     return -0.5 * H1, 0.5 * H1
 
 
+@kernel
 def jenkins_update(H, dtheta_from, dtheta_to, k_h, lo, hi):
     """Exact update of the Jenkins element along a straight path of dtheta.
 
@@ -91,59 +101,72 @@ def jenkins_update(H, dtheta_from, dtheta_to, k_h, lo, hi):
     return H1, release + H1 * (dth - ramp)
 
 
-class Clutch:
-    def __init__(self, k1, k2, theta12, H1, H2, d, k_h, H_start):
-        if H2 < H1:
-            from .ports import ParameterError
+@kernel
+def _piece(H, a, b, theta12, H1, H2, k_h):
+    lo, hi = hysteresis_bounds(stage_of(0.5 * (a + b), theta12), H1, H2)
+    return jenkins_update(H, a, b, k_h, lo, hi)
 
-            raise ParameterError("Clutch", "H2", H2, f">= H1 = {H1!r} N.m (seed 004: drive-stage hysteresis exceeds idle)")
-        self.k1, self.k2, self.theta12 = k1, k2, theta12
-        self.H1, self.H2, self.d, self.k_h = H1, H2, d, k_h
-        self.H = H_start  # committed hysteresis torque at dtheta_c
-        self.dtheta_c = None  # committed relative angle (None until the first inputs arrive)
-        self.E_diss = 0.0
-        self.has_memory = True  # the hysteresis torque (the monolithic path commits it per step)
-        self._last_u = None
-        self._last_eval = None
 
-    def _evaluate(self, u):
-        # doStep commits at the inputs the outputs were just evaluated at: reuse that evaluation
-        if u == self._last_u:
-            return self._last_eval
-        phi_a, w_a, phi_b, w_b = u
-        dtheta = phi_a - phi_b
-        if self.dtheta_c is None:
-            self.dtheta_c = dtheta
-        H, dE = self._path(self.H, self.dtheta_c, dtheta)
-        self._last_u = u
-        self._last_eval = (dtheta, w_a - w_b, stage_of(dtheta, self.theta12), H, dE)
-        return self._last_eval
+@kernel
+def hysteresis_path(H, start, end, theta12, H1, H2, k_h):
+    """Jenkins update from start to end, split where the path crosses +-theta12 so each piece
+    uses the bounds of the stage it lies in (exact for a straight path)."""
+    if end > start:
+        c1, c2 = -theta12, theta12
+    else:
+        c1, c2 = theta12, -theta12
+    lo, hi = min(start, end), max(start, end)
+    dE = 0.0
+    a = start
+    if lo < c1 < hi:
+        H, e = _piece(H, a, c1, theta12, H1, H2, k_h)
+        dE += e
+        a = c1
+    if lo < c2 < hi:
+        H, e = _piece(H, a, c2, theta12, H1, H2, k_h)
+        dE += e
+        a = c2
+    H, e = _piece(H, a, end, theta12, H1, H2, k_h)
+    dE += e
+    return H, dE
 
-    def _path(self, H, start, end):
-        """Jenkins update from start to end, split where the path crosses +-theta12 so each
-        piece uses the bounds of the stage it lies in (exact for a straight path)."""
-        th = self.theta12
-        cuts = [c for c in ((-th, th) if end > start else (th, -th)) if min(start, end) < c < max(start, end)]
-        dE = 0.0
-        a = start
-        for b in cuts + [end]:
-            lo, hi = hysteresis_bounds(stage_of(0.5 * (a + b), th), self.H1, self.H2)
-            H, e = jenkins_update(H, a, b, self.k_h, lo, hi)
-            dE += e
-            a = b
-        return H, dE
 
-    def outputs(self, t, u):
-        dtheta, dw, stage, H, dE = self._evaluate(u)
-        T = elastic_torque(dtheta, self.k1, self.k2, self.theta12) + H + self.d * dw
-        return (-T, T, T, dtheta, H, stage, self.E_diss + dE)
+def prepare(p):
+    return (p["k1"], p["k2"], p["theta12"], p["H1"], p["H2"], p["d"], p["k_h"], p["H_start"])
 
-    def step(self, t, h, u):
-        dtheta, dw, stage, H, dE = self._evaluate(u)
-        self.dtheta_c, self.H = dtheta, H
-        self._last_u = None  # the committed state moved: earlier evaluations are stale
-        # the viscous power d*dw^2 is held over the step like the torque it comes from
-        self.E_diss += dE + self.d * dw * dw * h
+
+def initial(P):
+    return (P[7], 0.0, 0.0)  # hysteresis torque H, committed dtheta (set in start), E_diss
+
+
+def has_memory(P):
+    return True
+
+
+@kernel
+def start(P, S, t, u):
+    """The hysteresis element starts at the first relative angle it sees."""
+    return (S[0], u[0] - u[2], S[2])
+
+
+@kernel
+def evaluate(P, S, t, u):
+    k1, k2, theta12, H1, H2, d, k_h = P[0], P[1], P[2], P[3], P[4], P[5], P[6]
+    H_c, dtheta_c, E_diss = S
+    phi_a, w_a, phi_b, w_b = u[0], u[1], u[2], u[3]
+    dtheta = phi_a - phi_b
+    H, dE = hysteresis_path(H_c, dtheta_c, dtheta, theta12, H1, H2, k_h)
+    dw = w_a - w_b
+    T = elastic_torque(dtheta, k1, k2, theta12) + H + d * dw  # eq. (3), T_c
+    y = compliant(-T, phi_b - phi_a, w_b - w_a) + (H, stage_of(dtheta, theta12), E_diss + dE)
+    return y, (dtheta, H, dE, dw)
+
+
+@kernel
+def update(P, S, t, h, u, y, z):
+    dtheta, H, dE, dw = z
+    # the viscous power d*dw^2 is held over the step like the torque it comes from
+    return (H, dtheta, S[2] + (dE + P[5] * dw * dw * h))
 
 
 SPEC = BlockSpec(
@@ -161,14 +184,15 @@ SPEC = BlockSpec(
               1e4, min=0.0, exclusive_min=True),
         param("H_start", "N.m", "Initial hysteresis torque", 0.0),
         *FLANGE_INPUTS,
-        out("tau_a", "N.m", "Torque applied to the flywheel side (flange a), -T_c"),
-        out("tau_b", "N.m", "Torque applied to the hub side (flange b), +T_c"),
-        out("tau", "N.m", "Clutch torque T_c = T_k + H + d dtheta_dot (eq. 3)"),
-        out("dtheta", "rad", "Relative angle phi_a - phi_b (positive in drive)"),
-        out("H", "N.m", "Hysteresis torque (eq. 2, regularised)"),
-        out("stage", "1", "Stage: 0 idle, +1 drive, -1 coast", type="Integer"),
-        out("E_diss", "J", "Energy dissipated by hysteresis and viscous damping since the start"),
+        *compliant_outputs("the flywheel side", "Torque at the hub flange, -T_c, with the clutch torque "
+                            "T_c = T_k + H + d dtheta_dot of eq. (3) (seed 004's Delta-theta = -phi_rel)"),
+        out("H", "N.m", "Hysteresis torque of eq. (2), regularised, in seed 004's sense (adds to T_c)"),
+        out("stage", "1", "Stage: 0 idle, +1 drive (-phi_rel > theta12), -1 coast (-phi_rel < -theta12)",
+            type="Integer"),
+        loss_output("hysteresis and viscous damping"),
     ],
-    cls=Clutch,
-    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
+    kernel=sys.modules[__name__],
+    bonds=FLANGE_BONDS,
+    cross_checks=(rule(("H2", "H1"), lambda p: p["H2"] >= p["H1"],
+                       "H2 >= H1 (seed 004: the drive-stage hysteresis is at least the idle-stage one)"),),
 )

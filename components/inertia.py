@@ -27,42 +27,56 @@ the current inputs, so no algebraic loop forms through a damper.
 """
 from __future__ import annotations
 
-from .ports import BlockSpec, inp, out, param
+import sys
 
-TORQUE_INPUTS = ("tau_a", "tau_b", "tau_c", "tau_d", "tau_e", "tau_f")
+from .interfaces import NODE_TORQUES, node_torque_inputs
+from .kernel import kernel
+from .ports import BlockSpec, out, param
+
+TORQUE_INPUTS = NODE_TORQUES
 
 
-class Inertia:
-    def __init__(self, J, phi_start, w_start):
-        self.J = J
-        self.phi = phi_start
-        self.w_start = w_start
-        self.w_half = w_start
-        self.a_prev = 0.0
-        self.h_prev = 0.0
-        self.started = False
+def prepare(p):
+    return (p["J"], p["phi_start"], p["w_start"])
 
-    def acceleration(self, u) -> float:
-        return (u[0] + u[1] + u[2] + u[3] + u[4] + u[5]) / self.J
 
-    def speed(self) -> float:
-        if not self.started:
-            return self.w_start
-        return self.w_half + 0.5 * self.a_prev * self.h_prev
+def initial(P):
+    # phi, w_{n-1/2}, a_{n-1}, h_{n-1}, started (0/1)
+    return (P[1], P[2], 0.0, 0.0, 0.0)
 
-    def outputs(self, t, u):
-        return (self.phi, self.speed(), self.acceleration(u))
 
-    def step(self, t, h, u):
-        a = self.acceleration(u)
-        if self.started:
-            self.w_half += 0.5 * a * (self.h_prev + h)
-        else:
-            self.w_half = self.w_start + 0.5 * a * h
-            self.started = True
-        self.phi += self.w_half * h
-        self.a_prev = a
-        self.h_prev = h
+def has_memory(P):
+    return False  # its (phi, w) are the motion states an integrator owns; nothing else to commit
+
+
+@kernel
+def start(P, S, t, u):
+    return S
+
+
+@kernel
+def acceleration(J, u):
+    return (u[0] + u[1] + u[2] + u[3] + u[4] + u[5]) / J
+
+
+@kernel
+def evaluate(P, S, t, u):
+    J, w_start = P[0], P[2]
+    phi, w_half, a_prev, h_prev, started = S
+    w = w_half + 0.5 * a_prev * h_prev if started else w_start
+    return (phi, w, acceleration(J, u)), ()
+
+
+@kernel
+def update(P, S, t, h, u, y, z):
+    phi, w_half, a_prev, h_prev, started = S
+    a = y[2]
+    if started:
+        w_half += 0.5 * a * (h_prev + h)
+    else:
+        w_half = P[2] + 0.5 * a * h
+    phi += w_half * h
+    return (phi, w_half, a, h, 1.0)
 
 
 SPEC = BlockSpec(
@@ -72,11 +86,11 @@ SPEC = BlockSpec(
         param("J", "kg.m2", "Moment of inertia", 1e-3, min=0.0, exclusive_min=True),
         param("phi_start", "rad", "Initial angle", 0.0),
         param("w_start", "rad/s", "Initial angular speed", 0.0),
-        *[inp(n, "N.m", f"Torque applied to the inertia by connection {n[-1]}") for n in TORQUE_INPUTS],
+        *node_torque_inputs(),
         out("phi", "rad", "Absolute rotation angle", depends=()),
         out("w", "rad/s", "Absolute angular speed (synchronous estimate at the communication point)", depends=()),
         out("a", "rad/s2", "Angular acceleration from the torques currently applied"),
     ],
-    cls=Inertia,
+    kernel=sys.modules[__name__],
     node=("phi", "w", TORQUE_INPUTS),
 )

@@ -8,8 +8,13 @@ FMU and runs in each doStep.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
+
+# imported here, not lazily: inside an FMU the package may be found on a path that a freed
+# instance of another FMU of the same build has already deleted
+from .runtime import Block
 
 PARAMETER = "parameter"
 INPUT = "input"
@@ -48,10 +53,13 @@ class Var:
     exclusive_max: bool = False
     type: str = "Real"
     depends: Optional[tuple] = None  # outputs: the inputs it depends on at the same instant (None: all)
+    options: Optional[dict] = None  # Integer parameters that select a law: name -> code (codes stay valid)
 
     def allowed(self) -> str:
         if self.type == "String":
             return "text"
+        if self.options:
+            return " or ".join(f"{n!r} ({c})" for n, c in self.options.items())
         lo = "-inf" if self.min is None else repr(self.min)
         hi = "+inf" if self.max is None else repr(self.max)
         left = "(" if (self.exclusive_min or self.min is None) else "["
@@ -64,10 +72,19 @@ class Var:
             if not isinstance(value, str):
                 raise ParameterError(block, self.name, value, "a string")
             return value
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise ParameterError(block, self.name, value, self.allowed()) from None
+        if self.options and isinstance(value, str):
+            if value not in self.options:
+                raise ParameterError(block, self.name, value, self.allowed())
+            return self.options[value]
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            try:
+                v = float(value) if isinstance(value, str) else None
+            except ValueError:
+                v = None
+            if v is None:
+                raise ParameterError(block, self.name, value, "a number in " + self.allowed())
+            value = v
+        v = float(value)
         if math.isnan(v) or math.isinf(v):
             raise ParameterError(block, self.name, value, "a finite number in " + self.allowed())
         if self.min is not None and (v < self.min or (self.exclusive_min and v == self.min)):
@@ -82,8 +99,31 @@ class Var:
 
 
 def param(name, unit, description, start, min=None, max=None, exclusive_min=False,
-          exclusive_max=False, type="Real") -> Var:
-    return Var(name, PARAMETER, unit, description, start, min, max, exclusive_min, exclusive_max, type)
+          exclusive_max=False, type="Real", options=None) -> Var:
+    if options:  # a law chosen by name: the codes 0..n-1 are its FMU values
+        type, min, max = "Integer", min if min is not None else 0, max if max is not None else len(options) - 1
+    return Var(name, PARAMETER, unit, description, start, min, max, exclusive_min, exclusive_max, type,
+               options=dict(options) if options else None)
+
+
+class CrossCheckError(ParameterError):
+    """A parameter in its own range that breaks a rule with others (names[0] is the one the rule
+    is about)."""
+
+    def __init__(self, block: str, names, values: dict, rule: str):
+        self.block, self.names, self.values = block, tuple(names), values
+        self.name, self.value, self.allowed = self.names[0], values.get(self.names[0]), rule
+        given = ", ".join(f"{n} = {values[n]!r}" for n in self.names[1:] if n in values)
+        ValueError.__init__(self, f"{block}: parameter {self.name} = {self.value!r} is out of range"
+                                  f"{' given ' + given if given else ''}; allowed: {rule}")
+
+
+def rule(names, holds: Callable[[dict], bool], text: str):
+    """A cross-check: holds(params) is True when the parameters named fit together."""
+    def check(p):
+        return None if holds(p) else (tuple(names), text)
+    check.names, check.text = tuple(names), text
+    return check
 
 
 def inp(name, unit, description, start=0.0) -> Var:
@@ -100,15 +140,17 @@ def out(name, unit, description, type="Real", depends=None) -> Var:
 class BlockSpec:
     """Everything the outside world needs to know about a block.
 
-    `cls` is the physics class (plain Python), built from the parameters as
-    keyword arguments; it exposes outputs(t, u) and step(t, h, u) where u is
-    the tuple of inputs in the order of `inputs`.
+    `kernel` is the module with the block's physics as plain functions (components.kernel:
+    prepare, initial, start, evaluate, update, has_memory); build() binds it to checked
+    parameters as a components.runtime.Block, which the FMU wrapper and the monolithic
+    reference drive.  `cross_checks` are rules between parameters (ports.rule), checked
+    wherever the ranges are: by the host's validation before any FMU starts, and by the FMU.
     """
 
     name: str
     description: str
     variables: Sequence[Var]
-    cls: Callable
+    kernel: object
     step_size: float = 1e-5
     stop_time: float = 0.1
     doc: str = ""
@@ -149,8 +191,14 @@ class BlockSpec:
                                  "one of " + ", ".join(v.name for v in self.parameters))
         merged = self.defaults()
         merged.update(params)
-        return {v.name: v.check(self.name, merged[v.name]) for v in self.parameters}
+        checked = {v.name: v.check(self.name, merged[v.name]) for v in self.parameters}
+        for check in self.cross_checks:
+            problem = check(checked)
+            if problem is not None:
+                names, text = problem
+                raise CrossCheckError(self.name, names, {n: merged.get(n) for n in names}, text)
+        return checked
 
     def build(self, **params):
-        """The physics object for these parameters (raises ParameterError)."""
-        return self.cls(**self.checked(params))
+        """The block's kernel bound to these parameters (raises ParameterError)."""
+        return Block(self.kernel, self.checked(params))

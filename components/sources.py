@@ -8,59 +8,102 @@ SpeedSource    imposes phi(t), w(t) = w0 + dwdt t on a flange, exactly (a
                the connected elements apply to it).  Seed 003 drives its
                inputs by speed and sweeps 1000..6000 rpm.
 Load           tau = -(T_load + d_load w): a constant resisting torque and a
-               viscous drag, applied to the inertia it is connected to.
+               viscous drag, applied to the inertia it is connected to; it absorbs the power
+               P = -tau w and reports the energy absorbed, E_diss, P held over each step.
 """
 from __future__ import annotations
 
 import math
+import sys
 
-from .inertia import TORQUE_INPUTS
+from .interfaces import NODE_TORQUES, node_torque_inputs
+from .kernel import kernel
 from .ports import BlockSpec, inp, out, param
 
 TWO_PI = 2.0 * math.pi
+TORQUE_INPUTS = NODE_TORQUES
 
 
-class TorqueSource:
-    def __init__(self, tau0, A1, f1, p1, A2, f2, p2, A3, f3, p3):
-        self.tau0 = tau0
-        self.harmonics = [(A, TWO_PI * f, p) for A, f, p in ((A1, f1, p1), (A2, f2, p2), (A3, f3, p3)) if A != 0.0]
+class _Kernel:
+    """A namespace per block, so that each BlockSpec names the module-like object of its kernel."""
 
-    def torque(self, t):
-        tau = self.tau0
-        for A, om, p in self.harmonics:
-            tau += A * math.sin(om * t + p)
-        return tau
-
-    def outputs(self, t, u):
-        return (self.torque(t),)
-
-    def step(self, t, h, u):
-        pass
+    def __init__(self, **functions):
+        self.__dict__.update(functions)
 
 
-class SpeedSource:
-    def __init__(self, w0, dwdt, phi0):
-        self.w0, self.dwdt, self.phi0 = w0, dwdt, phi0
-
-    def outputs(self, t, u):
-        phi = self.phi0 + self.w0 * t + 0.5 * self.dwdt * t * t
-        return (phi, self.w0 + self.dwdt * t, self.dwdt, -(u[0] + u[1] + u[2] + u[3] + u[4] + u[5]))
-
-    def step(self, t, h, u):
-        pass
+def _stateless():
+    return {"initial": lambda P: (), "has_memory": lambda P: False}
 
 
-class Load:
-    def __init__(self, T_load, d_load):
-        self.T_load, self.d_load = T_load, d_load
+@kernel
+def no_start(P, S, t, u):
+    return S
 
-    def outputs(self, t, u):
-        tau = -(self.T_load + self.d_load * u[0])
-        return (tau, -tau * u[0])
 
-    def step(self, t, h, u):
-        pass
+@kernel
+def no_update(P, S, t, h, u, y, z):
+    return S
 
+
+# -- TorqueSource -----------------------------------------------------------------------------
+def torque_prepare(p):
+    return (p["tau0"],) + tuple(x for k in (1, 2, 3) for x in (p[f"A{k}"], TWO_PI * p[f"f{k}"], p[f"p{k}"]))
+
+
+@kernel
+def harmonic_torque(P, t):
+    tau0, A1, om1, p1, A2, om2, p2, A3, om3, p3 = P
+    tau = tau0
+    if A1 != 0.0:
+        tau += A1 * math.sin(om1 * t + p1)
+    if A2 != 0.0:
+        tau += A2 * math.sin(om2 * t + p2)
+    if A3 != 0.0:
+        tau += A3 * math.sin(om3 * t + p3)
+    return tau
+
+
+@kernel
+def torque_evaluate(P, S, t, u):
+    return (harmonic_torque(P, t),), ()
+
+
+# -- SpeedSource ------------------------------------------------------------------------------
+def speed_prepare(p):
+    return (p["w0"], p["dwdt"], p["phi0"])
+
+
+@kernel
+def speed_evaluate(P, S, t, u):
+    w0, dwdt, phi0 = P
+    phi = phi0 + w0 * t + 0.5 * dwdt * t * t
+    return (phi, w0 + dwdt * t, dwdt, -(u[0] + u[1] + u[2] + u[3] + u[4] + u[5])), ()
+
+
+# -- Load -------------------------------------------------------------------------------------
+def load_prepare(p):
+    return (p["T_load"], p["d_load"])
+
+
+@kernel
+def load_evaluate(P, S, t, u):
+    T_load, d_load = P
+    tau = -(T_load + d_load * u[0])
+    P_abs = -tau * u[0]
+    return (tau, P_abs, S[0]), ()
+
+
+@kernel
+def load_update(P, S, t, h, u, y, z):
+    return (S[0] + y[1] * h,)
+
+
+TORQUE_KERNEL = _Kernel(prepare=torque_prepare, start=no_start, evaluate=torque_evaluate, update=no_update,
+                        **_stateless())
+SPEED_KERNEL = _Kernel(prepare=speed_prepare, start=no_start, evaluate=speed_evaluate, update=no_update,
+                       **_stateless())
+LOAD_KERNEL = _Kernel(prepare=load_prepare, initial=lambda P: (0.0,), has_memory=lambda P: True, start=no_start,
+                      evaluate=load_evaluate, update=load_update)
 
 HARMONICS = []
 for _k, (_A, _f) in enumerate(((0.5, 25.0), (0.0, 50.0), (0.0, 75.0)), start=1):
@@ -78,7 +121,7 @@ TORQUE_SOURCE = BlockSpec(
         *HARMONICS,
         out("tau", "N.m", "Torque applied to the connected inertia"),
     ],
-    cls=TorqueSource,
+    kernel=TORQUE_KERNEL,
     stop_time=1.0,
     step_size=1e-4,
 )
@@ -90,13 +133,13 @@ SPEED_SOURCE = BlockSpec(
         param("w0", "rad/s", "Speed at t = 0", 100.0),
         param("dwdt", "rad/s2", "Speed ramp rate", 0.0),
         param("phi0", "rad", "Angle at t = 0", 0.0),
-        *[inp(n, "N.m", f"Torque applied to the driven flange by connection {n[-1]}") for n in TORQUE_INPUTS],
+        *node_torque_inputs("driven flange"),
         out("phi", "rad", "Imposed angle", depends=()),
         out("w", "rad/s", "Imposed speed", depends=()),
         out("a", "rad/s2", "Imposed acceleration", depends=()),
         out("tau", "N.m", "Torque the source delivers to hold the speed"),
     ],
-    cls=SpeedSource,
+    kernel=SPEED_KERNEL,
     node=("phi", "w", TORQUE_INPUTS),
 )
 
@@ -108,8 +151,9 @@ LOAD = BlockSpec(
         param("d_load", "N.m.s/rad", "Viscous drag coefficient", 0.0, min=0.0),
         inp("w", "rad/s", "Speed of the loaded inertia"),
         out("tau", "N.m", "Torque applied to the loaded inertia"),
-        out("P", "W", "Power absorbed by the load"),
+        out("P", "W", "Power absorbed by the load, -tau w"),
+        out("E_diss", "J", "Energy absorbed by the load since the start (P held over each step)", depends=()),
     ],
-    cls=Load,
+    kernel=LOAD_KERNEL,
     bonds=(("tau", "w"),),
 )

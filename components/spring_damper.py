@@ -1,41 +1,51 @@
 """Linear torsional spring-damper (Modelica: Rotational.Components.SpringDamper).
 
-    phi_rel = phi_b - phi_a,  w_rel = w_b - w_a
-    tau     = c (phi_rel - phi_rel0) + d w_rel
+    tau = c (phi_rel - phi_rel0) + d w_rel,   phi_rel = phi_b - phi_a, w_rel = w_b - w_a
 
-tau is the torque the element transmits (Modelica's flange_b.tau).  The
-torque it applies to the inertia at flange a is +tau, at flange b -tau: a
-stretched spring pulls the two inertias towards each other.
+A two-flange compliant element (components.interfaces): the torque it applies to the inertia
+at flange a is +tau, at flange b -tau.
 """
 from __future__ import annotations
 
-from .ports import BlockSpec, inp, out, param
+import sys
 
-FLANGE_INPUTS = [
-    inp("phi_a", "rad", "Angle of the inertia at flange a"),
-    inp("w_a", "rad/s", "Speed of the inertia at flange a"),
-    inp("phi_b", "rad", "Angle of the inertia at flange b"),
-    inp("w_b", "rad/s", "Speed of the inertia at flange b"),
-]
+from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
+from .kernel import kernel
+from .ports import BlockSpec, param
 
 
+@kernel
 def spring_damper_torque(c, d, phi_rel0, phi_rel, w_rel):
     return c * (phi_rel - phi_rel0) + d * w_rel
 
 
-class SpringDamper:
-    def __init__(self, c, d, phi_rel0):
-        self.c, self.d, self.phi_rel0 = c, d, phi_rel0
+def prepare(p):
+    return (p["c"], p["d"], p["phi_rel0"])
 
-    def outputs(self, t, u):
-        phi_a, w_a, phi_b, w_b = u
-        phi_rel = phi_b - phi_a
-        w_rel = w_b - w_a
-        tau = spring_damper_torque(self.c, self.d, self.phi_rel0, phi_rel, w_rel)
-        return (tau, -tau, tau, phi_rel, w_rel)
 
-    def step(self, t, h, u):
-        pass
+def initial(P):
+    return ()
+
+
+def has_memory(P):
+    return False
+
+
+@kernel
+def start(P, S, t, u):
+    return S
+
+
+@kernel
+def evaluate(P, S, t, u):
+    c, d, phi_rel0 = P
+    phi_rel, w_rel = relative(u)
+    return compliant(spring_damper_torque(c, d, phi_rel0, phi_rel, w_rel), phi_rel, w_rel), ()
+
+
+@kernel
+def update(P, S, t, h, u, y, z):
+    return S
 
 
 SPEC = BlockSpec(
@@ -46,12 +56,8 @@ SPEC = BlockSpec(
         param("d", "N.m.s/rad", "Damping constant", 0.0, min=0.0),
         param("phi_rel0", "rad", "Unstretched spring angle", 0.0),
         *FLANGE_INPUTS,
-        out("tau_a", "N.m", "Torque applied to the inertia at flange a (= +tau)"),
-        out("tau_b", "N.m", "Torque applied to the inertia at flange b (= -tau)"),
-        out("tau", "N.m", "Transmitted torque c (phi_rel - phi_rel0) + d w_rel"),
-        out("phi_rel", "rad", "Relative angle phi_b - phi_a"),
-        out("w_rel", "rad/s", "Relative speed w_b - w_a"),
+        *compliant_outputs("", "Transmitted torque c (phi_rel - phi_rel0) + d w_rel (Modelica's flange_b.tau)"),
     ],
-    cls=SpringDamper,
-    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
+    kernel=sys.modules[__name__],
+    bonds=FLANGE_BONDS,
 )

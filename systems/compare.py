@@ -25,7 +25,8 @@ def summarize(res) -> dict:
     out = {"n": int(len(res.time)), "time": {"sha256": digest(res.time)}, "vars": {}}
     for name in res.names:
         x = np.asarray(res[name], dtype=np.float64)
-        out["vars"][name] = {"sha256": digest(x), "scale": float(np.max(np.abs(x))) if len(x) else 0.0,
+        # sha256_z: the same with -0.0 read as 0.0, for outputs whose sign convention changed
+        out["vars"][name] = {"sha256": digest(x), "sha256_z": digest(x + 0.0), "scale": float(np.max(np.abs(x))) if len(x) else 0.0,
                              "samples": [float(v) for v in x[_picks(len(x))]]}
     return out
 
@@ -42,7 +43,7 @@ def compare(ref: dict, res, renamed=None) -> dict:
     for name, r in ref["vars"].items():
         new, factor = renamed.get(name, (name, 1.0))
         x = np.asarray(res[new], dtype=np.float64) * factor
-        if digest(x) == r["sha256"]:
+        if digest(x) == r["sha256"] or (factor != 1.0 and digest(x + 0.0) == r.get("sha256_z")):
             continue
         bitwise = False
         d = float(np.max(np.abs(x[_picks(len(x))] - np.asarray(r["samples"])))) / max(r["scale"], 1e-300)

@@ -69,7 +69,7 @@ class Assembly:
                 return self._y[i]
             if j == 1:
                 return self._y[i + 1]
-            return self.objs[name].acceleration(self.u[name])
+            return self.objs[name].outputs(self._t, tuple(self.u[name]))[2]
         out = self._cache.get(name)
         if out is None:
             out = self.objs[name].outputs(self._t, tuple(self.u[name]))
@@ -90,7 +90,7 @@ class Assembly:
         for n in self.states:
             i = self.sidx[n]
             dy[i] = y[i + 1]
-            dy[i + 1] = self.objs[n].acceleration(self.u[n])
+            dy[i + 1] = self.objs[n].outputs(t, tuple(self.u[n]))[2]
         return dy
 
     def commit(self, t_old, t_new, y):

@@ -4,7 +4,12 @@ tests/reference (scripts/regression.py records and checks them; tests/test_regre
 from __future__ import annotations
 
 # outputs renamed or re-signed since the references were recorded: old -> (new, factor)
-RENAMED: dict = {}
+RENAMED: dict = {
+    # every two-flange element: phi_rel = phi_b - phi_a and tau = Modelica's flange_b.tau (components.interfaces)
+    "clutch.dtheta": ("clutch.phi_rel", -1.0),
+    "clutch.tau": ("clutch.tau", -1.0),
+    "spring.T23": ("spring.tau", 1.0),
+}
 
 SWEEP_RATIOS = (0.3, 0.6, 1.0, 1.4)  # f_mesh / f_n of the internal pair (scripts/meshing_states.py)
 SWEEP_PERIODS = 120

@@ -14,15 +14,15 @@ def test_antibacklash_spring_preload_and_slope(load):
     ktor, Tpre, c23, rb = 5e5 * NMM, 2e3 * NMM, 0.01, 0.04  # seed 000 sweep values in N.mm -> N.m
     s = load("AntibacklashSpring", ktor=ktor, Tpre=Tpre, c23=c23, rb=rb)
     s.set(phi_a=0.3, phi_b=0.3, w_a=0.0, w_b=0.0)
-    assert s.get("T23") == pytest.approx(Tpre, rel=1e-12)  # preload at zero relative angle
+    assert s.get("tau") == pytest.approx(Tpre, rel=1e-12)  # preload at zero relative angle
     assert s.get("tau_a") == pytest.approx(Tpre) and s.get("tau_b") == pytest.approx(-Tpre)
     for dphi in (-2e-3, 1e-3, 4e-3):
         s.set(phi_b=0.3 + dphi, w_b=0.5)
-        assert s.get("T23") == pytest.approx(ktor * (Tpre / ktor + dphi) + c23 * 0.5, rel=1e-12)
+        assert s.get("tau") == pytest.approx(ktor * (Tpre / ktor + dphi) + c23 * 0.5, rel=1e-12)
         assert s.get("x_tor") == pytest.approx(-rb * dphi, rel=1e-12)
     # the spring relaxes at theta3 - theta2 = -Tpre/ktor, the preload angle
     s.set(phi_b=0.3 - Tpre / ktor, w_b=0.0)
-    assert s.get("T23") == pytest.approx(0.0, abs=1e-12)
+    assert s.get("tau") == pytest.approx(0.0, abs=1e-12)
 
 
 def test_torque_source_default_is_seed_004_engine(load):

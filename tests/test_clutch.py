@@ -21,9 +21,10 @@ def _cycle(clutch, amplitude, n=20000):
         d = amplitude * math.sin(2 * math.pi * t)
         dd = amplitude * 2 * math.pi * math.cos(2 * math.pi * t)
         clutch.set(phi_a=d, w_a=dd, phi_b=0.0, w_b=0.0)
-        tau, tau_a, tau_b, dth, e, st = clutch.get("tau", "tau_a", "tau_b", "dtheta", "E_diss", "stage")
-        assert tau_a == -tau and tau_b == tau
-        th.append(dth), T.append(tau), E.append(e), stage.append(st)
+        tau, tau_a, tau_b, phi_rel, e, st = clutch.get("tau", "tau_a", "tau_b", "phi_rel", "E_diss", "stage")
+        assert tau_a == tau and tau_b == -tau  # the two-flange convention: +tau on flange a's inertia
+        # in seed 004's terms: Delta-theta = -phi_rel and T_c = -tau
+        th.append(-phi_rel), T.append(-tau), E.append(e), stage.append(st)
         clutch.do_step(t, h)
     q = n // 4  # start the closed loop at the first maximum
     return np.array(th[q:]), np.array(T[q:]), E[-1] - E[q], np.array(stage[q:])
@@ -38,7 +39,7 @@ def test_elastic_stages_without_hysteresis(load):
     for d in np.linspace(-8 * DEG, 8 * DEG, 33):
         c.set(phi_a=d, phi_b=0.0)
         expected = K1 * d if abs(d) <= TH12 else math.copysign(K1 * TH12 + K2 * (abs(d) - TH12), d)
-        assert c.get("tau") == pytest.approx(expected, rel=1e-12, abs=1e-12)
+        assert -c.get("tau") == pytest.approx(expected, rel=1e-12, abs=1e-12)  # T_c = -tau
         assert c.get("stage") == (0 if abs(d) <= TH12 else (1 if d > 0 else -1))
 
 

@@ -19,7 +19,7 @@ def test_driveline_clutch_operating_point(fmu_dir):
     k1, k2, th = 0.1 / DEG, 10 / DEG, 4 * DEG
     expected = th + (2.0 - k1 * th) / k2
     assert expected / DEG == pytest.approx(4.16, abs=0.005)
-    assert r["clutch.dtheta"].mean() == pytest.approx(expected, rel=2e-3)
+    assert -r["clutch.phi_rel"].mean() == pytest.approx(expected, rel=2e-3)
     assert r["shaft.w"].mean() == pytest.approx(2.0 / 0.5, rel=0.02)  # drag balances the mean torque
 
 
@@ -32,7 +32,7 @@ def test_antibacklash_static_balance_both_directions(fmu_dir, reverse):
     s = antibacklash.build(reverse=reverse, stop=0.01, output_interval=1e-6)
     r = run_cosim(s, fmu_dir).after(0.003)
     rb2, T2 = s.info["rb2"], antibacklash.DEFAULTS["T2"][0]
-    T23 = r["spring.T23"].mean()
+    T23 = r["spring.tau"].mean()
     load = T2 if not reverse else -T2  # the load torque on g2 acts against the direction of rotation
     assert r["mesh13.F"].mean() == pytest.approx(T23 / rb2, rel=2e-3)
     assert r["mesh12.F"].mean() == pytest.approx((load - T23) / rb2, rel=2e-3)

@@ -84,11 +84,14 @@ class BlockSlave(Fmi2Slave):
         if self._y is None:
             if self._block is None:
                 self._block = self.spec.build(**self._params)
-            y = self._block.outputs(self._t, tuple(self._u))
+            u = tuple(self._u)
+            y = self._block.outputs(self._t, u)
             for name, value in zip(self._out_index, y):
                 if not math.isfinite(value):
+                    why = self._block.explain(self._t, u)
                     msg = (f"{self.spec.name} '{self.instance_name}': output {name} = {value} at t = {self._t:.9g} s "
-                           f"(inputs {dict(zip((v.name for v in self.spec.inputs), self._u))})")
+                           + (f"({why})" if why else
+                              f"(inputs {dict(zip((v.name for v in self.spec.inputs), self._u))})"))
                     self.log(msg, Fmi2Status.error)
                     raise FloatingPointError(msg)
             self._y = y

@@ -35,9 +35,14 @@ from __future__ import annotations
 
 import math
 
+from ..kernel import kernel
+
 VISCOUS, HUNT_CROSSLEY, JOHNSON = 0, 1, 2
+LAWS = {"viscous": VISCOUS, "hunt_crossley": HUNT_CROSSLEY, "johnson": JOHNSON}
+CE_FORMS = {"lankarani": 0, "exact": 1}
 
 
+@kernel
 def contact_force(model, k, p, p_dot, c, gamma):
     """gamma is the Hunt-Crossley coefficient, or chi / v_minus for the Johnson law."""
     if model == VISCOUS:
@@ -47,6 +52,19 @@ def contact_force(model, k, p, p_dot, c, gamma):
     else:
         F = k * p * (1.0 + gamma * p_dot)
     return F if F > 0.0 else 0.0
+
+
+@kernel
+def approach_speeds(side_c, vd, vb, p_d, p_b, x_dot, v_floor):
+    """Johnson memory: each flank keeps the speed at which its current contact closed, taken at
+    the step the contact began (side_c: the side committed at the last step)."""
+    was_d = side_c == 1 or side_c == 2
+    was_b = side_c == -1 or side_c == 2
+    if p_d > 0.0 and not was_d:
+        vd = x_dot if x_dot > v_floor else v_floor
+    if p_b > 0.0 and not was_b:
+        vb = -x_dot if -x_dot > v_floor else v_floor
+    return vd, vb
 
 
 def lankarani_chi(ce):

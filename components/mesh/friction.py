@@ -21,9 +21,13 @@ The normal force is shared equally by the pairs in contact (the mesh model gives
 """
 from __future__ import annotations
 
+from ..kernel import kernel
+
 OFF, CONSTANT, DOWSON = 0, 1, 2
+LAWS = {"off": OFF, "constant": CONSTANT, "dowson": DOWSON}
 
 
+@kernel
 def coefficient(model, v_s, v_r, mu0, mu_max, kappa):
     if model == CONSTANT:
         return mu0 if v_s > 0.0 else (-mu0 if v_s < 0.0 else 0.0)
@@ -37,25 +41,21 @@ def coefficient(model, v_s, v_r, mu0, mu_max, kappa):
     return mu
 
 
-def pair_positions(s, u_A, u_B, pb):
-    """Distances from gear a's tangency point of the pairs in contact at mesh position s
-    (s = 0: a pair enters at u_A)."""
-    out = []
+@kernel
+def torques(model, F_n, s, w_a, w_b, u_A, u_B, pb, L, mu0, mu_max, kappa):
+    """(T_fa, T_fb, dissipated power) for the total normal force F_n >= 0 on one flank at mesh
+    position s (s = 0: a pair enters at u_A); the pairs in contact sit one base pitch apart."""
+    n = 0
     u = u_A + s * pb
     while u <= u_B + 1e-15:
-        out.append(u)
+        n += 1
         u += pb
-    return out
-
-
-def torques(model, F_n, s, w_a, w_b, u_A, u_B, pb, L, mu0, mu_max, kappa):
-    """(T_fa, T_fb, dissipated power) for the total normal force F_n >= 0 on one flank."""
-    us = pair_positions(s, u_A, u_B, pb)
-    if not us or F_n <= 0.0:
+    if n == 0 or F_n <= 0.0:
         return 0.0, 0.0, 0.0
-    f = F_n / len(us)
+    f = F_n / n
     ta = tb = P = 0.0
-    for rho_a in us:
+    rho_a = u_A + s * pb
+    for _ in range(n):
         rho_b = L - rho_a
         v_s = w_a * rho_a - w_b * rho_b
         v_r = 0.5 * (w_a * rho_a + w_b * rho_b)
@@ -63,4 +63,5 @@ def torques(model, F_n, s, w_a, w_b, u_A, u_B, pb, L, mu0, mu_max, kappa):
         ta -= mu * f * rho_a
         tb += mu * f * rho_b
         P += mu * f * v_s
+        rho_a += pb
     return ta, tb, P

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 
+from ..kernel import kernel
+
 
 def base_radius(m, z, alpha):
     return 0.5 * m * z * math.cos(alpha)
@@ -56,6 +58,7 @@ def module_from_diametral_pitch(P_d):
     return INCH / P_d
 
 
+@kernel
 def inv(a):
     """Involute function tan(a) - a."""
     return math.tan(a) - a

@@ -1,4 +1,11 @@
-"""Gear mesh with backlash and time-varying stiffness (the GearMesh block).
+"""Gear mesh with backlash and time-varying stiffness (the GearMesh block): the composer.
+
+The parts, one job each: geometry (components.mesh.geometry: radii, contact ratio, the back
+flanks' phase), the stiffness law (stiffness), flank and gap kinematics (flanks), the contact
+law (contact) and tooth friction (friction).  This module prepares their constants once,
+grouped by the part that uses them, and composes them in evaluate(); the options have names
+(stiffness "constant"/"rectangular"/"cai"/"fourier"/"table", contact "viscous"/"hunt_crossley"/
+"johnson", friction "off"/"constant"/"dowson"), and the integer codes stay accepted.
 
 Sign convention (docs/conventions.md): each gear's angle is positive in its
 own direction of rotation when driven, so a rigid, error-free mesh has
@@ -35,184 +42,232 @@ Back flank stiffness (k_back):
 from __future__ import annotations
 
 import math
+import sys
 
-from ..ports import BlockSpec, ParameterError, inp, out, param
-from ..spring_damper import FLANGE_INPUTS
+from ..interfaces import FLANGE_BONDS, FLANGE_INPUTS, loss_output
+from ..kernel import kernel
+from ..ports import BlockSpec, inp, out, param, rule
 from ..units import DEG
 from . import contact as ct
+from . import flanks as fl
 from . import friction as fr
+from . import stiffness as st
 from .geometry import GearPair, base_radius, inv, transverse_contact_ratio
-from .stiffness import CAI, MeshStiffness, seed004_pair
 
 TWO_PI = 2.0 * math.pi
+N_OUT = 13
 
 
-class GearMesh:
-    def __init__(self, z_a, z_b, m, alpha, rb_a, rb_b, internal, b, k_model, k, k_s, k_d,
-                 eps_alpha, eps, C_a, k_p, cai_pair, s0, contact, c, zeta, J_a, J_b, gamma,
-                 e0, e1, e_phase, k_back, ra_a, ra_b, thin_a, ce, ce_form, v_floor,
-                 mu_model, mu0, mu_max, kappa, kc1, ks1, kc2, ks2, kc3, ks3, kc4, ks4, k_table):
-        name = "GearMesh"
-        if internal and z_b <= z_a:
-            raise ParameterError(name, "z_b", z_b, f"> z_a = {z_a} for an internal pair (b is the ring)")
-        self.z_a = z_a
-        self.rb_a = rb_a if rb_a > 0.0 else base_radius(m, z_a, alpha)
-        self.rb_b = rb_b if rb_b > 0.0 else base_radius(m, z_b, alpha)
-        if eps_alpha == 0.0:
-            eps_alpha = transverse_contact_ratio(m, z_a, z_b, alpha, internal=bool(internal))
-        if k_model == CAI and cai_pair:
-            preset = seed004_pair(cai_pair)
-            eps, eps_alpha, k = preset["eps"], preset["eps_alpha"], preset["k_mean"]
-        self.stiffness = MeshStiffness(k_model, k, k_s, k_d, eps_alpha, eps, C_a, k_p, block=name,
-                                       harmonics=((kc1, ks1), (kc2, ks2), (kc3, ks3), (kc4, ks4)), table=k_table)
-        self.half_b = 0.5 * b
-        self.s0 = s0
-        self.contact = contact
-        self.gamma = gamma
-        if c > 0.0:
-            self.c = c
-        elif zeta > 0.0:
-            if J_a <= 0.0 or J_b <= 0.0:
-                bad = "J_a" if J_a <= 0.0 else "J_b"
-                raise ParameterError(name, bad, J_a if bad == "J_a" else J_b,
-                                     "(0, inf) kg.m2 when the damping ratio zeta > 0 sets the mesh damping")
-            self.c = ct.mesh_damping(zeta, self.stiffness.k_mean,
-                                     ct.equivalent_mass(self.rb_a, J_a, self.rb_b, J_b))
-        else:
-            self.c = 0.0
-        self.e0, self.e1, self.e_phase = e0, e1, e_phase
-        # dynamic backlash (seed 003 eq. 2-3): the base-circle sum and the nominal pressure angle
-        self.rb_sum = self.rb_a + self.rb_b if not internal else self.rb_b - self.rb_a
-        self.b_sign = -1.0 if internal else 1.0  # a wider centre distance closes a ring's gap
-        self.alpha = alpha
-        self.a_nominal = self.rb_sum / math.cos(alpha)
-        self.inv_alpha = inv(alpha)
-        # Johnson / Lankarani-Nikravesh: the approach speed of the current contact is memory
-        self.has_memory = contact == ct.JOHNSON
-        self.chi = ct.lankarani_chi(ce) if ce_form == 0 else ct.chi_for_restitution(ce)
-        self.v_floor = v_floor
-        self.side_c, self.v_minus_c = 0, (v_floor, v_floor)  # committed side, approach speeds (drive, back)
-        self._trial = (0, (v_floor, v_floor))
-        self._last_u, self._last_t, self._last_y = None, None, None
-        self.mu_model, self.mu0, self.mu_max, self.kappa = mu_model, mu0, mu_max, kappa
-        self.E_fric = 0.0
-        self._fric = (0.0, 0.0)  # friction torques of the last evaluation
-        self._prev = None  # (phi_a, phi_b, T_fa, T_fb) committed at the last step
-        if mu_model:
-            if internal:
-                raise ParameterError(name, "mu_model", mu_model, "0 for an internal pair (friction arms are external)")
-            self.has_memory = True
-            gp = GearPair(m, z_a, z_b, alpha, ra_a=ra_a or None, ra_b=ra_b or None)
-            self.fr_geom = (gp.u_A, gp.u_B, gp.pb, gp.a * math.sin(gp.alpha_w))
-        self.back_mirror = bool(k_back)
-        if self.back_mirror and internal:
-            raise ParameterError(name, "k_back", k_back, "0 for an internal pair (seed 002's mirror is external)")
-        self.back_geometry = self.back_mirror or bool(mu_model)  # back-flank contact positions needed
-        if self.back_geometry:
-            g = GearPair(m, z_a, z_b, alpha, ra_a=ra_a or None, ra_b=ra_b or None, thin_a=thin_a)
-            # the drive-side count with s = 0 at a pair entering contact: the pitch point sits at s_P
-            self.s_P = (g.u_P - g.u_A) / g.pb
-            self.back_offset = 2.0 * self.s_P + g.theta_back * z_a / TWO_PI
+# -- preparation (Python, once per block) ----------------------------------------------------
+def radii(p):
+    rb_a = p["rb_a"] if p["rb_a"] > 0.0 else base_radius(p["m"], p["z_a"], p["alpha"])
+    rb_b = p["rb_b"] if p["rb_b"] > 0.0 else base_radius(p["m"], p["z_b"], p["alpha"])
+    return rb_a, rb_b
 
-    def mesh_position(self, phi_a):
-        v = self.z_a * phi_a / TWO_PI + self.s0
-        return v - math.floor(v)
 
-    def backlash(self, da):
-        """Seed 003 eq. (2)-(3) on the line of action: b(da) = b + 2 (rb_a + rb_b) (inv alpha' - inv alpha),
-        cos alpha' = (rb_a + rb_b) / (a + da); an increase da of the centre distance opens the gap of an
-        external pair (first order 2 da sin alpha) and closes that of an internal one (rb_b - rb_a,
-        opposite sign)."""
-        if da == 0.0:
-            return 2.0 * self.half_b
-        c = self.rb_sum / (self.a_nominal + da)
-        if not (0.0 < c < 1.0):
-            lo = self.rb_sum - self.a_nominal
-            raise FloatingPointError(f"GearMesh: input da = {da!r} m is out of range; allowed: ({lo!r}, +inf) m "
-                                     f"(the centre distance must exceed the base-radius sum {self.rb_sum!r} m)")
-        return 2.0 * self.half_b + self.b_sign * 2.0 * self.rb_sum * (inv(math.acos(c)) - self.inv_alpha)
+def stiffness_inputs(p):
+    """(eps_alpha, eps, k) the stiffness law is built from: the involute contact ratio where
+    eps_alpha = 0, and seed 004's Table 1 pair where cai_pair names one."""
+    eps_alpha, eps, k = p["eps_alpha"], p["eps"], p["k"]
+    if eps_alpha == 0.0:
+        eps_alpha = transverse_contact_ratio(p["m"], p["z_a"], p["z_b"], p["alpha"], internal=bool(p["internal"]))
+    if p["k_model"] == st.CAI and p["cai_pair"]:
+        preset = st.seed004_pair(p["cai_pair"])
+        eps, eps_alpha, k = preset["eps"], preset["eps_alpha"], preset["k_mean"]
+    return eps_alpha, eps, k
 
-    def outputs(self, t, u):
-        # doStep commits at the inputs the outputs were just evaluated at: reuse that evaluation
-        if u == self._last_u and t == self._last_t:
-            return self._last_y
-        self._last_u, self._last_t = u, t
-        self._last_y = y = self._evaluate(t, u)
-        return y
 
-    def _evaluate(self, t, u):
-        phi_a, w_a, phi_b, w_b, da = u
-        arg = self.z_a * phi_a + self.e_phase
-        e = self.e0 + self.e1 * math.sin(arg)
-        e_dot = self.e1 * math.cos(arg) * self.z_a * w_a
-        x = self.rb_a * phi_a - self.rb_b * phi_b - e
-        x_dot = self.rb_a * w_a - self.rb_b * w_b - e_dot
-        s = self.mesh_position(phi_a)
-        k = self.stiffness(s)
-        half_b = self.half_b if da == 0.0 else 0.5 * self.backlash(da)
-        p_d = x - half_b  # penetration on the drive flank
-        p_b = -x - half_b  # on the back flank; both > 0 only when the backlash is negative (wedging)
-        k_b = k
-        if p_b > 0.0 and self.back_geometry:
-            sb = self.back_offset - s
-            sb -= math.floor(sb)
-            if self.back_mirror:
-                k_b = self.stiffness(sb)
-        else:
-            sb = s
-        if p_d > 0.0:
-            side = 2 if p_b > 0.0 else 1
-        else:
-            side = -1 if p_b > 0.0 else 0
-        # Johnson: each flank remembers how fast its contact closed, from the step it began
-        vd, vb = self.v_minus_c
-        was_d, was_b = self.side_c in (1, 2), self.side_c in (-1, 2)
-        if p_d > 0.0 and not was_d:
-            vd = x_dot if x_dot > self.v_floor else self.v_floor
-        if p_b > 0.0 and not was_b:
-            vb = -x_dot if -x_dot > self.v_floor else self.v_floor
-        self._trial = (side, (vd, vb))
-        v_minus = vd if side in (1, 2) else vb
-        johnson = self.contact == ct.JOHNSON
-        g_d = self.chi / vd if johnson else self.gamma
-        g_b = self.chi / vb if johnson else self.gamma
-        F_d = ct.contact_force(self.contact, k, p_d, x_dot, self.c, g_d) if p_d > 0.0 else 0.0
-        F_bk = ct.contact_force(self.contact, k_b, p_b, -x_dot, self.c, g_b) if p_b > 0.0 else 0.0
-        F = F_d - F_bk
-        if side == -1:
-            k = k_b
-        tau_a, tau_b = -self.rb_a * F, self.rb_b * F
-        fa = fb = 0.0
-        if self.mu_model:
-            u_A, u_B, pb_, L = self.fr_geom
-            for Fn, s_f in ((F_d, s), (F_bk, sb)):
-                if Fn > 0.0:
-                    ta, tb, _ = fr.torques(self.mu_model, Fn, s_f, w_a, w_b, u_A, u_B, pb_, L, self.mu0,
-                                           self.mu_max, self.kappa)
-                    fa += ta
-                    fb += tb
-            tau_a += fa
-            tau_b += fb
-        self._fric = (fa, fb)
-        E_fric = self.E_fric
-        if self._prev is not None:  # work of the torques held over the last step, in the inertias' motion
-            pa, pbb, fa0, fb0 = self._prev
-            E_fric -= fa0 * (phi_a - pa) + fb0 * (phi_b - pbb)
-        if side == 0:
-            state = 0
-        elif side == 2:
-            state = 9  # wedged: both flanks in contact (not one of seed 001's five states; +-3 is Cai's third pair)
-        else:  # seed 001's five meshing states: +-1 single tooth, +-2 double tooth, 0 separated
-            state = side * self.stiffness.pairs_in_contact(s if side == 1 else sb)
-        return (tau_a, tau_b, F, x, x_dot, k, side, s, v_minus, 2.0 * half_b, E_fric, state)
+def prepare_stiffness(p):
+    eps_alpha, eps, k = stiffness_inputs(p)
+    harmonics = tuple(p[f"k{t}{n}"] for n in range(1, st.N_HARMONICS + 1) for t in ("c", "s"))
+    return st.prepare(p["k_model"], k, p["k_s"], p["k_d"], eps_alpha, eps, p["C_a"], p["k_p"], harmonics, p["k_table"])
 
-    def step(self, t, h, u):
-        if self.has_memory:
-            y = self.outputs(t, u)
-            self.side_c, self.v_minus_c = self._trial
-            self.E_fric = y[10]
-            self._prev = (u[0], u[2], *self._fric)
-            self._last_u = None  # the committed memory moved: earlier evaluations are stale
+
+def pair(p, thin_a=0.0):
+    return GearPair(p["m"], p["z_a"], p["z_b"], p["alpha"], ra_a=p["ra_a"] or None, ra_b=p["ra_b"] or None,
+                    thin_a=thin_a)
+
+
+def prepare(p):
+    """P = (kin, gap, stiffness, contact, back, friction, memory), each the constants of one part."""
+    rb_a, rb_b = radii(p)
+    internal = bool(p["internal"])
+    K = prepare_stiffness(p)
+    kin = (p["z_a"], rb_a, rb_b, p["s0"], p["e0"], p["e1"], p["e_phase"])
+    rb_sum = rb_a + rb_b if not internal else rb_b - rb_a
+    gap = (0.5 * p["b"], rb_sum, -1.0 if internal else 1.0, rb_sum / math.cos(p["alpha"]), inv(p["alpha"]))
+    if p["c"] > 0.0:
+        c = p["c"]
+    elif p["zeta"] > 0.0:
+        c = ct.mesh_damping(p["zeta"], K[1], ct.equivalent_mass(rb_a, p["J_a"], rb_b, p["J_b"]))
+    else:
+        c = 0.0
+    law = p["contact"]
+    chi = 0.0
+    if law == ct.JOHNSON:
+        chi = ct.lankarani_chi(p["ce"]) if p["ce_form"] == 0 else ct.chi_for_restitution(p["ce"])
+    contact = (law, c, p["gamma"], chi, p["v_floor"])
+    mirror = bool(p["k_back"])
+    back = (mirror or bool(p["mu_model"]), mirror, 0.0)
+    if back[0]:
+        g = pair(p, p["thin_a"])
+        s_P = (g.u_P - g.u_A) / g.pb  # the pitch point's place, s = 0 at a pair entering contact
+        back = (True, mirror, 2.0 * s_P + g.theta_back * p["z_a"] / TWO_PI)
+    friction = (p["mu_model"], p["mu0"], p["mu_max"], p["kappa"], 0.0, 0.0, 0.0, 0.0)
+    if p["mu_model"]:
+        g = pair(p)
+        friction = friction[:4] + (g.u_A, g.u_B, g.pb, g.a * math.sin(g.alpha_w))
+    damped = (law == ct.VISCOUS and c > 0.0) or (law == ct.HUNT_CROSSLEY and p["gamma"] > 0.0) or law == ct.JOHNSON
+    memory = law == ct.JOHNSON or bool(p["mu_model"]) or damped
+    return (kin, gap, K, contact, back, friction, memory)
+
+
+def has_memory(P):
+    return P[6]
+
+
+def initial(P):
+    v_floor = P[3][4]
+    # side, approach speeds (drive, back), friction work, damping work, then what the last step
+    # left for the work integrals: valid flag, phi_a, phi_b, friction torques, x, damping force
+    return (0, v_floor, v_floor, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@kernel
+def start(P, S, t, u):
+    return S
+
+
+# -- the step (kernels) ------------------------------------------------------------------------
+@kernel
+def evaluate(P, S, t, u):
+    kin, gap, K, con, back, fric, memory = P
+    side_c, vd_c, vb_c, E_fric_c, E_damp_c, has_prev, pa0, pb0, fa0, fb0, x0, Fd0 = S
+    phi_a, w_a, phi_b, w_b, da = u
+    rb_a, rb_b = kin[1], kin[2]
+    x, x_dot, s = fl.kinematics(kin, phi_a, w_a, phi_b, w_b)
+    k = st.stiffness(K, s)
+    half_b = fl.half_backlash(gap, da)
+    p_d = x - half_b
+    p_b = -x - half_b
+    k_b = k
+    sb = s
+    if p_b > 0.0 and back[0]:
+        sb = fl.back_position(back[2], s)
+        if back[1]:
+            k_b = st.stiffness(K, sb)
+    side = fl.side_of(p_d, p_b)
+    law, c, gamma, chi, v_floor = con
+    vd, vb = ct.approach_speeds(side_c, vd_c, vb_c, p_d, p_b, x_dot, v_floor)
+    v_minus = vd if (side == fl.DRIVE or side == fl.WEDGED) else vb
+    johnson = law == ct.JOHNSON
+    g_d = chi / vd if johnson else gamma
+    g_b = chi / vb if johnson else gamma
+    F_d = ct.contact_force(law, k, p_d, x_dot, c, g_d) if p_d > 0.0 else 0.0
+    F_bk = ct.contact_force(law, k_b, p_b, -x_dot, c, g_b) if p_b > 0.0 else 0.0
+    F = F_d - F_bk
+    elastic = (k * p_d if p_d > 0.0 else 0.0) - (k_b * p_b if p_b > 0.0 else 0.0)
+    if side == fl.BACK:
+        k = k_b
+    tau_a, tau_b = -rb_a * F, rb_b * F
+    fa = fb = 0.0
+    mu_model = fric[0]
+    if mu_model:
+        mu0, mu_max, kappa, u_A, u_B, pb_, L = fric[1], fric[2], fric[3], fric[4], fric[5], fric[6], fric[7]
+        if F_d > 0.0:
+            ta, tb, _ = fr.torques(mu_model, F_d, s, w_a, w_b, u_A, u_B, pb_, L, mu0, mu_max, kappa)
+            fa += ta
+            fb += tb
+        if F_bk > 0.0:
+            ta, tb, _ = fr.torques(mu_model, F_bk, sb, w_a, w_b, u_A, u_B, pb_, L, mu0, mu_max, kappa)
+            fa += ta
+            fb += tb
+        tau_a += fa
+        tau_b += fb
+    # work of what was held over the last step, along the motion that step made
+    E_fric = E_fric_c
+    E_damp = E_damp_c
+    if has_prev:
+        E_fric -= fa0 * (phi_a - pa0) + fb0 * (phi_b - pb0)
+        E_damp += Fd0 * (x - x0)
+    state = fl.meshing_state(side, st.pairs_in_contact(K, s if side == fl.DRIVE else sb))
+    y = (tau_a, tau_b, F, x, x_dot, k, side, s, v_minus, 2.0 * half_b, E_fric, state, E_fric + E_damp)
+    return y, (side, vd, vb, fa, fb, F - elastic, E_damp)
+
+
+@kernel
+def update(P, S, t, h, u, y, z):
+    if not P[6]:
+        return S
+    side, vd, vb, fa, fb, F_damp, E_damp = z
+    return (side, vd, vb, y[10], E_damp, 1.0, u[0], u[2], fa, fb, y[3], F_damp)
+
+
+def explain(P, S, t, u):
+    """Why an evaluation is not finite, where the inputs say so."""
+    gap, da = P[1], u[4]
+    if not math.isfinite(fl.half_backlash(gap, da)):
+        return (f"input da = {da!r} m is out of range; allowed: ({gap[1] - gap[3]!r}, +inf) m "
+                f"(the centre distance must exceed the base-radius sum {gap[1]!r} m)")
+    return None
+
+
+# -- cross-checks: rules between parameters, run by the host's validation and by the FMU -------
+def _stiffness_rules(p):
+    model = p["k_model"]
+    if model == st.RECTANGULAR:
+        eps_alpha = stiffness_inputs(p)[0]
+        if not (1.0 <= eps_alpha < 2.0):
+            return ("eps_alpha",), (f"[1, 2) for the single/double-tooth wave (k_model = rectangular; "
+                                    f"eps_alpha in use {eps_alpha!r})")
+    elif model == st.CAI:
+        eps_alpha, eps, _ = stiffness_inputs(p)
+        if not (1.0 < eps < 3.0):
+            return ("eps",), f"(1, 3), the range of Cai's formula, seed 004 eq. (5) (eps in use {eps!r})"
+        if not (1.0 <= eps_alpha <= eps):
+            return ("eps_alpha", "eps"), f"[1, eps] with eps = {eps!r} (eps_alpha in use {eps_alpha!r})"
+        if p["C_a"] > 0.0:
+            return ("C_a",), "(-inf, 0]: Cai's single-pair stiffness peaks at mid-contact"
+    elif model == st.TABLE:
+        try:
+            values = st.parse_table(p["k_table"])
+        except ValueError:
+            return ("k_table",), "numbers separated by commas or spaces"
+        if len(values) < 2 or not all(math.isfinite(v) and v > 0.0 for v in values):
+            return ("k_table",), "at least two finite stiffness values > 0 N/m"
+    elif model == st.FOURIER:
+        low = st.lowest(prepare_stiffness(p))
+        if low <= 0.0:
+            return (("kc1", "ks1", "kc2", "ks2", "kc3", "ks3", "kc4", "ks4"),
+                    f"harmonics that keep k(s) > 0 N/m over the mesh period (lowest now {low!r} N/m)")
+    return None
+
+
+def _tip_rules(p):
+    if not (p["k_back"] or p["mu_model"] or p["eps_alpha"] == 0.0):
+        return None
+    for g, z in (("a", "z_a"), ("b", "z_b")):
+        ra = p[f"ra_{g}"]
+        rb = base_radius(p["m"], p[z], p["alpha"])
+        if ra and ra <= rb:
+            return (f"ra_{g}",), f"above the base radius {rb!r} m (or 0: r + m)"
+    return None
+
+
+CROSS_CHECKS = (
+    rule(("z_b", "z_a", "internal"), lambda p: not p["internal"] or p["z_b"] > p["z_a"],
+         "z_b > z_a for an internal pair (gear b is the ring)"),
+    rule(("J_a", "zeta", "c"), lambda p: p["c"] > 0.0 or p["zeta"] == 0.0 or p["J_a"] > 0.0,
+         "(0, inf) kg.m2 when the damping ratio zeta > 0 sets the mesh damping"),
+    rule(("J_b", "zeta", "c"), lambda p: p["c"] > 0.0 or p["zeta"] == 0.0 or p["J_b"] > 0.0,
+         "(0, inf) kg.m2 when the damping ratio zeta > 0 sets the mesh damping"),
+    rule(("mu_model", "internal"), lambda p: not (p["mu_model"] and p["internal"]),
+         "0 for an internal pair (the friction arms follow an external path of contact)"),
+    rule(("k_back", "internal"), lambda p: not (p["k_back"] and p["internal"]),
+         "0 for an internal pair (seed 002's mirror is external)"),
+    _stiffness_rules,
+    _tip_rules,
+)
 
 
 SPEC = BlockSpec(
@@ -226,10 +281,11 @@ SPEC = BlockSpec(
               exclusive_max=True),
         param("rb_a", "m", "Base radius of gear a; 0: m z_a cos(alpha)/2", 0.0, min=0.0),
         param("rb_b", "m", "Base radius of gear b; 0: m z_b cos(alpha)/2", 0.0, min=0.0),
-        param("internal", "1", "0 external pair, 1 internal pair (gear b is the ring)", 0, min=0, max=1, type="Integer"),
+        param("internal", "1", "'external' (0) or 'internal' (1) pair (gear b is the ring)", 0,
+              options={"external": 0, "internal": 1}),
         param("b", "m", "Total backlash along the line of action", 1e-4, min=0.0),
         param("k_model", "1", "Stiffness model: 0 constant, 1 single/double-tooth wave, 2 Cai helical (seed 004 eq. 5-7), "
-              "3 Fourier series in the mesh angle, 4 table over one mesh period", 0, min=0, max=4, type="Integer"),
+              "3 Fourier series in the mesh angle, 4 table over one mesh period", 0, options=st.MODELS),
         param("k", "N/m", "Constant stiffness (model 0); mean stiffness that calibrates k_p (model 2); mean (model 3)", 2e8,
               min=0.0, exclusive_min=True),
         param("k_s", "N/m", "Single-tooth zone stiffness (model 1)", 1.5e8, min=0.0, exclusive_min=True),
@@ -247,11 +303,11 @@ SPEC = BlockSpec(
         param("s0", "1", "Mesh position at phi_a = 0, in mesh periods (0: a pair enters contact)", 0.0, min=0.0,
               max=1.0, exclusive_max=True),
         param("contact", "1", "Contact law: 0 viscous, 1 Hunt-Crossley (seed 004 eq. 4), 2 Johnson/Lankarani-Nikravesh "
-              "with restitution ce (seed 001 eq. 1, 6)", 0, min=0, max=2, type="Integer"),
+              "with restitution ce (seed 001 eq. 1, 6)", 0, options=ct.LAWS),
         param("ce", "1", "Restitution coefficient of the Johnson law (seed 001: 0.8)", 0.8, min=0.0, max=1.0,
               exclusive_min=True),
         param("ce_form", "1", "0: chi = 3(1 - ce^2)/4 (Lankarani-Nikravesh, seed 001); 1: chi that delivers ce exactly",
-              1, min=0, max=1, type="Integer"),
+              1, options=ct.CE_FORMS),
         param("v_floor", "m/s", "Smallest approach speed the Johnson law divides by (grazing contacts)", 1e-3,
               min=0.0, exclusive_min=True),
         param("c", "N.s/m", "Viscous mesh damping; 0: from zeta", 0.0, min=0.0),
@@ -263,13 +319,13 @@ SPEC = BlockSpec(
         param("e1", "m", "Static transmission error, amplitude at the mesh frequency", 0.0),
         param("e_phase", "rad", "Static transmission error, phase", 0.0),
         param("k_back", "1", "Back-flank stiffness: 0 same k(s) as the drive flank (seed 004), 1 mirrored phase "
-              "from involute geometry (seed 002 eq. 5-9)", 0, min=0, max=1, type="Integer"),
+              "from involute geometry (seed 002 eq. 5-9)", 0, options={"same": 0, "mirror": 1}),
         param("ra_a", "m", "Tip radius of gear a (k_back = 1 and friction geometry); 0: r + m", 0.0, min=0.0),
         param("ra_b", "m", "Tip radius of gear b (k_back = 1 and friction geometry); 0: r + m", 0.0, min=0.0),
         param("thin_a", "m", "Thinning of gear a's circular tooth thickness (sets the back flanks' phase)", 0.0,
               min=0.0),
         param("mu_model", "1", "Tooth friction: 0 off, 1 constant mu0 changing sign at the pitch point, 2 Dowson-type "
-              "slide/roll law clipped at mu_max (seed 000 5.2)", 0, min=0, max=2, type="Integer"),
+              "slide/roll law clipped at mu_max (seed 000 5.2)", 0, options=fr.LAWS),
         param("mu0", "1", "Friction coefficient of law 1", 0.05, min=0.0),
         param("mu_max", "1", "Clip of law 2 (seed 000: 0.08)", 0.08, min=0.0),
         param("kappa", "1", "Slope of law 2, mu = kappa v_slide / v_roll", 0.3, min=0.0),
@@ -286,11 +342,14 @@ SPEC = BlockSpec(
         out("s", "1", "Mesh position in the mesh period, [0, 1)"),
         out("v_minus", "m/s", "Approach speed of the current contact (Johnson law)"),
         out("b_eff", "m", "Backlash on the line of action at the current centre distance"),
-        out("E_fric", "J", "Work done against tooth friction since the start"),
+        out("E_fric", "J", "Work done against tooth friction since the start (part of E_diss)"),
         out("state", "1", "Meshing state (seed 001): +2/+1 double/single tooth on the drive flank, -2/-1 on the "
             "back flank (+-3 for Cai's third pair), 0 separated, 9 wedged (pairs from the stiffness model's zones)",
             type="Integer"),
+        loss_output("tooth friction plus contact damping: the work of the damping part F - k p of the mesh "
+                    "force and of the friction torques, each held over a step, along the motion"),
     ],
-    cls=GearMesh,
-    bonds=(("tau_a", "w_a"), ("tau_b", "w_b")),
+    kernel=sys.modules[__name__],
+    bonds=FLANGE_BONDS,
+    cross_checks=CROSS_CHECKS,
 )

@@ -49,13 +49,14 @@ from __future__ import annotations
 
 import math
 
-from ..ports import ParameterError
+from ..kernel import kernel
 from ..units import DEG
-
-TWO_PI = 2.0 * math.pi
 from .geometry import axial_contact_ratio
 
+TWO_PI = 2.0 * math.pi
+
 CONSTANT, RECTANGULAR, CAI, FOURIER, TABLE = 0, 1, 2, 3, 4
+MODELS = {"constant": CONSTANT, "rectangular": RECTANGULAR, "cai": CAI, "fourier": FOURIER, "table": TABLE}
 N_HARMONICS = 4
 
 # Seed 004 Table 1: gear pair -> (r_p/r_c, unloaded gear inertia kg.m2, width m,
@@ -89,12 +90,13 @@ def rectangular_mean(k_s, k_d, eps_alpha):
     return k_s * (2.0 - eps_alpha) + k_d * (eps_alpha - 1.0)
 
 
+@kernel
 def cai_single_pair(v, eps, eps_alpha, C_a):
     """Eq. (5) divided by k_p, with v = X / X_z; zero outside the contact length."""
     if v < 0.0 or v > eps:
         return 0.0
     z = (v - 0.5 * eps) / (1.125 * eps_alpha)
-    return math.exp(C_a * abs(z) ** 3)
+    return math.exp(C_a * math.pow(abs(z), 3.0))  # math.pow: libm pow in CPython and in numba alike
 
 
 def cai_integral(eps, eps_alpha, C_a, n=2000):
@@ -106,82 +108,77 @@ def cai_integral(eps, eps_alpha, C_a, n=2000):
     return acc * hstep / 3.0
 
 
-class MeshStiffness:
-    """k(s) and the number of tooth pairs in contact n(s) for one model."""
+def parse_table(text):
+    """'k0, k1, ...' (commas, semicolons or spaces) -> list of floats; ValueError if not numbers."""
+    return [float(v) for v in text.replace(";", ",").replace(" ", ",").split(",") if v.strip()]
 
-    def __init__(self, model, k, k_s, k_d, eps_alpha, eps, C_a, k_p, block="GearMesh", harmonics=(), table=""):
-        self.model = model
-        if model == TABLE:
-            try:
-                values = [float(v) for v in table.replace(";", ",").replace(" ", ",").split(",") if v.strip()]
-            except ValueError:
-                raise ParameterError(block, "k_table", table, "numbers separated by commas or spaces") from None
-            if len(values) < 2 or min(values) <= 0.0 or any(v != v or v in (float("inf"),) for v in values):
-                raise ParameterError(block, "k_table", table, "at least two finite stiffness values > 0 N/m")
-            self.table = values
-            self.k_mean = sum(values) / len(values)  # mean of the linear interpolant over a period
-            return
-        if model == CONSTANT:
-            self.k_mean = k
-        elif model == FOURIER:
-            self.k_mean = k
-            self.harmonics = [(n, c, s_) for n, (c, s_) in enumerate(harmonics, start=1) if c or s_]
-            low = min(self(i / 720.0) for i in range(720))
-            if low <= 0.0:
-                raise ParameterError(block, "kc1..ks4", low, "harmonics that keep k(s) > 0 N/m over the mesh period")
-        elif model == RECTANGULAR:
-            if not (1.0 <= eps_alpha < 2.0):
-                raise ParameterError(block, "eps_alpha", eps_alpha,
-                                     "[1, 2) for the single/double-tooth (rectangular) stiffness")
-            self.eps_alpha = eps_alpha
-            self.k_s, self.k_d = k_s, k_d
-            self.k_mean = rectangular_mean(k_s, k_d, eps_alpha)
-        elif model == CAI:
-            if not (1.0 < eps < 3.0):
-                raise ParameterError(block, "eps", eps, "(1, 3): range of Cai's formula, seed 004 eq. (5)")
-            if not (1.0 <= eps_alpha <= eps):
-                raise ParameterError(block, "eps_alpha", eps_alpha, f"[1, eps = {eps!r}]")
-            if C_a > 0.0:
-                raise ParameterError(block, "C_a", C_a, "(-inf, 0]: the single-pair stiffness peaks at mid-contact")
-            self.eps, self.eps_alpha, self.C_a = eps, eps_alpha, C_a
-            self.n_pairs = int(math.ceil(eps))
-            integral = cai_integral(eps, eps_alpha, C_a)
-            if k_p > 0.0:
-                self.k_p = k_p
-                self.k_mean = k_p * integral
-            else:
-                self.k_p = k / integral  # calibrated to the mean stiffness k
-                self.k_mean = k
+
+def prepare(model, k, k_s, k_d, eps_alpha, eps, C_a, k_p, harmonics=(0.0,) * 8, table=""):
+    """The stiffness law's constants, once per block (the ranges were checked by the BlockSpec):
+    (model, k_mean, k_s, k_d, eps_alpha, eps, C_a, k_p, n_pairs, harmonics, table)."""
+    values = (0.0,)
+    n_pairs = 0
+    if model == TABLE:
+        values = tuple(parse_table(table))
+        k_mean = sum(values) / len(values)  # mean of the linear interpolant over a period
+    elif model == RECTANGULAR:
+        k_mean = rectangular_mean(k_s, k_d, eps_alpha)
+    elif model == CAI:
+        n_pairs = int(math.ceil(eps))
+        integral = cai_integral(eps, eps_alpha, C_a)
+        if k_p > 0.0:
+            k_mean = k_p * integral
         else:
-            raise ParameterError(block, "k_model", model, "0 constant, 1 rectangular, 2 Cai helical, 3 Fourier, 4 table")
+            k_p = k / integral  # calibrated to the mean stiffness k
+            k_mean = k
+    else:  # CONSTANT, FOURIER: k is the mean
+        k_mean = k
+    return (model, k_mean, k_s, k_d, eps_alpha, eps, C_a, k_p, n_pairs, tuple(harmonics), values)
 
-    def __call__(self, s):
-        """Stiffness at mesh position s in [0, 1)."""
-        m = self.model
-        if m == CONSTANT:
-            return self.k_mean
-        if m == RECTANGULAR:
-            return self.k_d if s < self.eps_alpha - 1.0 else self.k_s
-        if m == TABLE:
-            n = len(self.table)
-            v = s * n
-            i = int(v) % n
-            f = v - int(v)
-            return self.table[i] + f * (self.table[(i + 1) % n] - self.table[i])
-        if m == FOURIER:
-            k = self.k_mean
-            for n, c, s_ in self.harmonics:
+
+@kernel
+def stiffness(K, s):
+    """Mesh stiffness at mesh position s in [0, 1)."""
+    model, k_mean, k_s, k_d, eps_alpha, eps, C_a, k_p, n_pairs, harmonics, table = K
+    if model == CONSTANT:
+        return k_mean
+    if model == RECTANGULAR:
+        return k_d if s < eps_alpha - 1.0 else k_s
+    if model == TABLE:
+        n = len(table)
+        v = s * n
+        i = int(v) % n
+        f = v - int(v)
+        return table[i] + f * (table[(i + 1) % n] - table[i])
+    if model == FOURIER:
+        k = k_mean
+        for n in range(1, N_HARMONICS + 1):
+            c, s_ = harmonics[2 * n - 2], harmonics[2 * n - 1]
+            if c != 0.0 or s_ != 0.0:
                 a = TWO_PI * n * s
                 k += c * math.cos(a) + s_ * math.sin(a)
-            return k
-        total = 0.0
-        for i in range(self.n_pairs):
-            total += cai_single_pair(i + s, self.eps, self.eps_alpha, self.C_a)
-        return self.k_p * total
+        return k
+    total = 0.0
+    for i in range(n_pairs):
+        total += cai_single_pair(i + s, eps, eps_alpha, C_a)
+    return k_p * total
 
-    def pairs_in_contact(self, s):
-        if self.model == RECTANGULAR:
-            return 2 if s < self.eps_alpha - 1.0 else 1
-        if self.model == CAI:
-            return sum(1 for i in range(self.n_pairs) if i + s <= self.eps)
-        return 1
+
+@kernel
+def pairs_in_contact(K, s):
+    """Tooth pairs in contact at s (1 for the models that do not resolve pairs)."""
+    model, eps_alpha, eps, n_pairs = K[0], K[4], K[5], K[8]
+    if model == RECTANGULAR:
+        return 2 if s < eps_alpha - 1.0 else 1
+    if model == CAI:
+        n = 0
+        for i in range(n_pairs):
+            if i + s <= eps:
+                n += 1
+        return n
+    return 1
+
+
+def lowest(K, n=720):
+    """The smallest stiffness over one period, sampled at n points (the Fourier check)."""
+    return min(stiffness(K, i / n) for i in range(n))

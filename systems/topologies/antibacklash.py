@@ -67,10 +67,10 @@ DEFAULTS = {
 }
 
 RECORD = ["g1.w", "g2.w", "g3.w", "g1.a", "mesh12.x", "mesh12.F", "mesh12.x_dot", "mesh13.x", "mesh13.F",
-          "mesh13.x_dot", "spring.T23", "spring.x_tor", "mesh12.k_mesh", "mesh13.k_mesh"]
+          "mesh13.x_dot", "spring.tau", "spring.x_tor", "mesh12.k_mesh", "mesh13.k_mesh"]
 
 PLOTS = {
-    "time": ["g1.w", "g2.w", "mesh12.F", "mesh13.F", "spring.T23", "spring.x_tor"],
+    "time": ["g1.w", "g2.w", "mesh12.F", "mesh13.F", "spring.tau", "spring.x_tor"],
     "dte": ["mesh12.x", "mesh13.x", "spring.x_tor"],
     "phase": ("mesh12.x", "mesh12.x_dot"),
     "spectrum": ["mesh12.x", "mesh13.x", "g1.a"],
@@ -131,5 +131,5 @@ def metrics(results, system) -> dict:
     for label, name in (("x1", "mesh12.x"), ("x2", "mesh13.x")):
         x = r[name]
         out[f"fraction_separated_{label}"] = float(((x > -b / 2) & (x < b / 2)).mean())
-    out["mean_T23_N_m"] = float(r["spring.T23"].mean())
+    out["mean_T23_N_m"] = float(r["spring.tau"].mean())
     return out

@@ -56,7 +56,7 @@ DEFAULTS = {
     "t_settle": (1.0, "s", "metrics use t >= t_settle"),
 }
 
-RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "gear.a", "clutch.dtheta",
+RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "gear.a", "clutch.phi_rel",
           "clutch.tau", "clutch.H", "clutch.E_diss", "mesh.x", "mesh.x_dot", "mesh.F", "mesh.k_mesh",
           "engine.tau", "shaft.phi", "gear.phi"]
 
@@ -120,8 +120,9 @@ def metrics(results, system) -> dict:
         "RI": rattle_index(r["gear.a"], r["flywheel.a"]),
         "rms_gear_a_rad_s2": rms(r["gear.a"]),
         "rms_flywheel_a_rad_s2": rms(r["flywheel.a"]),
-        "clutch_dtheta_mean_deg": float(r["clutch.dtheta"].mean() / DEG),
-        "clutch_dtheta_range_deg": [float(r["clutch.dtheta"].min() / DEG), float(r["clutch.dtheta"].max() / DEG)],
+        # seed 004's Delta-theta = phi_a - phi_b (flywheel ahead of the hub in drive) = -phi_rel
+        "clutch_dtheta_mean_deg": float(-r["clutch.phi_rel"].mean() / DEG),
+        "clutch_dtheta_range_deg": [float(-r["clutch.phi_rel"].max() / DEG), float(-r["clutch.phi_rel"].min() / DEG)],
         "rms_dte_m": rms(x),
         "fraction_separated": float(((x > -b / 2) & (x < b / 2)).mean()),
         "fraction_back_flank": float((x <= -b / 2).mean()),
@@ -130,7 +131,7 @@ def metrics(results, system) -> dict:
 
 
 PLOTS = {
-    "time": ["engine.tau", "flywheel.w", "shaft.w", "gear.w", "clutch.dtheta", "mesh.F", "gear.a"],
+    "time": ["engine.tau", "flywheel.w", "shaft.w", "gear.w", "clutch.phi_rel", "mesh.F", "gear.a"],
     "dte": ["mesh.x"],
     "phase": ("mesh.x", "mesh.x_dot"),
     "spectrum": ["gear.a", "flywheel.a", "mesh.F"],

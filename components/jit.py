@@ -1,0 +1,86 @@
+"""The kernels compiled by numba's nopython mode, unchanged (numba is needed only here).
+
+    from components.jit import compiled
+    evaluate = compiled(SPECS["GearMesh"].kernel.evaluate)
+    y, z = evaluate(P, S, t, u)            # the same numbers as the interpreted call
+
+Each components module that holds kernels gets a shadow module whose kernel functions are
+numba dispatchers built from the same code objects, with globals in which every kernel and
+every shadowed module is its compiled twin; a kernel's calls to other kernels (directly or as
+module attributes such as st.stiffness) therefore resolve to compiled code.  The original
+functions and modules are left as they are, so the FMU wrapper and the monolithic reference
+are untouched.
+
+cache=True keeps the machine code on disk between processes, in a folder named by a hash of
+every components source file: numba keys its cache on the caller's own file only, so a kernel
+that inlined a callee would otherwise keep the callee's old code after the callee changed.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import types
+from pathlib import Path
+
+from .kernel import KERNELS
+
+_SHADOWS: dict = {}
+_TWINS: dict = {}
+
+
+def source_hash() -> str:
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_dir() -> Path:
+    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    return base / "backlash-fmu" / "numba" / source_hash()
+
+
+def _build(cache):
+    import numba
+
+    if cache:
+        numba.config.CACHE_DIR = str(cache_dir())
+
+    originals = {id(f): f for f in KERNELS.values()}
+    modules = {f.__module__ for f in KERNELS.values()}
+    for name in modules:
+        _SHADOWS[name] = types.ModuleType(name + "__jit")
+    for name, shadow in _SHADOWS.items():
+        ns = shadow.__dict__
+        ns.update({k: v for k, v in vars(sys.modules[name]).items() if k not in ("__name__", "__spec__", "__loader__")})
+        ns["__name__"] = name  # numba's cache is keyed on the module and the source file
+    for name, shadow in _SHADOWS.items():
+        ns = shadow.__dict__
+        for key, value in list(ns.items()):
+            if id(value) in originals:
+                continue  # replaced below, once every twin exists
+            if isinstance(value, types.ModuleType) and value.__name__ in _SHADOWS:
+                ns[key] = _SHADOWS[value.__name__]
+    for f in KERNELS.values():
+        ns = _SHADOWS[f.__module__].__dict__
+        copy = types.FunctionType(f.__code__, ns, f.__name__, f.__defaults__, f.__closure__)
+        copy.__qualname__, copy.__module__ = f.__qualname__, f.__module__
+        _TWINS[id(f)] = numba.njit(cache=cache)(copy)
+    for shadow in _SHADOWS.values():
+        ns = shadow.__dict__
+        for key, value in list(ns.items()):
+            if id(value) in _TWINS:
+                ns[key] = _TWINS[id(value)]
+
+
+def compiled(f, cache=True):
+    """The numba twin of kernel function f (compiled on its first call)."""
+    if not _TWINS:
+        _build(cache)
+    try:
+        return _TWINS[id(f)]
+    except KeyError:
+        raise KeyError(f"{f.__module__}.{f.__qualname__} is not a kernel (components.kernel.kernel)") from None

@@ -1,0 +1,31 @@
+"""The per-step physics of every block is a set of kernel functions.
+
+A kernel function is a plain module-level function of numbers and tuples of numbers: the
+block's prepared parameters P, its memory S, the time, the step and the inputs u.  It builds no
+objects, looks nothing up by name and calls only other kernel functions and `math`, so that
+
+* the FMU wrapper runs it as it is, with the standard library only;
+* the monolithic reference calls the very same functions;
+* numba's nopython mode compiles it unchanged (components.jit), for the compiled engine.
+
+A block module provides, beside its BlockSpec:
+
+    prepare(params: dict) -> P        once, in Python: derived constants, grouped by the part that uses them
+    initial(P) -> S                   the memory at the start (a tuple of floats; () for none)
+    start(P, S, t, u) -> S            once, with the first inputs (e.g. the clutch's first angle)
+    evaluate(P, S, t, u) -> (y, z)    outputs y in the spec's order, and z what update needs
+    update(P, S, t, h, u, y, z) -> S  commit the memory at the end of a step from t with step h
+    has_memory(P) -> bool             whether S holds memory besides the motion states an integrator owns
+                                      (the monolithic path commits it per accepted step)
+
+`@kernel` only records a function, so that components.jit can find every function a kernel may
+call; it does not change it.
+"""
+from __future__ import annotations
+
+KERNELS: dict = {}
+
+
+def kernel(f):
+    KERNELS[f"{f.__module__}.{f.__qualname__}"] = f
+    return f

@@ -1,0 +1,78 @@
+"""Flanks and gap: where the teeth are relative to each other.
+
+    e     = e0 + e1 sin(z_a phi_a + e_phase)              static transmission error
+    x     = rb_a phi_a - rb_b phi_b - e                   dynamic transmission error (line of action)
+    s     = frac(z_a phi_a / 2 pi + s0)                   mesh position, in mesh periods
+    b(da) = b + 2 rb_sum (inv alpha' - inv alpha) b_sign  seed 003 eq. (2)-(3), cos alpha' = rb_sum / (a + da)
+    p_d   = x - b/2   (drive flank),   p_b = -x - b/2   (back flank)
+
+Both penetrations are positive only when the backlash is negative (tooth wedging, seed 002
+Fig. 8).  The back flank's place in its own mesh period, seed 002 eq. (5)/(7) in mesh-angle form,
+is s* = 2 s_P - s + theta_back z_a / (2 pi) (components.mesh.mesh explains the terms).
+"""
+from __future__ import annotations
+
+import math
+
+from ..kernel import kernel
+from .geometry import inv
+
+TWO_PI = 2.0 * math.pi
+GAP, DRIVE, BACK, WEDGED = 0, 1, -1, 2  # contact side
+
+
+@kernel
+def mesh_position(z_a, s0, phi_a):
+    v = z_a * phi_a / TWO_PI + s0
+    return v - math.floor(v)
+
+
+@kernel
+def kinematics(kin, phi_a, w_a, phi_b, w_b):
+    """(x, x_dot, s) from the flange states; kin = (z_a, rb_a, rb_b, s0, e0, e1, e_phase)."""
+    z_a, rb_a, rb_b, s0, e0, e1, e_phase = kin
+    arg = z_a * phi_a + e_phase
+    e = e0 + e1 * math.sin(arg)
+    e_dot = e1 * math.cos(arg) * z_a * w_a
+    x = rb_a * phi_a - rb_b * phi_b - e
+    x_dot = rb_a * w_a - rb_b * w_b - e_dot
+    return x, x_dot, mesh_position(z_a, s0, phi_a)
+
+
+@kernel
+def half_backlash(gap, da):
+    """b(da)/2 on the line of action; gap = (b/2, rb_sum, b_sign, a_nominal, inv alpha).  An
+    increase da of the centre distance opens an external pair's gap (first order 2 da sin alpha)
+    and closes an internal one's (b_sign = -1).  NaN where a + da does not exceed rb_sum."""
+    half_b, rb_sum, b_sign, a_nominal, inv_alpha = gap
+    if da == 0.0:
+        return half_b
+    c = rb_sum / (a_nominal + da)
+    if not (0.0 < c < 1.0):
+        return math.nan
+    return 0.5 * (2.0 * half_b + b_sign * 2.0 * rb_sum * (inv(math.acos(c)) - inv_alpha))
+
+
+@kernel
+def back_position(back_offset, s):
+    """s* of the back flank (seed 002 mirror relation), in [0, 1)."""
+    sb = back_offset - s
+    return sb - math.floor(sb)
+
+
+@kernel
+def side_of(p_d, p_b):
+    if p_d > 0.0:
+        return WEDGED if p_b > 0.0 else DRIVE
+    return BACK if p_b > 0.0 else GAP
+
+
+@kernel
+def meshing_state(side, pairs):
+    """Seed 001's five meshing states: +-1 single tooth, +-2 double tooth (+-3 a third Cai pair),
+    0 separated; 9 wedged (both flanks in contact, not one of seed 001's states)."""
+    if side == GAP:
+        return 0
+    if side == WEDGED:
+        return 9
+    return side * pairs
