@@ -105,6 +105,7 @@ def _drop(load, contact, h=2e-8, **params):
     assert touched and side == 0
     v_out = -(RB_A * ja.get("w") - RB_B * jb.get("w"))
     m_e = 1.0 / (RB_A**2 / J_a + RB_B**2 / J_b)
+    _drop.E_diss = mesh.get("E_diss")  # read by the energy test; the other callers ignore it
     return v, v_out, F_min, m_e
 
 
@@ -128,6 +129,17 @@ def test_hunt_crossley_restitution(load):
     assert e == pytest.approx(e_ode, abs=2e-3)
     assert e == pytest.approx(1 - gamma * v, abs=3e-3)  # Hunt & Crossley's first-order prediction
     assert F_min >= 0.0
+
+
+@pytest.mark.parametrize("contact, params", [(0, {"c": 2000.0}), (1, {"gamma": 1.0}), (2, {"ce": 0.6})],
+                         ids=["viscous", "hunt_crossley", "johnson"])
+def test_dissipated_energy_equals_the_kinetic_energy_lost_in_an_impact(load, contact, params):
+    """Conservation of energy: once the teeth have parted, the relative motion has lost
+    m_e (v_in^2 - v_out^2) / 2, and the mesh must report exactly that as E_diss (no friction)."""
+    v, v_out, _, m_e = _drop(load, contact, **params)
+    lost = 0.5 * m_e * (v * v - v_out * v_out)
+    assert lost > 0.05 * 0.5 * m_e * v * v  # a real loss, not a rounding error
+    assert _drop.E_diss == pytest.approx(lost, rel=2e-3)
 
 
 def test_viscous_contact_never_pulls(load):

@@ -1,0 +1,55 @@
+"""The block declarations: laws chosen by name with the codes kept, rules between parameters
+checked where the ranges are, and values that are not numbers refused."""
+from __future__ import annotations
+
+import pytest
+
+from components.catalog import SPECS
+from components.ports import CrossCheckError, ParameterError
+
+
+@pytest.mark.parametrize("param, name, code", [("k_model", "cai", 2), ("k_model", "table", 4),
+                                               ("contact", "hunt_crossley", 1), ("contact", "johnson", 2),
+                                               ("mu_model", "dowson", 2), ("k_back", "mirror", 1),
+                                               ("internal", "internal", 1)])
+def test_laws_by_name_and_by_code(param, name, code):
+    spec = SPECS["GearMesh"]
+    extra = {"internal": {"z_b": 84}, "k_model": {"k_table": "1e8, 2e8"}}.get(param, {})
+    assert spec.checked({param: name, **extra})[param] == code
+    assert spec.checked({param: code, **extra})[param] == code
+
+
+def test_an_unknown_law_names_the_choices():
+    with pytest.raises(ParameterError) as e:
+        SPECS["GearMesh"].checked({"contact": "hertz"})
+    assert "GearMesh" in str(e.value) and "contact" in str(e.value) and "'johnson' (2)" in str(e.value)
+
+
+def test_clutch_rule_names_both_parameters():
+    with pytest.raises(CrossCheckError) as e:
+        SPECS["Clutch"].checked({"H1": 2.0})
+    msg = str(e.value)
+    assert "\n" not in msg
+    assert msg.startswith("Clutch: parameter H2 = 1.0") and "H1 = 2.0" in msg and "H2 >= H1" in msg
+
+
+@pytest.mark.parametrize("params, name", [
+    ({"internal": 1, "z_a": 40, "z_b": 20}, "z_b"),
+    ({"zeta": 0.1}, "J_a"),
+    ({"k_model": "rectangular", "eps_alpha": 2.2}, "eps_alpha"),
+    ({"k_model": "cai", "eps": 2.5, "eps_alpha": 2.7}, "eps_alpha"),
+    ({"k_model": "fourier", "k": 1e8, "kc1": 2e8}, "kc1"),
+    ({"k_model": "table", "k_table": "1e8, -1"}, "k_table"),
+    ({"k_back": 1, "ra_a": 0.02}, "ra_a"),  # z_a = 20, m = 3 mm: base radius 28.2 mm
+    ({"mu_model": 1, "internal": 1, "z_b": 84}, "mu_model"),
+])
+def test_mesh_rules(params, name):
+    with pytest.raises(CrossCheckError) as e:
+        SPECS["GearMesh"].checked(params)
+    assert e.value.name == name and f"parameter {name} =" in str(e.value)
+
+
+@pytest.mark.parametrize("value", [True, "abc", None, [1.0]])
+def test_values_that_are_not_numbers_are_refused(value):
+    with pytest.raises(ParameterError):
+        SPECS["Inertia"].checked({"J": value})
