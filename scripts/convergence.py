@@ -17,9 +17,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from systems.cosim import run_cosim  # noqa: E402
-from systems.metrics import rms  # noqa: E402
-from systems.monolithic import run_monolithic  # noqa: E402
+from systems.engines.cosim import run_cosim  # noqa: E402
+from systems.analysis.metrics import rms  # noqa: E402
+from systems.engines.monolithic import run_monolithic  # noqa: E402
 from systems.topologies import driveline  # noqa: E402
 
 

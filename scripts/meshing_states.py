@@ -17,8 +17,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from systems.cosim import run_cosim  # noqa: E402
-from systems.meshing import natural_frequency, internal_pair, poincare, state_fractions  # noqa: E402
+from systems.engines.cosim import run_cosim  # noqa: E402
+from systems.topologies.internal_pair import natural_frequency, internal_pair, poincare, state_fractions  # noqa: E402
 
 LABELS = {2: "double tooth, drive", 1: "single tooth, drive", 0: "separated", -1: "single tooth, back",
           -2: "double tooth, back"}

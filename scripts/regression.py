@@ -20,8 +20,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from systems.compare import compare, summarize  # noqa: E402
-from systems.regression import RENAMED, cases  # noqa: E402
+from systems.analysis.compare import compare, summarize  # noqa: E402
+from systems.analysis.regression import RENAMED, cases  # noqa: E402
 
 DEFAULT_DEST = REPO / "tests" / "reference"
 def main(argv=None):

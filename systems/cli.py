@@ -19,8 +19,8 @@ import sys
 from pathlib import Path
 
 from . import topologies
-from .cosim import RunFailed, run_cosim
-from .description import System, SystemError_
+from .engines.cosim import RunFailed, run_cosim
+from .model import System, SystemError_
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -73,7 +73,7 @@ def write_outputs(results, system, out: Path, plots=True):
         mod = topologies.get(system.kind)
         summary["metrics"] = mod.metrics(results, system)
         if plots and len(results.time) > 8:
-            from . import plots as pl
+            from .analysis import plots as pl
 
             spec = getattr(mod, "PLOTS", {})
             b = system.info.get("backlash")
@@ -136,16 +136,16 @@ def main(argv=None):
     ensure_fmus(args.fmus, system)
     system.to_toml(out / "system.toml")
     if args.export_ssp:
-        from .ssp import export_ssp
+        from .exchange.ssp import export_ssp
 
         print(f"wrote {export_ssp(system, args.fmus, args.export_ssp)}")
     if args.export_fmu:
-        from .container import export_container
+        from .exchange.container import export_container
 
         print(f"wrote {export_container(system, args.fmus, args.export_fmu)}")
     try:
         if args.engine == "libcosim":
-            from .libcosim import run_libcosim
+            from .engines.libcosim import run_libcosim
 
             results = run_libcosim(system, args.fmus)
             results.write(out / "results.csv")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from components.fmi.build import build
-from systems.fmu import Fmu
+from systems.engines.fmu import Fmu
 
 
 @pytest.fixture(scope="session")

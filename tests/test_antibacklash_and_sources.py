@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from components.units import NMM
-from systems.master import Master
+from systems.engines.master import Master
 
 
 def test_antibacklash_spring_preload_and_slope(load):

@@ -13,7 +13,7 @@ import pytest
 from fmpy import read_model_description
 
 from components.catalog import SPECS
-from systems.fmu import Fmu
+from systems.engines.fmu import Fmu
 
 HOST_SOURCE = Path(__file__).parent / "c_host" / "host.c"
 

@@ -12,9 +12,9 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from systems.container import export_container
-from systems.cosim import run_cosim
-from systems.fmu import Fmu
+from systems.exchange.container import export_container
+from systems.engines.cosim import run_cosim
+from systems.engines.fmu import Fmu
 from systems.topologies import driveline
 
 sys.path.insert(0, str(Path(__file__).parent))

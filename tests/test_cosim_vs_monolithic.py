@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from systems.cosim import run_cosim
-from systems.metrics import odte, rms
-from systems.monolithic import run_monolithic
+from systems.engines.cosim import run_cosim
+from systems.analysis.metrics import odte, rms
+from systems.engines.monolithic import run_monolithic
 from systems.topologies import antibacklash, driveline, powersplit
 
 
@@ -52,8 +52,8 @@ def _run_jacobi(system, fmu_dir, port, initial_transfer=True):
     """Our FMUs under a Jacobi master (step all, then transfer all), as libcosim runs them.
     initial_transfer=False leaves every input at its start value for the first step, as
     fmpy.ssp.simulate_ssp does."""
-    from systems.cosim import load_system
-    from systems.master import Master
+    from systems.engines.cosim import load_system
+    from systems.engines.master import Master
 
     fmus, conns = load_system(system, fmu_dir)
     master = Master(fmus, conns)

@@ -25,7 +25,7 @@ CASES = [
 
 SCRIPT = textwrap.dedent('''
     import json, math, sys
-    from systems.fmu import Fmu, FmuError
+    from systems.engines.fmu import Fmu, FmuError
     fmu_dir, cases = sys.argv[1], json.loads(sys.argv[2])
     results = []
     for block, params, _, _ in cases:
@@ -65,7 +65,7 @@ def test_bad_parameters_give_fmi2error_and_the_host_survives(fmu_dir):
 
 
 def test_nan_input_is_reported_at_the_output(load):
-    from systems.fmu import FmuError
+    from systems.engines.fmu import FmuError
 
     sp = load("SpringDamper", c=1e3)
     sp.set(phi_a=float("nan"))

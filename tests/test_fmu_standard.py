@@ -8,7 +8,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from components.catalog import SPECS
-from systems.fmu import Fmu
+from systems.engines.fmu import Fmu
 
 NAMES = sorted(SPECS)
 

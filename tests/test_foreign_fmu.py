@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from fmpy.validation import validate_fmu
 
-from systems.fmu import Fmu, FmuError
+from systems.engines.fmu import Fmu, FmuError
 
 sys.path.insert(0, str(Path(__file__).parent / "foreign"))
 from foreign_spring import build_foreign_spring  # noqa: E402

@@ -8,7 +8,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from components.mesh.stiffness import SEED004_TABLE1, seed004_pair
-from systems.master import Master
+from systems.engines.master import Master
 
 RB_A, RB_B = 0.03, 0.06
 
@@ -262,7 +262,7 @@ def test_fourier_stiffness_over_a_mesh_period(load):
 
 
 def test_fourier_stiffness_must_stay_positive(fmu_dir):
-    from systems.fmu import Fmu, FmuError
+    from systems.engines.fmu import Fmu, FmuError
 
     f = Fmu(fmu_dir / "GearMesh.fmu", "bad")
     try:
@@ -282,8 +282,8 @@ def test_table_stiffness_from_measured_data(load, tmp_path, fmu_dir):
     ref = np.interp(s, np.arange(len(samples) + 1) / len(samples), samples + samples[:1])
     np.testing.assert_allclose(k, ref, rtol=1e-12)
 
-    from systems.description import System
-    from systems.ssp import export_ssp, import_ssp
+    from systems.model import System
+    from systems.exchange.ssp import export_ssp, import_ssp
 
     sys_ = System("t", {"m": {"type": "GearMesh", "params": {"k_model": 4, "k_table": "1e8 2e8 3e8"}},
                         "a": {"type": "Inertia", "params": {}}, "b": {"type": "Inertia", "params": {}}},
@@ -295,7 +295,7 @@ def test_table_stiffness_from_measured_data(load, tmp_path, fmu_dir):
 
 @pytest.mark.parametrize("table", ["", "1e8", "1e8, -2e8", "1e8, abc"])
 def test_bad_table_is_an_initialization_error(fmu_dir, table):
-    from systems.fmu import Fmu, FmuError
+    from systems.engines.fmu import Fmu, FmuError
 
     f = Fmu(fmu_dir / "GearMesh.fmu", "bad")
     try:

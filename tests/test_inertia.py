@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from systems.master import Master
+from systems.engines.master import Master
 
 
 def test_constant_torque_is_exact_with_fixed_and_variable_steps(load):

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from systems.cosim import run_cosim
-from systems.libcosim import run_libcosim
-from systems.metrics import rms
+from systems.engines.cosim import run_cosim
+from systems.engines.libcosim import run_libcosim
+from systems.analysis.metrics import rms
 from systems.topologies import driveline
 
 sys.path.insert(0, str(Path(__file__).parent))

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from systems.cosim import run_cosim
-from systems.meshing import EPS, internal_pair, natural_frequency, poincare, state_fractions
+from systems.engines.cosim import run_cosim
+from systems.topologies.internal_pair import EPS, internal_pair, natural_frequency, poincare, state_fractions
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from systems.compare import compare
-from systems.regression import RENAMED, cases
+from systems.analysis.compare import compare
+from systems.analysis.regression import RENAMED, cases
 
 REFERENCE = Path(__file__).parent / "reference"
 CASES = cases()

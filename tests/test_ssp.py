@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from fmpy.ssp.simulation import simulate_ssp
 
-from systems.cosim import run_cosim
-from systems.libcosim import run_libcosim
-from systems.metrics import rms
-from systems.ssp import export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
+from systems.engines.cosim import run_cosim
+from systems.engines.libcosim import run_libcosim
+from systems.analysis.metrics import rms
+from systems.exchange.ssp import export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
 from systems.topologies import driveline
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -58,7 +58,7 @@ def test_round_trip_into_our_layer(archive, fmu_dir, tmp_path):
     a, b = run_cosim(system, fmu_dir), run_cosim(back, fmu_dir)
     for n in a.names:
         np.testing.assert_array_equal(a[n], b[n], err_msg=n)
-    from systems.monolithic import run_monolithic
+    from systems.engines.monolithic import run_monolithic
 
     short = back.copy()
     short.stop, short.record = 0.002, ["flywheel.w"]

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from systems.cosim import RunFailed, run_cosim
-from systems.description import System, SystemError_
-from systems.results import Results
+from systems.engines.cosim import RunFailed, run_cosim
+from systems.model import System, SystemError_
+from systems.analysis.results import Results
 from systems.topologies import driveline
 
 sys.path.insert(0, str(Path(__file__).parent / "foreign"))
@@ -157,7 +157,7 @@ def test_cli_writes_a_run_folder(tmp_path, fmu_dir):
     assert res.time[-1] == pytest.approx(0.05) and res.units["mesh.x"] == "m"
     from fmpy.validation import validate_fmu
 
-    from systems.ssp import validate_ssp
+    from systems.exchange.ssp import validate_ssp
 
     validate_ssp(out / "d.ssp")
     assert validate_fmu(str(out / "d.fmu")) == []

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from components.units import DEG
-from systems.cosim import run_cosim
+from systems.engines.cosim import run_cosim
 from systems.topologies import antibacklash, driveline, powersplit
 
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from systems.master import Master
+from systems.engines.master import Master
 
 J1, J2, C = 2e-3, 5e-3, 4e4
 OMEGA = math.sqrt(C * (1 / J1 + 1 / J2))  # rad/s, free-free torsional mode

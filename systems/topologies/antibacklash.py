@@ -31,7 +31,7 @@ from components.mesh.contact import equivalent_mass
 from components.mesh.geometry import base_radius, transverse_contact_ratio
 from components.units import DEG, NMM
 
-from ..description import System
+from ..model import System
 from . import resolve, steady
 
 RPM = 2 * math.pi / 60
@@ -120,7 +120,7 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from ..metrics import odte, rdte
+    from ..analysis.metrics import odte, rdte
 
     r = steady(results, system)
     out = {}

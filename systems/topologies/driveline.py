@@ -25,7 +25,7 @@ from components.mesh.geometry import transverse_pressure_angle
 from components.mesh.stiffness import SEED004_TABLE1
 from components.units import DEG
 
-from ..description import System
+from ..model import System
 from . import resolve, steady
 
 DEFAULTS = {
@@ -111,7 +111,7 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from ..metrics import rms, rattle_index
+    from ..analysis.metrics import rms, rattle_index
 
     r = steady(results, system)
     b = system.info["backlash"]

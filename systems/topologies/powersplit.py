@@ -35,7 +35,7 @@ import numpy as np
 from components.mesh.geometry import transverse_pressure_angle
 from components.units import DEG
 
-from ..description import System
+from ..model import System
 from . import resolve, steady
 
 RPM = 2 * math.pi / 60
@@ -152,7 +152,7 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from ..metrics import rms
+    from ..analysis.metrics import rms
 
     r = steady(results, system)
     rb6 = system.info["rb6"]

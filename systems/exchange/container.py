@@ -20,9 +20,9 @@ import tempfile
 import uuid
 from pathlib import Path
 
-from .cosim import load_system
-from .master import _dependencies
-from .plan import order
+from ..engines.cosim import load_system
+from ..engines.master import _dependencies
+from ..model import order
 
 
 def export_container(system, fmu_dir, path, parallel=False) -> Path:

@@ -21,8 +21,8 @@ import numpy as np
 
 from .fmu import Fmu, FmuError
 from .master import Master, StepFailed
-from .plan import Connection
-from .results import ResultWriter, Results
+from ..model import Connection
+from ..analysis.results import ResultWriter, Results
 
 
 class RunFailed(RuntimeError):

@@ -3,6 +3,11 @@ and four points of seed 001's internal-pair sweep.  Their results before a restr
 tests/reference (scripts/regression.py records and checks them; tests/test_regression.py runs them)."""
 from __future__ import annotations
 
+from ..engines.cosim import run_cosim
+from ..engines.monolithic import run_monolithic
+from ..topologies import get
+from ..topologies.internal_pair import internal_pair, natural_frequency
+
 # outputs renamed or re-signed since the references were recorded: old -> (new, factor)
 RENAMED: dict = {}
 
@@ -14,19 +19,16 @@ def cases():
     """name -> run(fmu_dir) -> Results."""
     def topology(name, engine):
         def run(fmu_dir):
-            from systems.topologies import get
-
             system = get(name).build()
             if engine == "fmu":
-                return _run_cosim()(system, fmu_dir)
-            return _run_monolithic()(system)
+                return run_cosim(system, fmu_dir)
+            return run_monolithic(system)
         return run
 
     def sweep(ratio):
         def run(fmu_dir):
-            internal_pair, natural_frequency = _meshing()
             system = internal_pair(ratio * natural_frequency(), periods=SWEEP_PERIODS)
-            return _run_cosim()(system, fmu_dir)
+            return run_cosim(system, fmu_dir)
         return run
 
     out = {}
@@ -36,29 +38,3 @@ def cases():
     for r in SWEEP_RATIOS:
         out[f"internal_pair-{r:g}"] = sweep(r)
     return out
-
-
-def _run_cosim():
-    try:
-        from systems.engines import run_cosim
-    except ImportError:
-        from systems.cosim import run_cosim
-    return run_cosim
-
-
-def _run_monolithic():
-    try:
-        from systems.engines import run_monolithic
-    except ImportError:
-        from systems.monolithic import run_monolithic
-    return run_monolithic
-
-
-def _meshing():
-    try:
-        from systems.topologies.internal_pair import internal_pair, natural_frequency
-    except ImportError:
-        from systems.meshing import internal_pair, natural_frequency
-    return internal_pair, natural_frequency
-
-

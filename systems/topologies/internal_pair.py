@@ -17,7 +17,7 @@ import numpy as np
 
 from components.mesh.geometry import base_radius, transverse_contact_ratio
 
-from .description import System
+from ..model import System
 
 Z_P, Z_G, M, ALPHA, WIDTH = 21, 84, 5e-3, 0.35, 50e-3  # seed 001 Table 1
 STUDY = {

@@ -37,7 +37,7 @@ import tomli_w
 from components.catalog import SPECS
 from components.ports import ParameterError
 
-from .plan import Connection
+from .scheduling import Connection
 
 
 class SystemError_(ValueError):

@@ -24,7 +24,7 @@ from lxml import etree
 from components.catalog import SPECS
 from components.units import UNITS
 
-from .description import Block, System
+from ..model import Block, System
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",

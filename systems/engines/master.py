@@ -21,7 +21,7 @@ import math
 from collections import defaultdict
 
 from .fmu import Fmu, FmuError
-from .plan import Connection, order
+from ..model import Connection, order
 
 
 class StepFailed(RuntimeError):

@@ -1,7 +1,7 @@
 """The monolithic reference: a System's equations integrated as one ODE with scipy.
 
 The same component classes the FMUs run (components/), the same connections
-and the same evaluation order (systems.plan), but the inertias' states are
+and the same evaluation order (systems.model.scheduling), but the inertias' states are
 advanced together by an error-controlled Runge-Kutta method (DOP853) at a
 tight tolerance instead of by fixed co-simulation steps.  This is the
 yardstick for the co-simulation.
@@ -18,8 +18,8 @@ from scipy.integrate import DOP853
 
 from components.catalog import SPECS
 
-from .plan import order
-from .results import Results
+from ..model import order
+from ..analysis.results import Results
 
 STATE_BLOCKS = ("Inertia",)
 

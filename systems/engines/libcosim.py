@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .results import Results
+from ..analysis.results import Results
 
 NS = 1_000_000_000
 
@@ -29,7 +29,7 @@ def _ns(seconds):
 
 
 def run_libcosim(system, fmu_dir, stop=None, ssp=None) -> Results:
-    """ssp: an SSP archive of the system (systems.ssp.export_ssp): libcosim then builds the
+    """ssp: an SSP archive of the system (systems.exchange.ssp.export_ssp): libcosim then builds the
     execution from the archive (its FMUs, connections and parameter bindings) instead of from
     the System; the System still says what to record and for how long."""
     from libcosimpy.CosimExecution import CosimExecution

@@ -1,0 +1,1 @@
+"""What runs a system: the FMU host, our fmpy master, the monolithic scipy reference, libcosim."""
