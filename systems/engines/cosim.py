@@ -21,7 +21,6 @@ import numpy as np
 
 from .fmu import Fmu, FmuError
 from .master import Master, StepFailed
-from ..model import Connection
 from ..analysis.results import ResultWriter, Results
 
 
@@ -76,10 +75,7 @@ def load_system(system, fmu_dir):
         for f in fmus.values():
             f.free()
         raise
-    b = system.blocks
-    conns = [Connection(c.src, b[c.src].variable(c.output), c.dst, b[c.dst].variable(c.input))
-             for c in system.connections]
-    return fmus, conns
+    return fmus, system.fmu_connections()
 
 
 def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None) -> Results:

@@ -1,5 +1,7 @@
 """What a system is: blocks, connections, their validation and the calling order."""
-from .scheduling import Connection, order
-from .system import Block, Port, System, SystemError_
+from .connection import Connection
+from .scheduling import order
+from .system import Block, Port, System
+from .validation import SystemError_, validate
 
-__all__ = ["Block", "Connection", "Port", "System", "SystemError_", "order"]
+__all__ = ["Block", "Connection", "Port", "System", "SystemError_", "order", "validate"]

@@ -35,17 +35,10 @@ from pathlib import Path
 import tomli_w
 
 from components.catalog import SPECS
-from components.ports import ParameterError
 
-from .scheduling import Connection
-
-
-class SystemError_(ValueError):
-    """Everything wrong with a system description, one problem per line."""
-
-    def __init__(self, system, problems):
-        self.problems = list(problems)
-        super().__init__(f"system {system!r} is not valid:\n  - " + "\n  - ".join(self.problems))
+from ..exchange.modeldescription import read
+from .connection import Connection
+from .validation import SystemError_, validate
 
 
 @dataclass
@@ -66,18 +59,6 @@ class Block:
 
     def variable(self, port: str) -> str:
         return self.map.get(port, port)
-
-
-def _fmu_ports(path: Path):
-    """name -> (causality, unit, has_start) of an FMU's variables."""
-    from fmpy import read_model_description
-
-    md = read_model_description(str(path), validate=False)
-    out = {}
-    for v in md.modelVariables:
-        unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
-        out[v.name] = (v.causality, unit, v.start is not None)
-    return out
 
 
 @dataclass
@@ -109,98 +90,27 @@ class System:
         """The block type's ports, resolved to the variables of the FMU that plays it."""
         b = self.blocks[name]
         spec = SPECS[b.type]
-        foreign = _fmu_ports(self.fmu_path(name, fmu_dir)) if b.fmu is not None else None
+        foreign = read(self.fmu_path(name, fmu_dir)).variables if b.fmu is not None else None
         ports = {}
         for v in spec.variables:
             var = b.variable(v.name)
             if foreign is None:
                 ports[v.name] = Port(v.name, var, v.kind, v.unit, v.start is not None)
             elif var in foreign:
-                caus, unit, has_start = foreign[var]
-                ports[v.name] = Port(v.name, var, caus, unit, has_start)
+                f = foreign[var]
+                ports[v.name] = Port(v.name, var, f.causality, f.unit, f.start is not None)
         return ports
 
-    # -- checks -------------------------------------------------------------------------
-    def validate(self, fmu_dir: Path | None = None):
-        problems = []
-        ports = {}
-        for name, b in self.blocks.items():
-            if b.type not in SPECS:
-                problems.append(f"block {name!r}: unknown type {b.type!r}; known: {', '.join(SPECS)}")
-                continue
-            if b.fmu is not None:
-                path = self.fmu_path(name, fmu_dir)
-                if not path.exists():
-                    problems.append(f"block {name!r}: FMU file {str(path)!r} does not exist")
-                    continue
-            try:
-                ports[name] = self.ports(name, fmu_dir)
-            except Exception as e:  # an unreadable FMU
-                problems.append(f"block {name!r}: cannot read {b.fmu!r}: {e}")
-                continue
-            spec = SPECS[b.type]
-            if b.fmu is not None:
-                for port in b.map:
-                    if port not in {v.name for v in spec.variables}:
-                        problems.append(f"block {name!r}: map names {port!r}, which is not a port of {b.type}")
-            for p in b.params:
-                if p not in {v.name for v in spec.parameters}:
-                    problems.append(f"block {name!r}: unknown parameter {p!r} of {b.type}; known: "
-                                    + ", ".join(v.name for v in spec.parameters))
-            if b.fmu is None:
-                try:
-                    spec.checked({k: v for k, v in b.params.items() if k in {x.name for x in spec.parameters}})
-                except ParameterError as e:
-                    problems.append(f"block {name!r}: {e}")
-        fed = {}
-        for c in self.connections:
-            ok = True
-            for block, port, kind in ((c.src, c.output, "output"), (c.dst, c.input, "input")):
-                if block not in self.blocks:
-                    problems.append(f"connection '{c}': unknown block {block!r}")
-                    ok = False
-                elif block in ports:
-                    p = ports[block].get(port)
-                    if p is None:
-                        problems.append(f"connection '{c}': {self._no_port(block, port)}")
-                        ok = False
-                    elif p.causality != kind:
-                        problems.append(f"connection '{c}': {block}.{port} is an {p.causality}, not an {kind}")
-                        ok = False
-                else:
-                    ok = False
-            if not ok:
-                continue
-            if (c.dst, c.input) in fed:
-                problems.append(f"input {c.dst}.{c.input} is fed twice: by '{fed[(c.dst, c.input)]}' and by '{c}'")
-            fed[(c.dst, c.input)] = c
-            u_src, u_dst = ports[c.src][c.output].unit, ports[c.dst][c.input].unit
-            if u_src and u_dst and u_src != u_dst:
-                problems.append(f"connection '{c}': unit mismatch, {u_src} -> {u_dst}")
-        for name, ps in ports.items():
-            for p in ps.values():
-                if p.causality == "input" and (name, p.name) not in fed and not p.has_default:
-                    problems.append(f"input {name}.{p.name} is not connected and has no default (start) value")
-        for r in self.record:
-            block, _, port = r.partition(".")
-            if block not in self.blocks:
-                problems.append(f"record {r!r}: unknown block {block!r}")
-            elif block in ports and port not in ports[block]:
-                problems.append(f"record {r!r}: {self._no_port(block, port)}")
-        for key in ("step", "stop"):
-            if not (getattr(self, key) > 0):
-                problems.append(f"{key} = {getattr(self, key)!r} must be > 0 s")
-        if self.output_interval is not None and self.output_interval < self.step:
-            problems.append(f"output_interval = {self.output_interval!r} s is shorter than the step {self.step!r} s")
-        if problems:
-            raise SystemError_(self.name, problems)
-        return self
+    def fmu_connections(self) -> list:
+        """The connections in the variable names of the FMUs that play the blocks (after each map)."""
+        b = self.blocks
+        return [Connection(c.src, b[c.src].variable(c.output), c.dst, b[c.dst].variable(c.input))
+                for c in self.connections]
 
-    def _no_port(self, block, port):
-        b = self.blocks[block]
-        if b.fmu is not None and port in {v.name for v in SPECS[b.type].variables}:
-            return f"{block}'s FMU {b.fmu} has no variable {b.variable(port)!r} for port {port!r} (check its map)"
-        return f"{block} ({b.type}) has no port {port!r}"
+    def validate(self, fmu_dir: Path | None = None) -> "System":
+        """Every problem at once (systems.model.validation); raises SystemError_."""
+        validate(self, fmu_dir)
+        return self
 
     # -- files --------------------------------------------------------------------------
     def to_dict(self) -> dict:

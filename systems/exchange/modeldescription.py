@@ -1,0 +1,73 @@
+"""The one reader of an FMU's modelDescription.xml (through fmpy), for every part of the layer
+that needs to know an FMU without running it: the FMU host, a system's ports and validation,
+the calling order, the SSP and Container FMU exports.
+
+    d = read("fmus/GearMesh.fmu")
+    d.variables["tau_a"]      # Variable(name, causality, type, unit, start, value_reference, ...)
+    d.dependencies["tau_a"]   # the inputs the output depends on at the same instant
+
+An output without dependency information (no `dependencies` attribute in its ModelStructure)
+is taken to depend on every input.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+INTEGER_TYPES = ("Integer", "Enumeration", "Boolean")
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    causality: str          # parameter | input | output | local | independent ...
+    type: str               # Real | Integer | Enumeration | Boolean | String
+    unit: str               # "" if none (the declared type's unit when the variable names none)
+    start: object           # as written in the file; None if no start value
+    value_reference: int
+    variability: str
+    description: str
+
+    @property
+    def integer(self) -> bool:
+        """Read and written through the integer functions of FMI (getInteger/setInteger)."""
+        return self.type in INTEGER_TYPES
+
+
+@dataclass(frozen=True)
+class Description:
+    path: Path
+    model_name: str
+    guid: str
+    model_identifier: str | None  # of the co-simulation interface; None: not a co-simulation FMU
+    variables: dict               # name -> Variable, in the file's order
+    dependencies: dict            # output name -> frozenset of input names
+    model: object = field(repr=False)  # fmpy's ModelDescription, for the fmpy tools that take it
+
+    def model_variable(self, name):
+        """fmpy's ModelVariable of that name (fmpy.container_fmu wants its own objects)."""
+        for v in self.model.modelVariables:
+            if v.name == name:
+                return v
+        raise KeyError(f"{self.path.name}: no variable {name!r}")
+
+
+def _unit(v) -> str:
+    return v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
+
+
+def read(path, validate=False) -> Description:
+    from fmpy import read_model_description
+
+    path = Path(path)
+    md = read_model_description(str(path), validate=validate)
+    variables = {v.name: Variable(v.name, v.causality, v.type, _unit(v), v.start, v.valueReference,
+                                  v.variability, v.description or "")
+                 for v in md.modelVariables}
+    inputs = frozenset(n for n, v in variables.items() if v.causality == "input")
+    dependencies = {u.variable.name: inputs if u.dependencies is None
+                    else frozenset(v.name for v in u.dependencies if v.name in inputs)
+                    for u in md.outputs}
+    cs = md.coSimulation
+    return Description(path, md.modelName, md.guid, cs.modelIdentifier if cs is not None else None,
+                       variables, dependencies, md)
