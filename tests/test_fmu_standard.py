@@ -50,10 +50,10 @@ def test_state_outputs_declare_no_feedthrough(fmu_dir):
     """The master orders its calls from these dependencies: an inertia's phi and w come from its state only."""
     f = Fmu(fmu_dir / "Inertia.fmu")
     try:
-        deps = {u.variable.name: [v.name for v in u.dependencies] for u in f.md.outputs}
+        deps = f.description.dependencies  # what the master orders its calls from
     finally:
         f.free()
-    assert deps["phi"] == [] and deps["w"] == []
+    assert deps["phi"] == set() and deps["w"] == set()
     assert sorted(deps["a"]) == ["tau_a", "tau_b", "tau_c", "tau_d", "tau_e", "tau_f"]
 
 

@@ -91,7 +91,7 @@ def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None) -> Resu
     for i, r in enumerate(names):
         block, port = r.split(".", 1)
         var = system.blocks[block].variable(port)
-        key = (block, fmus[block].variables[var].type in ("Integer", "Enumeration", "Boolean"))
+        key = (block, fmus[block].variables[var].integer)
         groups.setdefault(key, ([], []))
         groups[key][0].append(fmus[block].vr(var))
         groups[key][1].append(i)

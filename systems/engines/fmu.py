@@ -12,11 +12,13 @@ import shutil
 from ctypes import byref
 from pathlib import Path
 
-from fmpy import extract, read_model_description
+from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi1 import calloc, free
+
+from ..exchange.modeldescription import read
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
@@ -51,13 +53,13 @@ class FmuError(RuntimeError):
 class Fmu:
     def __init__(self, path, instance_name=None, unzip_dir=None):
         self.path = Path(path)
-        self.md = read_model_description(str(self.path), validate=False)
-        if self.md.coSimulation is None:
+        self.description = read(self.path)
+        if self.description.model_identifier is None:
             raise ValueError(f"{self.path} is not a co-simulation FMU")
-        self.name = instance_name or self.md.modelName
+        self.name = instance_name or self.description.model_name
         self._own_dir = unzip_dir is None
         self.unzip_dir = extract(str(self.path)) if unzip_dir is None else unzip_dir
-        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.variables = self.description.variables
         self.messages: list[tuple[str, str]] = []  # (status, message)
         self._key = next(_next_key)
         _INSTANCES[self._key] = self
@@ -69,8 +71,8 @@ class Fmu:
         from fmpy.logging import addLoggerProxy
 
         addLoggerProxy(byref(self._callbacks))
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzip_dir,
+                               modelIdentifier=self.description.model_identifier, instanceName=self.name)
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
         self._freed = False
 
@@ -84,7 +86,7 @@ class Fmu:
     # -- variables -----------------------------------------------------------------------
     def vr(self, name):
         try:
-            return self.variables[name].valueReference
+            return self.variables[name].value_reference
         except KeyError:
             raise KeyError(f"{self.name}: no variable {name!r}; has {', '.join(self.variables)}") from None
 
@@ -95,9 +97,9 @@ class Fmu:
             if v is None:
                 raise KeyError(f"{self.name}: no variable {name!r}; has {', '.join(self.variables)}")
             if v.type == "String":
-                strings[v.valueReference] = str(value)
+                strings[v.value_reference] = str(value)
             else:
-                (ints if v.type in ("Integer", "Enumeration", "Boolean") else reals)[v.valueReference] = value
+                (ints if v.integer else reals)[v.value_reference] = value
         if strings:
             self._call("setString", list(strings), list(strings.values()))
         if reals:
@@ -110,9 +112,9 @@ class Fmu:
         for name in names:
             v = self.variables[name]
             if v.type == "Real":
-                out.append(self._call("getReal", [v.valueReference])[0])
+                out.append(self._call("getReal", [v.value_reference])[0])
             else:
-                out.append(self._call("getInteger", [v.valueReference])[0])
+                out.append(self._call("getInteger", [v.value_reference])[0])
         return out[0] if len(out) == 1 else out
 
     def get_reals(self, vrs):

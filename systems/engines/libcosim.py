@@ -69,10 +69,8 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None) -> Results:
                 ok = ex.real_initial_value(index[name], vrs[name][var], float(v))
             if not ok:
                 raise RuntimeError(f"libcosim refused the initial value {name}.{k} = {v!r}")
-    for c in system.connections:
-        sb, db = system.blocks[c.src], system.blocks[c.dst]
-        rc = ex.connect_real_variables(index[c.src], vrs[c.src][sb.variable(c.output)],
-                                       index[c.dst], vrs[c.dst][db.variable(c.input)])
+    for c in system.fmu_connections():
+        rc = ex.connect_real_variables(index[c.src], vrs[c.src][c.output], index[c.dst], vrs[c.dst][c.input])
         if rc is False or (isinstance(rc, int) and rc < 0):
             raise RuntimeError(f"libcosim refused the connection {c}")
     return _observe(ex, system, fmu_dir, index, vrs, n_steps, every)

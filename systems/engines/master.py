@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 
-from .fmu import Fmu, FmuError
+from .fmu import FmuError
 from ..model import Connection, order
 
 
@@ -28,18 +28,6 @@ class StepFailed(RuntimeError):
     def __init__(self, block, variable, time, detail):
         self.block, self.variable, self.time = block, variable, time
         super().__init__(f"block {block!r}, variable {variable!r}, t = {time:.9g} s: {detail}")
-
-
-def _dependencies(fmu: Fmu):
-    """output name -> set of input names it depends on at the same instant."""
-    inputs = {v.name for v in fmu.md.modelVariables if v.causality == "input"}
-    deps = {}
-    for u in fmu.md.outputs:
-        if u.dependencies is None:
-            deps[u.variable.name] = set(inputs)
-        else:
-            deps[u.variable.name] = {v.name for v in u.dependencies if v.name in inputs}
-    return deps
 
 
 class Master:
@@ -58,7 +46,7 @@ class Master:
 
     def _plan(self):
         """Per stage and source block: (source fmu, [output vrs], names, [(dst fmu, [input vrs], [positions])])."""
-        deps = {name: _dependencies(f) for name, f in self.fmus.items()}
+        deps = {name: f.description.dependencies for name, f in self.fmus.items()}
         plan = []
         for stage in order(self.connections, deps):
             by_src = defaultdict(list)

@@ -20,13 +20,11 @@ import tempfile
 import uuid
 from pathlib import Path
 
-from ..engines.cosim import load_system
-from ..engines.master import _dependencies
 from ..model import order
+from .modeldescription import read
 
 
 def export_container(system, fmu_dir, path, parallel=False) -> Path:
-    from fmpy import read_model_description
     from fmpy.container_fmu import Configuration
     from fmpy.container_fmu.cli import create_container_fmu
     from fmpy.container_fmu.config import Component, Connection
@@ -37,22 +35,19 @@ def export_container(system, fmu_dir, path, parallel=False) -> Path:
 
     path = Path(path)
     system.validate(fmu_dir)
-    components, mds = {}, {}
+    components, descriptions = {}, {}
     for name in system.blocks:
         fmu = Path(system.fmu_path(name, fmu_dir))
-        mds[name] = read_model_description(str(fmu))
-        components[name] = Component(name=name, filename=fmu, modelDescription=mds[name])
-    var = {n: {v.name: v for v in md.modelVariables} for n, md in mds.items()}
+        descriptions[name] = read(fmu, validate=True)
+        components[name] = Component(name=name, filename=fmu, modelDescription=descriptions[name].model)
+
+    def var(block, variable):
+        return descriptions[block].model_variable(variable)
 
     # connections in the dependency order of our master, from the FMUs' own ModelStructure
-    fmus, conns = load_system(system, fmu_dir)
-    try:
-        stages = order(conns, {n: _dependencies(f) for n, f in fmus.items()})
-    finally:
-        for f in fmus.values():
-            f.free()
-    connections = [Connection(startElement=components[c.src], startConnectors=[var[c.src][c.output]],
-                              endElement=components[c.dst], endConnectors=[var[c.dst][c.input]])
+    stages = order(system.fmu_connections(), {n: d.dependencies for n, d in descriptions.items()})
+    connections = [Connection(startElement=components[c.src], startConnectors=[var(c.src, c.output)],
+                              endElement=components[c.dst], endConnectors=[var(c.dst, c.input)])
                    for stage in stages for c in stage]
 
     variables = [ModelVariable(name="time", type="Real", causality="independent", variability="continuous",
@@ -60,14 +55,14 @@ def export_container(system, fmu_dir, path, parallel=False) -> Path:
     mappings = {}
     for name, b in system.blocks.items():
         for k, value in b.params.items():
-            src = var[name][b.variable(k)]
+            src = var(name, b.variable(k))
             v = ModelVariable(name=f"{name}.{k}", type=src.type, causality="parameter", variability="fixed",
                               initial="exact", start=str(value), description=src.description, unit=src.unit)
             variables.append(v)
             mappings[v] = [(components[name], src)]
     for ref in system.record:
         block, port = ref.split(".", 1)
-        src = var[block][system.blocks[block].variable(port)]
+        src = var(block, system.blocks[block].variable(port))
         v = ModelVariable(name=ref, type=src.type, causality="output", variability=src.variability,
                           initial="calculated", description=src.description, unit=src.unit)
         variables.append(v)

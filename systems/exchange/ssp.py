@@ -25,6 +25,7 @@ from components.catalog import SPECS
 from components.units import UNITS
 
 from ..model import Block, System
+from .modeldescription import read
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -39,13 +40,6 @@ def _q(prefix, tag):
     return f"{{{NS[prefix]}}}{tag}"
 
 
-def _fmu_variables(path):
-    from fmpy import read_model_description
-
-    md = read_model_description(str(path), validate=False)
-    return md, {v.name: v for v in md.modelVariables}
-
-
 def export_ssp(system: System, fmu_dir, path) -> Path:
     system.validate(fmu_dir)
     path = Path(path)
@@ -56,16 +50,16 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
     units_used = set()
     files = {}
     maps = {}
-    fed = {(c.dst, system.blocks[c.dst].variable(c.input)) for c in system.connections}
+    fed = {(c.dst, c.input) for c in system.fmu_connections()}
     for name, b in system.blocks.items():
         src = Path(system.fmu_path(name, fmu_dir))
         arc = f"resources/{src.name}"
         files[arc] = src
-        md, variables = _fmu_variables(src)
+        variables = read(src).variables
         comp = etree.SubElement(elements, _q("ssd", "Component"), name=name, type="application/x-fmu-sharedlibrary",
                                 source=arc)
         conns = etree.SubElement(comp, _q("ssd", "Connectors"))
-        for v in md.modelVariables:
+        for v in variables.values():
             if v.causality not in ("input", "output", "parameter") or v.type not in ("Real", "Integer", "String"):
                 continue
             if v.causality == "input" and (name, v.name) not in fed:
@@ -97,10 +91,9 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
         if b.fmu is not None:
             maps[name] = {"type": b.type, "map": dict(b.map)}
     cons = etree.SubElement(sysel, _q("ssd", "Connections"))
-    for c in system.connections:
-        bs, bd = system.blocks[c.src], system.blocks[c.dst]
-        etree.SubElement(cons, _q("ssd", "Connection"), startElement=c.src, startConnector=bs.variable(c.output),
-                         endElement=c.dst, endConnector=bd.variable(c.input))
+    for c in system.fmu_connections():
+        etree.SubElement(cons, _q("ssd", "Connection"), startElement=c.src, startConnector=c.output,
+                         endElement=c.dst, endConnector=c.input)
     if units_used:
         units = etree.SubElement(root, _q("ssd", "Units"))
         for u in sorted(units_used):
@@ -149,7 +142,7 @@ def import_ssp(path, unpack_dir) -> System:
         name = comp.get("name")
         src = unpack_dir / comp.get("source")
         swapped = meta.get("swapped", {}).get(name)
-        btype = meta.get("types", {}).get(name) or _fmu_variables(src)[0].modelName
+        btype = meta.get("types", {}).get(name) or read(src).model_name
         inverse = {v: k for k, v in (swapped or {}).get("map", {}).items()}
         params = {}
         for p in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet/"
