@@ -48,39 +48,11 @@ def test_powersplit_under_load(fmu_dir):
         assert o_co == pytest.approx(o_ref, rel=0.02), m
 
 
-def _run_jacobi(system, fmu_dir, port, initial_transfer=True):
-    """Our FMUs under a Jacobi master (step all, then transfer all), as libcosim runs them.
-    initial_transfer=False leaves every input at its start value for the first step, as
-    fmpy.ssp.simulate_ssp does."""
-    from systems.engines.cosim import load_system
-    from systems.engines.master import Master
-
-    fmus, conns = load_system(system, fmu_dir)
-    master = Master(fmus, conns)
-    try:
-        for name, f in fmus.items():
-            f.initialize(0.0, system.stop, **system.blocks[name].params)
-        h, block, var = system.step, *port.split(".")
-        n, every = round(system.stop / h), round(system.output_interval / h)
-        vr = [fmus[block].vr(var)]
-        if initial_transfer:
-            master.propagate(0.0)
-        out = []
-        for i in range(n + 1):
-            if i % every == 0:
-                out.append(fmus[block].get_reals(vr)[0])
-            if i < n:
-                master.step_jacobi(i * h, h)
-        return np.array(out)
-    finally:
-        master.free()
-
-
 @pytest.mark.parametrize("loaded", [True, False])
 def test_driveline_under_a_jacobi_master(fmu_dir, loaded):
     """Force elements carry their flange angles to the end of the step (phi += w h in doStep), so a
     master that reads right after doStep gets torques for t + h, not one step late."""
     system = driveline.build(stop=0.1, **({"c_s": 0.0, "c_g": 0.5} if loaded else {}))
     ref = run_monolithic(system)["mesh.x"]
-    err = rms(_run_jacobi(system, fmu_dir, "mesh.x") - ref)
+    err = rms(run_cosim(system, fmu_dir, order="jacobi")["mesh.x"] - ref)
     assert err < (5e-4 if loaded else 3e-2) * rms(ref), err / rms(ref)

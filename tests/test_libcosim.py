@@ -1,9 +1,6 @@
 """Our FMUs in libcosim (Open Simulation Platform, via libcosimpy): the seed 004 driveline."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -11,9 +8,6 @@ from systems.engines.cosim import run_cosim
 from systems.engines.libcosim import run_libcosim
 from systems.analysis.metrics import rms
 from systems.topologies import driveline
-
-sys.path.insert(0, str(Path(__file__).parent))
-from test_cosim_vs_monolithic import _run_jacobi  # noqa: E402
 
 STATES = ["flywheel.phi", "flywheel.w", "hub.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
 
@@ -28,7 +22,8 @@ def runs(fmu_dir):
     system.record = list(STATES)
     lc = run_libcosim(system, fmu_dir)  # its first sample is after the first step
     gs = run_cosim(system, fmu_dir)
-    jac = {p: _run_jacobi(system, fmu_dir, p)[1:] for p in STATES}
+    jacobi = run_cosim(system, fmu_dir, order="jacobi")
+    jac = {p: jacobi[p][1:] for p in STATES}
     return system, lc, gs, jac
 
 

@@ -18,7 +18,6 @@ from systems.topologies import driveline
 sys.path.insert(0, str(Path(__file__).parent))
 sys.path.insert(0, str(Path(__file__).parent / "foreign"))
 from foreign_spring import build_foreign_spring  # noqa: E402
-from test_cosim_vs_monolithic import _run_jacobi  # noqa: E402
 from test_systems import pair_system  # noqa: E402
 
 STATES = ["flywheel.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
@@ -83,8 +82,9 @@ def test_fmpy_ssp_runner(archive, fmu_dir):
     r = simulate_ssp(str(path), stop_time=system.stop, step_size=h, parameter_set=fmpy_parameter_set(path))
     n = round(system.stop / h)
     gs = run_cosim(system, fmu_dir)
+    jacobi = run_cosim(system, fmu_dir, order="jacobi", initial_transfer=False)
     for port in STATES:
-        ours = _run_jacobi(system, fmu_dir, port, initial_transfer=False)[1:]
+        ours = jacobi[port][1:]
         theirs = r[port][:n]  # a row holds the values after the step that starts at its time
         np.testing.assert_allclose(theirs, ours, rtol=1e-9, atol=1e-12 * np.max(np.abs(ours)), err_msg=port)
         assert rms(theirs - gs[port][1:]) < 0.02 * rms(gs[port]), port

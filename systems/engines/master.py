@@ -80,19 +80,14 @@ class Master:
                 dst.set_reals(dvrs, [values[p] for p in positions])
 
     def step(self, t, h):
+        """One Gauss-Seidel step: the inputs at t in dependency order, then doStep."""
         self.propagate(t)
         self.advance(t, h)
 
-    def step_jacobi(self, t, h):
-        """The other usual master (libcosim's fixed-step algorithm, fmpy's SSP runner): every FMU
-        steps from the inputs it was given, then all outputs are transferred.  Call propagate(0)
-        once before the first step, as those masters do in initialization."""
-        self.advance(t, h)
-        self.transfer_jacobi(t + h)
-
     def transfer_jacobi(self, t=float("nan")):
         """Read every connected output first, then set every input: no output sees an input set
-        at this instant (what libcosim and fmpy's SSP runner do after each step)."""
+        at this instant (what libcosim and fmpy's SSP runner do after each step; see
+        systems.engines.algorithms)."""
         got = []
         for src, vrs, names, targets in self.plan:
             try:
@@ -121,6 +116,7 @@ class Master:
         return None
 
     def initialize(self, start_time=0.0, stop_time=None, parameters=None):
+        """Initialize every FMU; parameters: block -> {variable: value}."""
         parameters = parameters or {}
         for name, f in self.fmus.items():
             f.initialize(start_time, stop_time, **parameters.get(name, {}))

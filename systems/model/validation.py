@@ -67,7 +67,8 @@ def _blocks(system, fmu_dir):
                     problems.append(f"{label}: map names {port!r}, which is not a port of {b.type}")
         for p in b.params:
             if p not in known:
-                problems.append(f"{label}: unknown parameter {p!r}; known: " + ", ".join(v.name for v in spec.parameters))
+                problems.append(f"{label}: unknown parameter {p!r}; known: "
+                                + ", ".join(v.name for v in spec.parameters))
         if b.fmu is None:
             try:
                 spec.checked({k: v for k, v in b.params.items() if k in known})
