@@ -114,6 +114,9 @@ def test_swap_spring_for_a_foreign_c_fmu(tmp_path, fmu_dir):
     for n in ours.names:
         # same equations, same order of operations: equal to rounding
         np.testing.assert_allclose(theirs[n], ours[n], rtol=1e-12, atol=1e-15, err_msg=n)
+    # the bonds come from the SpringDamper's declarations, whatever its FMU calls the variables
+    bonds = [[b["bond"] for b in r.meta["bonds"]] for r in (ours, theirs)]
+    assert bonds[0] == bonds[1] == ["spring.tau_a -> J1", "spring.tau_b -> J2"]
 
 
 # -- failures ---------------------------------------------------------------------------------

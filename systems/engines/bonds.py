@@ -1,7 +1,11 @@
 """Power bonds and the energy each one carries (libcosim's ECCO idea), as an observer of the run.
 
 A bond is a flange where a force element meets a node (a block that owns the flange's motion:
-Inertia, SpeedSource).
+Inertia, SpeedSource), as the block specs declare them (components.ports.BlockSpec `bonds` and
+`node`): the element's bond torque output feeds one of the node's torque inputs AND the node's
+speed output feeds the element's matching speed input.  Connections name the block types' own
+ports, so a block played by another tool's FMU is bonded by its type's declarations; its map
+only renames the variables that are read.
 
 A force element computes its torque tau_n from the speed w_n it is given and "delivers"
 tau_n w_n h over the step; the node receives tau_n (phi_{n+1} - phi_n).  Their difference,
@@ -11,6 +15,8 @@ the step is small enough.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from components.catalog import SPECS
 
 from .observers import Observer
 
@@ -36,17 +42,17 @@ class Bond:
 
 
 def find_bonds(system) -> list:
-    """Power bonds: a torque output to an inertia input paired with that inertia's speed feeding
-    the element's matching speed input (tau_a <-> w_a, tau <-> w)."""
-    speed_feeds = {(c.dst, c.input): c for c in system.connections if c.output == "w"}
+    """The system's bonds, in the order of their torque connections."""
+    feeds = {(c.dst, c.input): (c.src, c.output) for c in system.connections}
     bonds = []
     for c in system.connections:
-        if not c.output.startswith("tau") or not c.input.startswith("tau"):
+        node = SPECS[system.blocks[c.dst].type].node
+        speed_input = dict(SPECS[system.blocks[c.src].type].bonds).get(c.output)
+        if node is None or speed_input is None:
             continue
-        speed_port = "w" + c.output[3:]
-        feed = speed_feeds.get((c.src, speed_port))
-        if feed is not None and feed.src == c.dst:
-            bonds.append(Bond(c.src, c.output, c.dst, "w", "phi"))
+        phi, w, torque_inputs = node
+        if c.input in torque_inputs and feeds.get((c.src, speed_input)) == (c.dst, w):
+            bonds.append(Bond(c.src, c.output, c.dst, w, phi))
     return bonds
 
 
