@@ -33,8 +33,9 @@ def fitted_order(steps, errors):
 
 
 def table(window, steps, fmu_dir, **overrides):
-    ref = run_monolithic(driveline.build(stop=window, **overrides), rtol=1e-12, max_step=5e-6)
-    b = driveline.DEFAULTS["backlash"][0]
+    system = driveline.build(stop=window, **overrides)
+    ref = run_monolithic(system, rtol=1e-12, max_step=5e-6)
+    b = system.param("mesh", "b")
     separated = float(((abs(ref["mesh.x"]) < b / 2)).mean())
     rows = []
     for h in steps:

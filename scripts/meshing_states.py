@@ -74,7 +74,7 @@ def main(argv=None):
     fig.savefig(args.out / "state_map.png", dpi=110)
     plt.close(fig)
     fig, axes = plt.subplots(1, len(sections), figsize=(3.4 * len(sections), 3.4), squeeze=False)
-    b = internal_pair(fn).info["backlash"]
+    b = internal_pair(fn).param("mesh", "b")
     for ax, (r, (x, v)) in zip(axes[0], sorted(sections.items())):
         ax.plot(1e6 * x, v, ".", ms=3)
         for sgn in (-0.5, 0.5):

@@ -66,6 +66,12 @@ def make_system(name, sets, stop=None):
     return system
 
 
+def backlash(system, names) -> list:
+    """The distinct total backlashes b of the GearMesh blocks among the plotted outputs."""
+    blocks = {n.split(".", 1)[0] for n in names}
+    return sorted({system.param(b, "b") for b in blocks if system.blocks[b].type == "GearMesh"})
+
+
 def write_outputs(results, system, out: Path, plots=True):
     out.mkdir(parents=True, exist_ok=True)
     summary = {"system": system.name, "stop_s": float(results.time[-1]) if len(results.time) else 0.0}
@@ -76,12 +82,11 @@ def write_outputs(results, system, out: Path, plots=True):
             from .analysis import plots as pl
 
             spec = getattr(mod, "PLOTS", {})
-            b = system.info.get("backlash")
             pl.time_histories(results, spec.get("time", results.names[:6]), out / "time_histories.png", system.name)
             if spec.get("dte"):
-                pl.dte(results, spec["dte"], out / "dte.png", backlash=b)
+                pl.dte(results, spec["dte"], out / "dte.png", backlash=backlash(system, spec["dte"]))
             if spec.get("phase"):
-                pl.phase(results, *spec["phase"], out / "phase.png", backlash=b)
+                pl.phase(results, *spec["phase"], out / "phase.png", backlash=backlash(system, spec["phase"][:1]))
             if spec.get("spectrum"):
                 pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
     summary["energy_residuals"] = results.meta.get("bonds", [])

@@ -15,10 +15,9 @@ def _compare(system, fmu_dir, meshes, t0, rtol_mono=1e-10):
     co = run_cosim(system, fmu_dir).after(t0)
     mono = run_monolithic(system, rtol=rtol_mono).after(t0)
     assert np.allclose(co.time, mono.time)
-    b = system.info["backlash"]
     out = {}
     for m in meshes:
-        x_co, x_ref = co[f"{m}.x"], mono[f"{m}.x"]
+        x_co, x_ref, b = co[f"{m}.x"], mono[f"{m}.x"], system.param(m, "b")
         assert np.all(np.abs(x_ref) >= b / 2), f"{m}: the reference separates; not a contact case"
         out[m] = (rms(x_co), rms(x_ref), odte(x_co), odte(x_ref))
         assert rms(x_co) == pytest.approx(rms(x_ref), rel=0.01), m

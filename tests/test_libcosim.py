@@ -12,8 +12,9 @@ from systems.topologies import driveline
 STATES = ["flywheel.phi", "flywheel.w", "hub.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
 
 
-def _dte(res, info, skip=0):
-    return info["rb_p"] * res["shaft.phi"][skip:] - info["rb_c"] * res["gear.phi"][skip:]
+def _dte(res, system, skip=0):
+    rb_a, rb_b = system.param("mesh", "rb_a"), system.param("mesh", "rb_b")
+    return rb_a * res["shaft.phi"][skip:] - rb_b * res["gear.phi"][skip:]
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +42,7 @@ def test_libcosim_against_our_default_master(runs):
     computed from angles extrapolated over the step, Gauss-Seidel from the stepped angles): 0.35 %
     in the RMS DTE of the rattling gear over 0.05 s, 0.5 % in the DTE itself."""
     system, lc, gs, jac = runs
-    x_lc, x_gs = _dte(lc, system.info), _dte(gs, system.info, skip=1)
+    x_lc, x_gs = _dte(lc, system), _dte(gs, system, skip=1)
     assert rms(x_lc) == pytest.approx(rms(x_gs), rel=0.01)
     assert rms(x_lc - x_gs) < 0.01 * rms(x_gs)
     assert rms(lc["flywheel.w"] - gs["flywheel.w"][1:]) < 1e-5 * rms(gs["flywheel.w"])

@@ -170,3 +170,29 @@ def test_cli_rejects_an_unknown_parameter(fmu_dir, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "systems", "driveline", "--set", "gearz=4", "--out",
                            str(tmp_path / "r"), "--fmus", str(fmu_dir)], capture_output=True, text=True, cwd=REPO)
     assert proc.returncode != 0 and "unknown parameter(s) gearz" in proc.stderr
+
+
+def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp_path, fmu_dir, monkeypatch):
+    """run driveline --set mesh.b=2e-4: the mesh block owns b, so fraction_separated counts the
+    2e-4 gap and the DTE and phase plots draw their limits at +-1e-4 m."""
+    from systems import cli
+    from systems.analysis import plots
+
+    drawn = {}
+    for kind in ("dte", "phase"):
+        def spy(*args, _real=getattr(plots, kind), _kind=kind, backlash=(), **kw):
+            drawn[_kind] = list(backlash)
+            return _real(*args, backlash=backlash, **kw)
+        monkeypatch.setattr(plots, kind, spy)
+    out = tmp_path / "run"
+    assert cli.main(["driveline", "--set", "mesh.b=2e-4", "--stop", "0.05", "--no-progress", "--out", str(out),
+                     "--fmus", str(fmu_dir)]) == 0
+    system = cli.make_system("driveline", ["mesh.b=2e-4"], stop=0.05)
+    assert system.param("mesh", "b") == 2e-4 and "backlash" not in system.info
+    res = Results.read(out / "results.csv")
+    x = res["mesh.x"][res.time >= 0.5 * res.time[-1]]  # the metrics' window of a run shorter than t_settle
+    by_hand = float(((x > -1e-4) & (x < 1e-4)).mean())
+    assert by_hand != float(((x > -0.5e-4) & (x < 0.5e-4)).mean())  # the default 1e-4 gap would count otherwise
+    summary = json.loads((out / "metrics.json").read_text())
+    assert summary["metrics"]["fraction_separated"] == by_hand
+    assert drawn == {"dte": [2e-4], "phase": [2e-4]}

@@ -8,7 +8,7 @@ import pytest
 
 from components.units import DEG
 from systems.engines.cosim import run_cosim
-from systems.topologies import antibacklash, driveline, powersplit
+from systems.topologies import antibacklash, base_radii, driveline, powersplit
 
 
 def test_driveline_clutch_operating_point(fmu_dir):
@@ -31,13 +31,13 @@ def test_antibacklash_static_balance_both_directions(fmu_dir, reverse):
     # harmonics at the sampling rate into the mean (0.3 % at a 1e-5 s output interval)
     s = antibacklash.build(reverse=reverse, stop=0.01, output_interval=1e-6)
     r = run_cosim(s, fmu_dir).after(0.003)
-    rb2, T2 = s.info["rb2"], antibacklash.DEFAULTS["T2"][0]
+    rb2, T2 = base_radii(s, "mesh12")[1], antibacklash.DEFAULTS["T2"][0]
     T23 = r["spring.T23"].mean()
     load = T2 if not reverse else -T2  # the load torque on g2 acts against the direction of rotation
     assert r["mesh13.F"].mean() == pytest.approx(T23 / rb2, rel=2e-3)
     assert r["mesh12.F"].mean() == pytest.approx((load - T23) / rb2, rel=2e-3)
-    b = s.info["backlash"]
-    assert np.all(r["mesh12.x"] <= -b / 2) and np.all(r["mesh13.x"] >= b / 2)  # no backlash either way
+    b12, b13 = s.param("mesh12", "b"), s.param("mesh13", "b")
+    assert np.all(r["mesh12.x"] <= -b12 / 2) and np.all(r["mesh13.x"] >= b13 / 2)  # no backlash either way
     assert np.sign(r["g1.w"].mean()) == (-1 if reverse else 1)
 
 
@@ -46,16 +46,17 @@ def test_powersplit_load_sharing(fmu_dir):
     I-stage mesh that torque through its linkage shaft, F1 = F2 rb4 / rb2."""
     s = powersplit.build(stop=0.02)
     r = run_cosim(s, fmu_dir).after(0.005)
-    rb6, rb4 = s.info["rb6"], s.info["rb4"]
+    rb6, rb4 = s.param("m46H", "rb_b"), s.param("m46H", "rb_a")
     F2 = powersplit.DEFAULTS["T_load"][0] / (4 * rb6)
     for m in ("m46H", "m56H", "m46L", "m56L"):
         assert r[f"{m}.F"].mean() == pytest.approx(F2, rel=5e-3), m
     for sset in ("H", "L"):
-        F1 = F2 * rb4 / s.info[f"rb2{sset}"]
+        F1 = F2 * rb4 / s.param(f"m12{sset}", "rb_b")
         assert r[f"m12{sset}.F"].mean() == pytest.approx(F1, rel=5e-3)
     # the output turns at the speed the HP input imposes through both stages
     w1 = powersplit.DEFAULTS["speed_rpm"][0] * 2 * math.pi / 60
-    assert r["out.w"].mean() == pytest.approx(w1 * s.info["rb1H"] / s.info["rb2H"] * rb4 / rb6, rel=1e-4)
+    rb1H, rb2H = s.param("m12H", "rb_a"), s.param("m12H", "rb_b")
+    assert r["out.w"].mean() == pytest.approx(w1 * rb1H / rb2H * rb4 / rb6, rel=1e-4)
 
 
 @pytest.mark.parametrize("mu_model", [0, 1, 2])
@@ -71,11 +72,11 @@ def test_antibacklash_friction_work_closes_the_energy_balance(fmu_dir, mu_model)
     r = run_cosim(s, fmu_dir)
     p = antibacklash.DEFAULTS
     J1, J2, J3, ktor, Tpre = (p[k][0] for k in ("J1", "J2", "J3", "ktor", "Tpre"))
-    b = s.info["backlash"]
     kin = 0.5 * (J1 * r["g1.w"] ** 2 + J2 * r["g2.w"] ** 2 + J3 * r["g3.w"] ** 2)
     dphi = r["g3.phi"] - r["g2.phi"] + Tpre / ktor
     spring = 0.5 * ktor * dphi**2
-    mesh = sum(0.5 * 1.0e8 * np.maximum(np.abs(r[f"{m}.x"]) - b / 2, 0.0) ** 2 for m in ("mesh12", "mesh13"))
+    mesh = sum(0.5 * 1.0e8 * np.maximum(np.abs(r[f"{m}.x"]) - s.param(m, "b") / 2, 0.0) ** 2
+               for m in ("mesh12", "mesh13"))
     total = kin + spring + mesh
     fric = r["mesh12.E_fric"] + r["mesh13.E_fric"]
     lost = total[0] - total[-1]

@@ -35,13 +35,14 @@ def time_histories(results, names, path, title=""):
     return _save(fig, path)
 
 
-def dte(results, names, path, backlash=None, title="Dynamic transmission error"):
+def dte(results, names, path, backlash=(), title="Dynamic transmission error"):
+    """backlash: the total backlashes b whose limits +-b/2 are drawn."""
     fig, ax = plt.subplots(figsize=(10, 4))
     for n in names:
         ax.plot(results.time, 1e6 * results[n], lw=0.7, label=n)
-    if backlash:
+    for b in backlash:
         for s in (-0.5, 0.5):
-            ax.axhline(1e6 * s * backlash, color="k", ls="--", lw=0.8)
+            ax.axhline(1e6 * s * b, color="k", ls="--", lw=0.8)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("DTE [um]")
     ax.legend(fontsize=8)
@@ -50,12 +51,12 @@ def dte(results, names, path, backlash=None, title="Dynamic transmission error")
     return _save(fig, path)
 
 
-def phase(results, x, v, path, backlash=None, title="Phase plot"):
+def phase(results, x, v, path, backlash=(), title="Phase plot"):
     fig, ax = plt.subplots(figsize=(6, 5))
     ax.plot(1e6 * results[x], results[v], lw=0.4)
-    if backlash:
+    for b in backlash:
         for s in (-0.5, 0.5):
-            ax.axvline(1e6 * s * backlash, color="k", ls="--", lw=0.8)
+            ax.axvline(1e6 * s * b, color="k", ls="--", lw=0.8)
     ax.set_xlabel(f"{x} [um]")
     ax.set_ylabel(_label(results, v))
     ax.grid(alpha=0.3)

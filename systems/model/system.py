@@ -71,7 +71,7 @@ class System:
     stop: float = 0.1
     output_interval: float | None = None
     kind: str = ""          # topology name, for its metrics and plots
-    info: dict = field(default_factory=dict)  # topology values the metrics need (radii, ...)
+    info: dict = field(default_factory=dict)  # topology values no block owns (t_settle, derived quantities)
     base_dir: Path | None = None  # relative FMU paths in a TOML file are relative to it
 
     def __post_init__(self):
@@ -100,6 +100,17 @@ class System:
                 f = foreign[var]
                 ports[v.name] = Port(v.name, var, f.causality, f.unit, f.start is not None)
         return ports
+
+    def param(self, block: str, name: str):
+        """The value of a block parameter that runs: the block's own, or its type's default.
+        Metrics and plots read parameters here, so each has one owner, the block."""
+        b = self.blocks[block]
+        if name in b.params:
+            return b.params[name]
+        var = SPECS[b.type].var(name)
+        if var.kind != "parameter":
+            raise KeyError(f"{block} ({b.type}): {name!r} is an {var.kind}, not a parameter")
+        return var.start
 
     def fmu_connections(self) -> list:
         """The connections in the variable names of the FMUs that play the blocks (after each map)."""

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import importlib
 
+from components.mesh.geometry import base_radius
+
 NAMES = ("driveline", "antibacklash", "powersplit")
 
 
@@ -30,3 +32,10 @@ def steady(results, system):
     """The recorded part used for metrics: from t_settle on, or the second half of a shorter run."""
     end = float(results.time[-1]) if len(results.time) else 0.0
     return results.after(min(system.info.get("t_settle", 0.0), 0.5 * end))
+
+
+def base_radii(system, mesh):
+    """(rb_a, rb_b) of a GearMesh block: its parameters, or m z cos(alpha) / 2 where one is 0,
+    as the block itself takes them."""
+    p = lambda name: system.param(mesh, name)  # noqa: E731
+    return tuple(p(f"rb_{s}") if p(f"rb_{s}") > 0.0 else base_radius(p("m"), p(f"z_{s}"), p("alpha")) for s in "ab")

@@ -115,8 +115,7 @@ def build(**overrides) -> System:
     m_e = equivalent_mass(rb1, p["J1"], rb2, p["J2"])
     return System("antibacklash", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="antibacklash",
-                  info={"t_settle": p["t_settle"], "backlash": p["backlash"], "rb1": rb1, "rb2": rb2, "eps": eps,
-                        "m_e": m_e, "c23": c23})
+                  info={"t_settle": p["t_settle"], "m_e": m_e})
 
 
 def metrics(results, system) -> dict:
@@ -127,9 +126,8 @@ def metrics(results, system) -> dict:
     for label, name in (("x1", "mesh12.x"), ("x2", "mesh13.x"), ("xtor", "spring.x_tor")):
         out[f"RDTE_{label}_m"] = rdte(r[name])
         out[f"ODTE_{label}_m"] = odte(r[name])
-    b = system.info["backlash"]
     for label, name in (("x1", "mesh12.x"), ("x2", "mesh13.x")):
-        x = r[name]
+        x, b = r[name], system.param(name.split(".")[0], "b")
         out[f"fraction_separated_{label}"] = float(((x > -b / 2) & (x < b / 2)).mean())
     out["mean_T23_N_m"] = float(r["spring.T23"].mean())
     return out

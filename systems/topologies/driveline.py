@@ -107,14 +107,14 @@ def build(**overrides) -> System:
     ]
     return System("driveline", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="driveline",
-                  info={"t_settle": p["t_settle"], "backlash": p["backlash"], **g})
+                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"]})
 
 
 def metrics(results, system) -> dict:
     from ..analysis.metrics import rms, rattle_index
 
     r = steady(results, system)
-    b = system.info["backlash"]
+    b = system.param("mesh", "b")
     x = r["mesh.x"]
     return {
         "RI": rattle_index(r["gear.a"], r["flywheel.a"]),

@@ -63,7 +63,7 @@ def internal_pair(f_mesh, periods=300, steps_per_period=200, **p) -> System:
              "mesh.tau_a -> pinion.tau_a", "mesh.tau_b -> ring.tau_a", "load.tau -> ring.tau_b"]
     return System("internal_pair", blocks, conns, record=["mesh.x", "mesh.x_dot", "mesh.F", "mesh.state", "mesh.s"],
                   step=h, stop=periods / f_mesh, output_interval=h, kind="",
-                  info={"f_mesh": f_mesh, "backlash": q["b"], "steps_per_period": steps_per_period})
+                  info={"f_mesh": f_mesh, "steps_per_period": steps_per_period})
 
 
 def poincare(results, system, skip_periods=100):

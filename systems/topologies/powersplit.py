@@ -148,14 +148,14 @@ def build(**overrides) -> System:
         record += [f"in{s}.tau"]
     return System("powersplit", blocks, conns, record=record, step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="powersplit",
-                  info={"t_settle": p["t_settle"], "backlash": b, "rb6": rb6, "w6": w6, **g})
+                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"]})
 
 
 def metrics(results, system) -> dict:
     from ..analysis.metrics import rms
 
     r = steady(results, system)
-    rb6 = system.info["rb6"]
+    rb6 = system.param("m46H", "rb_b")  # the output gear's base radius, in each of its meshes
     t = r.time
     phi = r["out.phi"]
     trend = np.polyval(np.polyfit(t, phi, 1), t) if len(t) > 2 else phi
@@ -163,10 +163,9 @@ def metrics(results, system) -> dict:
         "rms_output_acceleration_m_s2": rms(rb6 * (r["out.a"] - r["out.a"].mean())),
         "rms_output_displacement_m": rms(rb6 * (phi - trend)),
     }
-    b = system.info["backlash"]
     for name in r.names:
         if name.endswith(".x"):
-            x = r[name]
+            x, b = r[name], system.param(name[:-2], "b")
             out[f"rms_dte_{name[:-2]}_m"] = rms(x)
             out[f"fraction_out_of_contact_{name[:-2]}"] = float((x < b / 2).mean())
     return out
