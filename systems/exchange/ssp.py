@@ -22,7 +22,7 @@ from pathlib import Path
 from lxml import etree
 
 from components.catalog import SPECS
-from components.units import UNITS
+from components.units import BASE_ORDER, UNITS
 
 from ..model import Block, System
 from .modeldescription import read
@@ -33,7 +33,6 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
 ANNOTATION = "org.backlash-fmu.system"
-_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
 
 def _q(prefix, tag):
@@ -100,7 +99,7 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
             unit = etree.SubElement(units, _q("ssc", "Unit"), name=u)
             exps = UNITS.get(u, {})
             etree.SubElement(unit, _q("ssc", "BaseUnit"),
-                             **{k: str(exps[k]) for k in _BASE if k in exps})
+                             **{k: str(exps[k]) for k in BASE_ORDER if k in exps})
     etree.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0.0", stopTime=repr(float(system.stop)))
     ann = etree.SubElement(etree.SubElement(root, _q("ssd", "Annotations")), _q("ssc", "Annotation"), type=ANNOTATION)
     meta = {"step": system.step, "output_interval": system.output_interval, "record": list(system.record),

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from components.mesh.geometry import base_radius, transverse_contact_ratio
+from components.mesh.stiffness import rectangular_mean
 
 from ..model import System
 
@@ -34,7 +35,7 @@ STUDY = {
 def natural_frequency(**p):
     q = {**STUDY, **p}
     rb_g = base_radius(M, Z_G, ALPHA)
-    k_mean = q["k_s"] * (2 - EPS) + q["k_d"] * (EPS - 1)
+    k_mean = rectangular_mean(q["k_s"], q["k_d"], EPS)
     return math.sqrt(k_mean * rb_g**2 / q["J_ring"]) / (2 * math.pi)
 
 
@@ -49,7 +50,7 @@ def internal_pair(f_mesh, periods=300, steps_per_period=200, **p) -> System:
     h = 1.0 / (f_mesh * steps_per_period)
     # start on the drive flank at the static deflection, the ring at its kinematic speed
     F0 = q["T_load"] / rb_g
-    k0 = q["k_s"] * (2 - EPS) + q["k_d"] * (EPS - 1)
+    k0 = rectangular_mean(q["k_s"], q["k_d"], EPS)
     x0 = q["b"] / 2 + F0 / k0
     blocks = {
         "pinion": {"type": "SpeedSource", "params": {"w0": w_p}},
