@@ -18,10 +18,10 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from systems import topologies  # noqa: E402
 from systems.engines.cosim import run_cosim  # noqa: E402
 from systems.engines.fmu import Fmu  # noqa: E402
 from systems.engines.monolithic import run_monolithic  # noqa: E402
-from systems import topologies  # noqa: E402
 
 
 def baseline(fmu_dir, n=20000):

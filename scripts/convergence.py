@@ -17,34 +17,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from systems.engines.cosim import run_cosim  # noqa: E402
-from systems.analysis.metrics import rms  # noqa: E402
-from systems.engines.monolithic import run_monolithic  # noqa: E402
-from systems.topologies import driveline  # noqa: E402
-
-
-def fitted_order(steps, errors):
-    """Least-squares slope of log(error) over log(step)."""
-    n = len(steps)
-    lx = [math.log(h) for h in steps]
-    ly = [math.log(e) for e in errors]
-    mx, my = sum(lx) / n, sum(ly) / n
-    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
-
-
-def table(window, steps, fmu_dir, **overrides):
-    system = driveline.build(stop=window, **overrides)
-    ref = run_monolithic(system, rtol=1e-12, max_step=5e-6)
-    b = system.param("mesh", "b")
-    separated = float(((abs(ref["mesh.x"]) < b / 2)).mean())
-    rows = []
-    for h in steps:
-        res = run_cosim(driveline.build(stop=window, step=h, **overrides), fmu_dir)
-        e_x = rms(res["mesh.x"] - ref["mesh.x"])
-        e_w = rms(res["gear.w"] - ref["gear.w"])
-        resid = max(abs(bd["residual_J"]) for bd in res.meta["bonds"])
-        rows.append((h, e_x, e_w, resid))
-    return separated, rows
+from systems.analysis.convergence import fitted_order, table  # noqa: E402
 
 
 def main(argv=None):

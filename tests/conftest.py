@@ -1,10 +1,19 @@
-"""Shared fixtures: the FMUs are built once per test session by the project's own build."""
+"""Shared fixtures: the FMUs are built once per test session by the project's own build; the
+foreign spring FMU and the plain C host are built once per session from their sources here."""
 from __future__ import annotations
 
+import importlib.util
+import subprocess
+from pathlib import Path
+
+import fmpy
 import pytest
 
 from components.fmi.build import build
 from systems.engines.fmu import Fmu
+from systems.model import System
+
+HERE = Path(__file__).parent
 
 
 @pytest.fixture(scope="session")
@@ -28,3 +37,43 @@ def load(fmu_dir):
     yield _load
     for f in made:
         f.free()
+
+
+@pytest.fixture(scope="session")
+def foreign_fmu(tmp_path_factory):
+    """ForeignSpring.fmu: the hand-written C spring-damper of tests/foreign, packaged as another
+    tool would export it (its builder is loaded from its file, not imported from a path entry)."""
+    spec = importlib.util.spec_from_file_location("foreign_spring", HERE / "foreign" / "foreign_spring.py")
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    return builder.build_foreign_spring(tmp_path_factory.mktemp("foreign"))
+
+
+@pytest.fixture(scope="session")
+def host(tmp_path_factory):
+    """The plain C host of tests/c_host (no Python in it), compiled against fmpy's FMI headers."""
+    exe = tmp_path_factory.mktemp("host") / "host"
+    headers = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run(["cc", "-O1", "-Wall", f"-I{headers}", str(HERE / "c_host" / "host.c"), "-o", str(exe), "-ldl"],
+                   check=True)
+    ldd = subprocess.run(["ldd", str(exe)], capture_output=True, text=True).stdout
+    assert "python" not in ldd  # the host itself knows nothing of Python
+    return exe
+
+
+@pytest.fixture
+def pair_system():
+    """pair_system(spring=None, **system_keywords) -> two inertias, a spring-damper between them
+    and a torque source: the small system the validation, swap and SSP tests change."""
+    def make(spring=None, **kw):
+        blocks = {
+            "J1": {"type": "Inertia", "params": {"J": 2e-3}},
+            "J2": {"type": "Inertia", "params": {"J": 5e-3, "phi_start": 1e-3}},
+            "spring": spring or {"type": "SpringDamper", "params": {"c": 4e4, "d": 0.3}},
+            "src": {"type": "TorqueSource", "params": {"tau0": 1.0, "A1": 0.5, "f1": 30.0}},
+        }
+        return System("pair", blocks, [
+            "J1.phi -> spring.phi_a", "J1.w -> spring.w_a", "J2.phi -> spring.phi_b", "J2.w -> spring.w_b",
+            "spring.tau_a -> J1.tau_a", "spring.tau_b -> J2.tau_a", "src.tau -> J1.tau_b"],
+            record=["J1.phi", "J2.phi", "J2.w", "spring.tau_a"], step=1e-5, stop=0.05, output_interval=1e-4, **kw)
+    return make

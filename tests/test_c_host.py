@@ -3,19 +3,14 @@ bare environment (no PYTHONHOME, no PYTHONPATH, PATH without Python), as a tool 
 desktop launcher is.  The values it reads equal those fmpy reads from the same FMU."""
 from __future__ import annotations
 
-import os
 import subprocess
 import zipfile
-from pathlib import Path
 
-import fmpy
 import pytest
 from fmpy import read_model_description
 
 from components.catalog import SPECS
 from systems.engines.fmu import Fmu
-
-HOST_SOURCE = Path(__file__).parent / "c_host" / "host.c"
 
 # a few inputs per block so the outputs are not all zero: (name, value)
 INPUTS = {
@@ -28,16 +23,6 @@ INPUTS = {
     "SpeedSource": [("w0", 10.0), ("dwdt", 3.0), ("tau_a", 2.0)],
     "Load": [("T_load", 1.5), ("d_load", 0.1), ("w", 20.0)],
 }
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    exe = tmp_path_factory.mktemp("host") / "host"
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run(["cc", "-O1", "-Wall", f"-I{headers}", str(HOST_SOURCE), "-o", str(exe), "-ldl"], check=True)
-    ldd = subprocess.run(["ldd", str(exe)], capture_output=True, text=True).stdout
-    assert "python" not in ldd  # the host itself knows nothing of Python
-    return exe
 
 
 def _plan(fmu_path, nsteps=10):

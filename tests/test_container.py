@@ -3,22 +3,17 @@ master's results, and it runs in the plain C host."""
 from __future__ import annotations
 
 import subprocess
-import sys
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from systems.exchange.container import export_container
 from systems.engines.cosim import run_cosim
 from systems.engines.fmu import Fmu
+from systems.exchange.container import export_container
 from systems.topologies import driveline
-
-sys.path.insert(0, str(Path(__file__).parent))
-from test_c_host import host  # noqa: E402,F401  (the compiled C host fixture)
 
 RECORD = ["flywheel.w", "shaft.phi", "gear.phi", "gear.w", "mesh.x", "mesh.F", "clutch.tau"]
 
@@ -72,7 +67,7 @@ def test_container_parameters_reach_the_blocks(container, fmu_dir):
     np.testing.assert_array_equal(theirs[:, 0], ours["flywheel.w"])
 
 
-def test_container_runs_in_the_c_host(container, host, tmp_path):  # noqa: F811
+def test_container_runs_in_the_c_host(container, host, tmp_path):
     system, path = container
     unzipped = tmp_path / "driveline"
     with zipfile.ZipFile(path) as z:

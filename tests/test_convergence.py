@@ -1,11 +1,7 @@
 """Co-simulation error against the monolithic reference shrinks with the step, with tooth separation."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-from convergence import fitted_order, table  # noqa: E402
+from systems.analysis.convergence import fitted_order, table
 
 
 def test_rattle_case_converges(fmu_dir):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from systems.engines.cosim import run_cosim
 from systems.analysis.metrics import odte, rms
+from systems.engines.cosim import run_cosim
 from systems.engines.monolithic import run_monolithic
 from systems.topologies import antibacklash, driveline, powersplit
 

@@ -1,21 +1,10 @@
 """ForeignSpring: a hand-written C FMU of the spring-damper, built and checked like another tool's export."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 from fmpy.validation import validate_fmu
 
 from systems.engines.fmu import Fmu, FmuError
-
-sys.path.insert(0, str(Path(__file__).parent / "foreign"))
-from foreign_spring import build_foreign_spring  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def foreign_fmu(tmp_path_factory):
-    return build_foreign_spring(tmp_path_factory.mktemp("foreign"))
 
 
 def expected(c, d, offset, phi_a, w_a, phi_b, w_b):

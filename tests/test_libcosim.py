@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from systems.analysis.metrics import rms
 from systems.engines.cosim import run_cosim
 from systems.engines.libcosim import run_libcosim
-from systems.analysis.metrics import rms
 from systems.topologies import driveline
 
 STATES = ["flywheel.phi", "flywheel.w", "hub.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]

@@ -1,24 +1,17 @@
 """Systems as SSP 1.0 archives: schema-valid, run by libcosim and by fmpy.ssp, and loaded back."""
 from __future__ import annotations
 
-import sys
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 from fmpy.ssp.simulation import simulate_ssp
 
+from systems.analysis.metrics import rms
 from systems.engines.cosim import run_cosim
 from systems.engines.libcosim import run_libcosim
-from systems.analysis.metrics import rms
 from systems.exchange.ssp import export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
 from systems.topologies import driveline
-
-sys.path.insert(0, str(Path(__file__).parent))
-sys.path.insert(0, str(Path(__file__).parent / "foreign"))
-from foreign_spring import build_foreign_spring  # noqa: E402
-from test_systems import pair_system  # noqa: E402
 
 STATES = ["flywheel.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
 
@@ -90,11 +83,10 @@ def test_fmpy_ssp_runner(archive, fmu_dir):
         assert rms(theirs - gs[port][1:]) < 0.02 * rms(gs[port]), port
 
 
-def test_swapped_block_survives_the_round_trip(tmp_path, fmu_dir):
-    foreign = build_foreign_spring(tmp_path)
+def test_swapped_block_survives_the_round_trip(tmp_path, fmu_dir, foreign_fmu, pair_system):
     mapping = {"c": "stiffness", "d": "damping", "phi_rel0": "angleOffset", "phi_a": "angleA", "w_a": "speedA",
                "phi_b": "angleB", "w_b": "speedB", "tau_a": "torqueA", "tau_b": "torqueB", "tau": "springTorque"}
-    s = pair_system(spring={"type": "SpringDamper", "fmu": str(foreign), "params": {"c": 4e4, "d": 0.3},
+    s = pair_system(spring={"type": "SpringDamper", "fmu": str(foreign_fmu), "params": {"c": 4e4, "d": 0.3},
                             "map": mapping})
     path = export_ssp(s, fmu_dir, tmp_path / "pair.ssp")
     validate_ssp(path)

@@ -10,28 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from systems.analysis.results import Results
 from systems.engines.cosim import RunFailed, run_cosim
 from systems.model import System, SystemError_
-from systems.analysis.results import Results
 from systems.topologies import driveline
 
-sys.path.insert(0, str(Path(__file__).parent / "foreign"))
-from foreign_spring import build_foreign_spring  # noqa: E402
-
 REPO = Path(__file__).resolve().parents[1]
-
-
-def pair_system(spring=None, **kw):
-    blocks = {
-        "J1": {"type": "Inertia", "params": {"J": 2e-3}},
-        "J2": {"type": "Inertia", "params": {"J": 5e-3, "phi_start": 1e-3}},
-        "spring": spring or {"type": "SpringDamper", "params": {"c": 4e4, "d": 0.3}},
-        "src": {"type": "TorqueSource", "params": {"tau0": 1.0, "A1": 0.5, "f1": 30.0}},
-    }
-    return System("pair", blocks, [
-        "J1.phi -> spring.phi_a", "J1.w -> spring.w_a", "J2.phi -> spring.phi_b", "J2.w -> spring.w_b",
-        "spring.tau_a -> J1.tau_a", "spring.tau_b -> J2.tau_a", "src.tau -> J1.tau_b"],
-        record=["J1.phi", "J2.phi", "J2.w", "spring.tau_a"], step=1e-5, stop=0.05, output_interval=1e-4, **kw)
 
 
 # -- validation -------------------------------------------------------------------------------
@@ -41,7 +25,7 @@ def _problems(system, fmu_dir=None):
     return "\n".join(info.value.problems)
 
 
-def test_validation_names_every_problem():
+def test_validation_names_every_problem(pair_system):
     s = pair_system()
     s.connections += [pair_system().connections[0].parse("J1.phi -> spring.phi_a"),   # fed twice
                       s.connections[0].parse("J1.w -> nowhere.tau_a"),                # unknown block
@@ -57,17 +41,16 @@ def test_validation_names_every_problem():
         assert expected in text, (expected, text)
 
 
-def test_validation_catches_a_unit_mismatch():
+def test_validation_catches_a_unit_mismatch(pair_system):
     s = pair_system()
     s.connections = [c for c in s.connections if str(c) != "src.tau -> J1.tau_b"]
     s.connections.append(s.connections[0].parse("J2.w -> J1.tau_b"))
     assert "unit mismatch, rad/s -> N.m" in _problems(s)
 
 
-def test_unconnected_input_without_default(tmp_path):
+def test_unconnected_input_without_default(tmp_path, foreign_fmu, pair_system):
     """A foreign FMU whose input has no start value must be connected."""
-    fmu = build_foreign_spring(tmp_path)
-    with zipfile.ZipFile(fmu) as z:
+    with zipfile.ZipFile(foreign_fmu) as z:
         files = {n: z.read(n) for n in z.namelist()}
     md = files["modelDescription.xml"].decode()
     head, sep, tail = md.partition('name="speedB"')
@@ -103,11 +86,10 @@ def test_toml_round_trip_and_hand_edit(tmp_path, fmu_dir):
 
 
 # -- swapping a block for another tool's FMU ---------------------------------------------------
-def test_swap_spring_for_a_foreign_c_fmu(tmp_path, fmu_dir):
-    foreign = build_foreign_spring(tmp_path)
+def test_swap_spring_for_a_foreign_c_fmu(fmu_dir, foreign_fmu, pair_system):
     ours = run_cosim(pair_system(), fmu_dir)
     swapped_system = pair_system(spring={
-        "type": "SpringDamper", "fmu": str(foreign), "params": {"c": 4e4, "d": 0.3},
+        "type": "SpringDamper", "fmu": str(foreign_fmu), "params": {"c": 4e4, "d": 0.3},
         "map": {"c": "stiffness", "d": "damping", "phi_rel0": "angleOffset", "phi_a": "angleA", "w_a": "speedA",
                 "phi_b": "angleB", "w_b": "speedB", "tau_a": "torqueA", "tau_b": "torqueB", "tau": "springTorque"}})
     theirs = run_cosim(swapped_system, fmu_dir)

@@ -15,7 +15,6 @@ Other tools ignore that annotation; libcosim and fmpy.ssp read the rest.
 from __future__ import annotations
 
 import json
-import shutil
 import zipfile
 from pathlib import Path
 

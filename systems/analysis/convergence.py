@@ -1,0 +1,37 @@
+"""Error of the co-simulation against the monolithic reference as the communication step shrinks,
+in the default idle-rattle driveline (the gear flies inside the backlash and hits the flanks):
+scripts/convergence.py prints it, tests/test_convergence.py checks its orders."""
+from __future__ import annotations
+
+import math
+
+from ..engines.cosim import run_cosim
+from ..engines.monolithic import run_monolithic
+from ..topologies import driveline
+from .metrics import rms
+
+
+def fitted_order(steps, errors):
+    """Least-squares slope of log(error) over log(step)."""
+    n = len(steps)
+    lx = [math.log(h) for h in steps]
+    ly = [math.log(e) for e in errors]
+    mx, my = sum(lx) / n, sum(ly) / n
+    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
+
+
+def table(window, steps, fmu_dir, **overrides):
+    """(share of the reference's time with the teeth separated, [(step, rms error of the DTE,
+    rms error of the gear speed, largest bond energy residual)]) for a driveline run of `window` s."""
+    system = driveline.build(stop=window, **overrides)
+    ref = run_monolithic(system, rtol=1e-12, max_step=5e-6)
+    b = system.param("mesh", "b")
+    separated = float(((abs(ref["mesh.x"]) < b / 2)).mean())
+    rows = []
+    for h in steps:
+        res = run_cosim(driveline.build(stop=window, step=h, **overrides), fmu_dir)
+        e_x = rms(res["mesh.x"] - ref["mesh.x"])
+        e_w = rms(res["gear.w"] - ref["gear.w"])
+        resid = max(abs(bd["residual_J"]) for bd in res.meta["bonds"])
+        rows.append((h, e_x, e_w, resid))
+    return separated, rows
