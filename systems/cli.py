@@ -129,12 +129,18 @@ def main(argv=None):
         for k, (v, unit, src) in mod.DEFAULTS.items():
             print(f"{k:18s} {v!r:>14} {unit:10s} {src}")
         return 0
-    if args.system:
-        system = System.from_toml(args.system)
-        if args.stop:
-            system.stop = args.stop
-    else:
-        system = make_system(args.topology, args.set, args.stop)
+    try:
+        if args.system:
+            system = System.from_toml(args.system)
+            if args.stop:
+                system.stop = args.stop
+        else:
+            system = make_system(args.topology, args.set, args.stop)
+        system.validate(args.fmus)  # before a run folder is made or an FMU built or started
+    except SystemError_ as e:
+        for line in e.lines():
+            print(f"error: {line}", file=sys.stderr)
+        return 2
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     out = args.out or (REPO / "runs" / f"{system.name}-{stamp}")
     out.mkdir(parents=True, exist_ok=True)
@@ -156,9 +162,6 @@ def main(argv=None):
             results.write(out / "results.csv")
         else:
             results = run_cosim(system, args.fmus, csv_path=out / "results.csv", progress=not args.no_progress)
-    except SystemError_ as e:
-        print(e, file=sys.stderr)
-        return 2
     except RunFailed as e:
         (out / "error.txt").write_text(str(e) + "\n")
         print(f"error: {e}", file=sys.stderr)

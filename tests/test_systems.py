@@ -154,6 +154,29 @@ def test_cli_rejects_an_unknown_parameter(fmu_dir, tmp_path):
     assert proc.returncode != 0 and "unknown parameter(s) gearz" in proc.stderr
 
 
+def test_cli_reports_an_invalid_system_before_anything_runs(tmp_path):
+    """A parameter out of range: exit status 2 and one line naming system, block, type and
+    parameter; no run folder, and no FMU built (the FMU folder does not even exist)."""
+    fmus, out = tmp_path / "no_fmus_here", tmp_path / "run"
+
+    def run(*sets):
+        args = [a for s in sets for a in ("--set", s)]
+        return subprocess.run([sys.executable, "-m", "systems", "driveline", *args, "--out", str(out), "--fmus",
+                               str(fmus), "--no-progress"], capture_output=True, text=True, cwd=REPO, timeout=120)
+
+    proc = run("clutch.H1=-1")
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.splitlines() == [
+        "error: system 'driveline': block 'clutch' (Clutch): parameter H1 = -1 is out of range; allowed: "
+        "[0.0, +inf) N.m"], proc.stderr
+    proc = run("clutch.H1=-1", "mesh.b=-1e-4")
+    lines = proc.stderr.splitlines()
+    assert proc.returncode == 2 and len(lines) == 2, proc.stderr
+    assert all(line.startswith("error: system 'driveline': block '") for line in lines)
+    assert "block 'mesh' (GearMesh): parameter b = -0.0001 is out of range" in lines[1]
+    assert not fmus.exists() and not out.exists()
+
+
 def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp_path, fmu_dir, monkeypatch):
     """run driveline --set mesh.b=2e-4: the mesh block owns b, so fraction_separated counts the
     2e-4 gap and the DTE and phase plots draw their limits at +-1e-4 m."""
