@@ -1,16 +1,16 @@
-"""Fixed-step co-simulation master over fmpy FMU2Slave instances.
+"""Fixed-step co-simulation master over our FMU host (systems.engines.fmu): the transfers
+between FMUs and the steps, which an algorithm (systems.engines.algorithms) puts in order.
 
-At each communication point t_n the master
-  1. propagates every connection output -> input in an order derived from
-     the FMUs' own ModelStructure: an output is read once every connected
-     input it depends on (its `dependencies`) has been set at t_n.  Inertia
-     states (phi, w) depend on nothing, so they go first; the force elements
-     are direct feedthrough, so their torques follow from the current
-     states; the torques then reach the inertias;
-  2. calls doStep(t_n, h) on every FMU.
-An FMU without dependency information is taken to depend on all its
-inputs.  A cycle of feedthrough dependencies is an algebraic loop; the
-master refuses it and names the variables in it.
+  * propagate(t) sets every connection output -> input in an order derived from the FMUs'
+    own ModelStructure (systems.model.order): an output is read once every connected input
+    it depends on has been set at t.  Inertia states (phi, w) depend on nothing, so they go
+    first; the force elements are direct feedthrough, so their torques follow from the
+    current states; the torques then reach the inertias.  step(t, h) is propagate + advance.
+  * transfer_jacobi(t) reads every connected output, then sets every input.
+  * advance(t, h) calls doStep(t, h) on every FMU.
+An FMU without dependency information is taken to depend on all its inputs.  A cycle of
+feedthrough dependencies is an algebraic loop; the master refuses it and names the
+variables in it.
 
 FMPy simulates single FMUs only (FMPy issues #15 and #662); this is the
 multi-FMU part.
