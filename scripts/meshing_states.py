@@ -17,8 +17,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from systems.cosim import run_cosim  # noqa: E402
-from systems.meshing import natural_frequency, internal_pair, poincare, state_fractions  # noqa: E402
+from systems.engines.cosim import run_cosim  # noqa: E402
+from systems.topologies.internal_pair import natural_frequency, internal_pair, poincare, state_fractions  # noqa: E402
 
 LABELS = {2: "double tooth, drive", 1: "single tooth, drive", 0: "separated", -1: "single tooth, back",
           -2: "double tooth, back"}
@@ -74,7 +74,7 @@ def main(argv=None):
     fig.savefig(args.out / "state_map.png", dpi=110)
     plt.close(fig)
     fig, axes = plt.subplots(1, len(sections), figsize=(3.4 * len(sections), 3.4), squeeze=False)
-    b = internal_pair(fn).info["backlash"]
+    b = internal_pair(fn).param("mesh", "b")
     for ax, (r, (x, v)) in zip(axes[0], sorted(sections.items())):
         ax.plot(1e6 * x, v, ".", ms=3)
         for sgn in (-0.5, 0.5):

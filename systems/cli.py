@@ -19,8 +19,8 @@ import sys
 from pathlib import Path
 
 from . import topologies
-from .cosim import RunFailed, run_cosim
-from .description import System, SystemError_
+from .engines.cosim import RunFailed, run_cosim
+from .model import System, SystemError_
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -66,6 +66,12 @@ def make_system(name, sets, stop=None):
     return system
 
 
+def backlash(system, names) -> list:
+    """The distinct total backlashes b of the GearMesh blocks among the plotted outputs."""
+    blocks = {n.split(".", 1)[0] for n in names}
+    return sorted({system.param(b, "b") for b in blocks if system.blocks[b].type == "GearMesh"})
+
+
 def write_outputs(results, system, out: Path, plots=True):
     out.mkdir(parents=True, exist_ok=True)
     summary = {"system": system.name, "stop_s": float(results.time[-1]) if len(results.time) else 0.0}
@@ -73,15 +79,14 @@ def write_outputs(results, system, out: Path, plots=True):
         mod = topologies.get(system.kind)
         summary["metrics"] = mod.metrics(results, system)
         if plots and len(results.time) > 8:
-            from . import plots as pl
+            from .analysis import plots as pl
 
             spec = getattr(mod, "PLOTS", {})
-            b = system.info.get("backlash")
             pl.time_histories(results, spec.get("time", results.names[:6]), out / "time_histories.png", system.name)
             if spec.get("dte"):
-                pl.dte(results, spec["dte"], out / "dte.png", backlash=b)
+                pl.dte(results, spec["dte"], out / "dte.png", backlash=backlash(system, spec["dte"]))
             if spec.get("phase"):
-                pl.phase(results, *spec["phase"], out / "phase.png", backlash=b)
+                pl.phase(results, *spec["phase"], out / "phase.png", backlash=backlash(system, spec["phase"][:1]))
             if spec.get("spectrum"):
                 pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
     summary["energy_residuals"] = results.meta.get("bonds", [])
@@ -124,36 +129,39 @@ def main(argv=None):
         for k, (v, unit, src) in mod.DEFAULTS.items():
             print(f"{k:18s} {v!r:>14} {unit:10s} {src}")
         return 0
-    if args.system:
-        system = System.from_toml(args.system)
-        if args.stop:
-            system.stop = args.stop
-    else:
-        system = make_system(args.topology, args.set, args.stop)
+    try:
+        if args.system:
+            system = System.from_toml(args.system)
+            if args.stop:
+                system.stop = args.stop
+        else:
+            system = make_system(args.topology, args.set, args.stop)
+        system.validate(args.fmus)  # before a run folder is made or an FMU built or started
+    except SystemError_ as e:
+        for line in e.lines():
+            print(f"error: {line}", file=sys.stderr)
+        return 2
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     out = args.out or (REPO / "runs" / f"{system.name}-{stamp}")
     out.mkdir(parents=True, exist_ok=True)
     ensure_fmus(args.fmus, system)
     system.to_toml(out / "system.toml")
     if args.export_ssp:
-        from .ssp import export_ssp
+        from .exchange.ssp import export_ssp
 
         print(f"wrote {export_ssp(system, args.fmus, args.export_ssp)}")
     if args.export_fmu:
-        from .container import export_container
+        from .exchange.container import export_container
 
         print(f"wrote {export_container(system, args.fmus, args.export_fmu)}")
     try:
         if args.engine == "libcosim":
-            from .libcosim import run_libcosim
+            from .engines.libcosim import run_libcosim
 
             results = run_libcosim(system, args.fmus)
             results.write(out / "results.csv")
         else:
             results = run_cosim(system, args.fmus, csv_path=out / "results.csv", progress=not args.no_progress)
-    except SystemError_ as e:
-        print(e, file=sys.stderr)
-        return 2
     except RunFailed as e:
         (out / "error.txt").write_text(str(e) + "\n")
         print(f"error: {e}", file=sys.stderr)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from systems.cosim import run_cosim
-from systems.metrics import odte, rms
-from systems.monolithic import run_monolithic
+from systems.analysis.metrics import odte, rms
+from systems.engines.cosim import run_cosim
+from systems.engines.monolithic import run_monolithic
 from systems.topologies import antibacklash, driveline, powersplit
 
 
@@ -15,10 +15,9 @@ def _compare(system, fmu_dir, meshes, t0, rtol_mono=1e-10):
     co = run_cosim(system, fmu_dir).after(t0)
     mono = run_monolithic(system, rtol=rtol_mono).after(t0)
     assert np.allclose(co.time, mono.time)
-    b = system.info["backlash"]
     out = {}
     for m in meshes:
-        x_co, x_ref = co[f"{m}.x"], mono[f"{m}.x"]
+        x_co, x_ref, b = co[f"{m}.x"], mono[f"{m}.x"], system.param(m, "b")
         assert np.all(np.abs(x_ref) >= b / 2), f"{m}: the reference separates; not a contact case"
         out[m] = (rms(x_co), rms(x_ref), odte(x_co), odte(x_ref))
         assert rms(x_co) == pytest.approx(rms(x_ref), rel=0.01), m
@@ -48,39 +47,11 @@ def test_powersplit_under_load(fmu_dir):
         assert o_co == pytest.approx(o_ref, rel=0.02), m
 
 
-def _run_jacobi(system, fmu_dir, port, initial_transfer=True):
-    """Our FMUs under a Jacobi master (step all, then transfer all), as libcosim runs them.
-    initial_transfer=False leaves every input at its start value for the first step, as
-    fmpy.ssp.simulate_ssp does."""
-    from systems.cosim import load_system
-    from systems.master import Master
-
-    fmus, conns = load_system(system, fmu_dir)
-    master = Master(fmus, conns)
-    try:
-        for name, f in fmus.items():
-            f.initialize(0.0, system.stop, **system.blocks[name].params)
-        h, block, var = system.step, *port.split(".")
-        n, every = round(system.stop / h), round(system.output_interval / h)
-        vr = [fmus[block].vr(var)]
-        if initial_transfer:
-            master.propagate(0.0)
-        out = []
-        for i in range(n + 1):
-            if i % every == 0:
-                out.append(fmus[block].get_reals(vr)[0])
-            if i < n:
-                master.step_jacobi(i * h, h)
-        return np.array(out)
-    finally:
-        master.free()
-
-
 @pytest.mark.parametrize("loaded", [True, False])
 def test_driveline_under_a_jacobi_master(fmu_dir, loaded):
     """Force elements carry their flange angles to the end of the step (phi += w h in doStep), so a
     master that reads right after doStep gets torques for t + h, not one step late."""
     system = driveline.build(stop=0.1, **({"c_s": 0.0, "c_g": 0.5} if loaded else {}))
     ref = run_monolithic(system)["mesh.x"]
-    err = rms(_run_jacobi(system, fmu_dir, "mesh.x") - ref)
+    err = rms(run_cosim(system, fmu_dir, order="jacobi")["mesh.x"] - ref)
     assert err < (5e-4 if loaded else 3e-2) * rms(ref), err / rms(ref)

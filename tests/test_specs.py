@@ -53,3 +53,16 @@ def test_mesh_rules(params, name):
 def test_values_that_are_not_numbers_are_refused(value):
     with pytest.raises(ParameterError):
         SPECS["Inertia"].checked({"J": value})
+
+
+def test_a_law_by_name_reaches_the_fmu(load, fmu_dir):
+    """A system file may say k_model = "cai": the host hands the FMU its Integer code."""
+    from systems.engines.cosim import run_cosim
+    from systems.topologies import driveline
+
+    named = driveline.build(stop=0.002)
+    named.blocks["mesh"].params.update(k_model="cai", contact="hunt_crossley")
+    by_code = driveline.build(stop=0.002)
+    a, b = run_cosim(named, fmu_dir), run_cosim(by_code, fmu_dir)
+    for name in a.names:
+        assert (a[name] == b[name]).all(), name

@@ -1,25 +1,17 @@
 """Systems as SSP 1.0 archives: schema-valid, run by libcosim and by fmpy.ssp, and loaded back."""
 from __future__ import annotations
 
-import sys
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 from fmpy.ssp.simulation import simulate_ssp
 
-from systems.cosim import run_cosim
-from systems.libcosim import run_libcosim
-from systems.metrics import rms
-from systems.ssp import export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
+from systems.analysis.metrics import rms
+from systems.engines.cosim import run_cosim
+from systems.engines.libcosim import run_libcosim
+from systems.exchange.ssp import export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
 from systems.topologies import driveline
-
-sys.path.insert(0, str(Path(__file__).parent))
-sys.path.insert(0, str(Path(__file__).parent / "foreign"))
-from foreign_spring import build_foreign_spring  # noqa: E402
-from test_cosim_vs_monolithic import _run_jacobi  # noqa: E402
-from test_systems import pair_system  # noqa: E402
 
 STATES = ["flywheel.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
 
@@ -58,7 +50,7 @@ def test_round_trip_into_our_layer(archive, fmu_dir, tmp_path):
     a, b = run_cosim(system, fmu_dir), run_cosim(back, fmu_dir)
     for n in a.names:
         np.testing.assert_array_equal(a[n], b[n], err_msg=n)
-    from systems.monolithic import run_monolithic
+    from systems.engines.monolithic import run_monolithic
 
     short = back.copy()
     short.stop, short.record = 0.002, ["flywheel.w"]
@@ -83,18 +75,18 @@ def test_fmpy_ssp_runner(archive, fmu_dir):
     r = simulate_ssp(str(path), stop_time=system.stop, step_size=h, parameter_set=fmpy_parameter_set(path))
     n = round(system.stop / h)
     gs = run_cosim(system, fmu_dir)
+    jacobi = run_cosim(system, fmu_dir, order="jacobi", initial_transfer=False)
     for port in STATES:
-        ours = _run_jacobi(system, fmu_dir, port, initial_transfer=False)[1:]
+        ours = jacobi[port][1:]
         theirs = r[port][:n]  # a row holds the values after the step that starts at its time
         np.testing.assert_allclose(theirs, ours, rtol=1e-9, atol=1e-12 * np.max(np.abs(ours)), err_msg=port)
         assert rms(theirs - gs[port][1:]) < 0.02 * rms(gs[port]), port
 
 
-def test_swapped_block_survives_the_round_trip(tmp_path, fmu_dir):
-    foreign = build_foreign_spring(tmp_path)
+def test_swapped_block_survives_the_round_trip(tmp_path, fmu_dir, foreign_fmu, pair_system):
     mapping = {"c": "stiffness", "d": "damping", "phi_rel0": "angleOffset", "phi_a": "angleA", "w_a": "speedA",
                "phi_b": "angleB", "w_b": "speedB", "tau_a": "torqueA", "tau_b": "torqueB", "tau": "springTorque"}
-    s = pair_system(spring={"type": "SpringDamper", "fmu": str(foreign), "params": {"c": 4e4, "d": 0.3},
+    s = pair_system(spring={"type": "SpringDamper", "fmu": str(foreign_fmu), "params": {"c": 4e4, "d": 0.3},
                             "map": mapping})
     path = export_ssp(s, fmu_dir, tmp_path / "pair.ssp")
     validate_ssp(path)

@@ -10,28 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from systems.cosim import RunFailed, run_cosim
-from systems.description import System, SystemError_
-from systems.results import Results
+from systems.analysis.results import Results
+from systems.engines.cosim import RunFailed, run_cosim
+from systems.model import System, SystemError_
 from systems.topologies import driveline
 
-sys.path.insert(0, str(Path(__file__).parent / "foreign"))
-from foreign_spring import build_foreign_spring  # noqa: E402
-
 REPO = Path(__file__).resolve().parents[1]
-
-
-def pair_system(spring=None, **kw):
-    blocks = {
-        "J1": {"type": "Inertia", "params": {"J": 2e-3}},
-        "J2": {"type": "Inertia", "params": {"J": 5e-3, "phi_start": 1e-3}},
-        "spring": spring or {"type": "SpringDamper", "params": {"c": 4e4, "d": 0.3}},
-        "src": {"type": "TorqueSource", "params": {"tau0": 1.0, "A1": 0.5, "f1": 30.0}},
-    }
-    return System("pair", blocks, [
-        "J1.phi -> spring.phi_a", "J1.w -> spring.w_a", "J2.phi -> spring.phi_b", "J2.w -> spring.w_b",
-        "spring.tau_a -> J1.tau_a", "spring.tau_b -> J2.tau_a", "src.tau -> J1.tau_b"],
-        record=["J1.phi", "J2.phi", "J2.w", "spring.tau_a"], step=1e-5, stop=0.05, output_interval=1e-4, **kw)
 
 
 # -- validation -------------------------------------------------------------------------------
@@ -41,7 +25,7 @@ def _problems(system, fmu_dir=None):
     return "\n".join(info.value.problems)
 
 
-def test_validation_names_every_problem():
+def test_validation_names_every_problem(pair_system):
     s = pair_system()
     s.connections += [pair_system().connections[0].parse("J1.phi -> spring.phi_a"),   # fed twice
                       s.connections[0].parse("J1.w -> nowhere.tau_a"),                # unknown block
@@ -57,17 +41,16 @@ def test_validation_names_every_problem():
         assert expected in text, (expected, text)
 
 
-def test_validation_catches_a_unit_mismatch():
+def test_validation_catches_a_unit_mismatch(pair_system):
     s = pair_system()
     s.connections = [c for c in s.connections if str(c) != "src.tau -> J1.tau_b"]
     s.connections.append(s.connections[0].parse("J2.w -> J1.tau_b"))
     assert "unit mismatch, rad/s -> N.m" in _problems(s)
 
 
-def test_unconnected_input_without_default(tmp_path):
+def test_unconnected_input_without_default(tmp_path, foreign_fmu, pair_system):
     """A foreign FMU whose input has no start value must be connected."""
-    fmu = build_foreign_spring(tmp_path)
-    with zipfile.ZipFile(fmu) as z:
+    with zipfile.ZipFile(foreign_fmu) as z:
         files = {n: z.read(n) for n in z.namelist()}
     md = files["modelDescription.xml"].decode()
     head, sep, tail = md.partition('name="speedB"')
@@ -103,17 +86,19 @@ def test_toml_round_trip_and_hand_edit(tmp_path, fmu_dir):
 
 
 # -- swapping a block for another tool's FMU ---------------------------------------------------
-def test_swap_spring_for_a_foreign_c_fmu(tmp_path, fmu_dir):
-    foreign = build_foreign_spring(tmp_path)
+def test_swap_spring_for_a_foreign_c_fmu(fmu_dir, foreign_fmu, pair_system):
     ours = run_cosim(pair_system(), fmu_dir)
     swapped_system = pair_system(spring={
-        "type": "SpringDamper", "fmu": str(foreign), "params": {"c": 4e4, "d": 0.3},
+        "type": "SpringDamper", "fmu": str(foreign_fmu), "params": {"c": 4e4, "d": 0.3},
         "map": {"c": "stiffness", "d": "damping", "phi_rel0": "angleOffset", "phi_a": "angleA", "w_a": "speedA",
                 "phi_b": "angleB", "w_b": "speedB", "tau_a": "torqueA", "tau_b": "torqueB", "tau": "springTorque"}})
     theirs = run_cosim(swapped_system, fmu_dir)
     for n in ours.names:
         # same equations, same order of operations: equal to rounding
         np.testing.assert_allclose(theirs[n], ours[n], rtol=1e-12, atol=1e-15, err_msg=n)
+    # the bonds come from the SpringDamper's declarations, whatever its FMU calls the variables
+    bonds = [[b["bond"] for b in r.meta["bonds"]] for r in (ours, theirs)]
+    assert bonds[0] == bonds[1] == ["spring.tau_a -> J1", "spring.tau_b -> J2"]
 
 
 # -- failures ---------------------------------------------------------------------------------
@@ -157,7 +142,7 @@ def test_cli_writes_a_run_folder(tmp_path, fmu_dir):
     assert res.time[-1] == pytest.approx(0.05) and res.units["mesh.x"] == "m"
     from fmpy.validation import validate_fmu
 
-    from systems.ssp import validate_ssp
+    from systems.exchange.ssp import validate_ssp
 
     validate_ssp(out / "d.ssp")
     assert validate_fmu(str(out / "d.fmu")) == []
@@ -167,3 +152,58 @@ def test_cli_rejects_an_unknown_parameter(fmu_dir, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "systems", "driveline", "--set", "gearz=4", "--out",
                            str(tmp_path / "r"), "--fmus", str(fmu_dir)], capture_output=True, text=True, cwd=REPO)
     assert proc.returncode != 0 and "unknown parameter(s) gearz" in proc.stderr
+
+
+def test_cli_reports_an_invalid_system_before_anything_runs(tmp_path):
+    """A parameter out of range: exit status 2 and one line naming system, block, type and
+    parameter; no run folder, and no FMU built (the FMU folder does not even exist)."""
+    fmus, out = tmp_path / "no_fmus_here", tmp_path / "run"
+
+    def run(*sets):
+        args = [a for s in sets for a in ("--set", s)]
+        return subprocess.run([sys.executable, "-m", "systems", "driveline", *args, "--out", str(out), "--fmus",
+                               str(fmus), "--no-progress"], capture_output=True, text=True, cwd=REPO, timeout=120)
+
+    proc = run("clutch.H1=-1")
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.splitlines() == [
+        "error: system 'driveline': block 'clutch' (Clutch): parameter H1 = -1 is out of range; allowed: "
+        "[0.0, +inf) N.m"], proc.stderr
+    proc = run("clutch.H1=-1", "mesh.b=-1e-4")
+    lines = proc.stderr.splitlines()
+    assert proc.returncode == 2 and len(lines) == 2, proc.stderr
+    assert all(line.startswith("error: system 'driveline': block '") for line in lines)
+    assert "block 'mesh' (GearMesh): parameter b = -0.0001 is out of range" in lines[1]
+    # a rule between two parameters, each in its own range: the clutch's H2 >= H1 (seed 004)
+    proc = run("H1=2.0")
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.splitlines() == [
+        "error: system 'driveline': block 'clutch' (Clutch): parameter H2 = 1.0 is out of range given H1 = 2.0; "
+        "allowed: H2 >= H1 (seed 004: the drive-stage hysteresis is at least the idle-stage one)"], proc.stderr
+    assert not fmus.exists() and not out.exists()
+
+
+def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp_path, fmu_dir, monkeypatch):
+    """run driveline --set mesh.b=2e-4: the mesh block owns b, so fraction_separated counts the
+    2e-4 gap and the DTE and phase plots draw their limits at +-1e-4 m."""
+    from systems import cli
+    from systems.analysis import plots
+
+    drawn = {}
+    for kind in ("dte", "phase"):
+        def spy(*args, _real=getattr(plots, kind), _kind=kind, backlash=(), **kw):
+            drawn[_kind] = list(backlash)
+            return _real(*args, backlash=backlash, **kw)
+        monkeypatch.setattr(plots, kind, spy)
+    out = tmp_path / "run"
+    assert cli.main(["driveline", "--set", "mesh.b=2e-4", "--stop", "0.05", "--no-progress", "--out", str(out),
+                     "--fmus", str(fmu_dir)]) == 0
+    system = cli.make_system("driveline", ["mesh.b=2e-4"], stop=0.05)
+    assert system.param("mesh", "b") == 2e-4 and "backlash" not in system.info
+    res = Results.read(out / "results.csv")
+    x = res["mesh.x"][res.time >= 0.5 * res.time[-1]]  # the metrics' window of a run shorter than t_settle
+    by_hand = float(((x > -1e-4) & (x < 1e-4)).mean())
+    assert by_hand != float(((x > -0.5e-4) & (x < 0.5e-4)).mean())  # the default 1e-4 gap would count otherwise
+    summary = json.loads((out / "metrics.json").read_text())
+    assert summary["metrics"]["fraction_separated"] == by_hand
+    assert drawn == {"dte": [2e-4], "phase": [2e-4]}

@@ -5,9 +5,10 @@
 libcosim's fixed-step algorithm steps every FMU, then transfers every
 connection: a Jacobi master.  Our force elements carry their flange angles
 to the end of each step (components.fmi.slave), so the torques libcosim
-reads after doStep belong to t + h.  The result equals our master's Jacobi
-mode (Master.step_jacobi) and differs from its default Gauss-Seidel order
-by what the two orders differ in (tests/test_libcosim.py states both).
+reads after doStep belong to t + h.  The result equals our master in the
+Jacobi order (run_cosim(..., order="jacobi")) and differs from its default
+Gauss-Seidel order by what the two orders differ in (tests/test_libcosim.py
+states both).
 
 Times in libcosim are integer nanoseconds: the step must be a whole number
 of them.
@@ -16,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .results import Results
+from ..analysis.results import Results
 
 NS = 1_000_000_000
 
@@ -29,7 +30,7 @@ def _ns(seconds):
 
 
 def run_libcosim(system, fmu_dir, stop=None, ssp=None) -> Results:
-    """ssp: an SSP archive of the system (systems.ssp.export_ssp): libcosim then builds the
+    """ssp: an SSP archive of the system (systems.exchange.ssp.export_ssp): libcosim then builds the
     execution from the archive (its FMUs, connections and parameter bindings) instead of from
     the System; the System still says what to record and for how long."""
     from libcosimpy.CosimExecution import CosimExecution
@@ -59,8 +60,7 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None) -> Results:
         vrs[name] = {v.name.decode() if isinstance(v.name, bytes) else v.name: v.reference
                      for v in ex.slave_variables(index[name])}
     for name, b in system.blocks.items():
-        for k, v in b.params.items():
-            var = b.variable(k)
+        for var, v in b.fmu_parameters().items():
             if isinstance(v, str):
                 ok = ex.string_initial_value(index[name], vrs[name][var], v)
             elif isinstance(v, int):
@@ -68,11 +68,9 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None) -> Results:
             else:
                 ok = ex.real_initial_value(index[name], vrs[name][var], float(v))
             if not ok:
-                raise RuntimeError(f"libcosim refused the initial value {name}.{k} = {v!r}")
-    for c in system.connections:
-        sb, db = system.blocks[c.src], system.blocks[c.dst]
-        rc = ex.connect_real_variables(index[c.src], vrs[c.src][sb.variable(c.output)],
-                                       index[c.dst], vrs[c.dst][db.variable(c.input)])
+                raise RuntimeError(f"libcosim refused the initial value {name}.{var} = {v!r}")
+    for c in system.fmu_connections():
+        rc = ex.connect_real_variables(index[c.src], vrs[c.src][c.output], index[c.dst], vrs[c.dst][c.input])
         if rc is False or (isinstance(rc, int) and rc < 0):
             raise RuntimeError(f"libcosim refused the connection {c}")
     return _observe(ex, system, fmu_dir, index, vrs, n_steps, every)

@@ -15,16 +15,16 @@ Other tools ignore that annotation; libcosim and fmpy.ssp read the rest.
 from __future__ import annotations
 
 import json
-import shutil
 import zipfile
 from pathlib import Path
 
 from lxml import etree
 
 from components.catalog import SPECS
-from components.units import UNITS
+from components.units import BASE_ORDER, UNITS
 
-from .description import Block, System
+from ..model import Block, System
+from .modeldescription import read
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -32,18 +32,10 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
 ANNOTATION = "org.backlash-fmu.system"
-_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
 
 def _q(prefix, tag):
     return f"{{{NS[prefix]}}}{tag}"
-
-
-def _fmu_variables(path):
-    from fmpy import read_model_description
-
-    md = read_model_description(str(path), validate=False)
-    return md, {v.name: v for v in md.modelVariables}
 
 
 def export_ssp(system: System, fmu_dir, path) -> Path:
@@ -56,16 +48,16 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
     units_used = set()
     files = {}
     maps = {}
-    fed = {(c.dst, system.blocks[c.dst].variable(c.input)) for c in system.connections}
+    fed = {(c.dst, c.input) for c in system.fmu_connections()}
     for name, b in system.blocks.items():
         src = Path(system.fmu_path(name, fmu_dir))
         arc = f"resources/{src.name}"
         files[arc] = src
-        md, variables = _fmu_variables(src)
+        variables = read(src).variables
         comp = etree.SubElement(elements, _q("ssd", "Component"), name=name, type="application/x-fmu-sharedlibrary",
                                 source=arc)
         conns = etree.SubElement(comp, _q("ssd", "Connectors"))
-        for v in md.modelVariables:
+        for v in variables.values():
             if v.causality not in ("input", "output", "parameter") or v.type not in ("Real", "Integer", "String"):
                 continue
             if v.causality == "input" and (name, v.name) not in fed:
@@ -82,8 +74,7 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
             ps = etree.SubElement(etree.SubElement(pb, _q("ssd", "ParameterValues")), _q("ssv", "ParameterSet"),
                                   version="1.0", name=f"{name}_parameters")
             params = etree.SubElement(ps, _q("ssv", "Parameters"))
-            for k, value in b.params.items():
-                var = b.variable(k)
+            for var, value in b.fmu_parameters().items():
                 p = etree.SubElement(params, _q("ssv", "Parameter"), name=var)
                 if variables[var].type == "Integer":
                     etree.SubElement(p, _q("ssv", "Integer"), value=str(int(value)))
@@ -97,17 +88,16 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
         if b.fmu is not None:
             maps[name] = {"type": b.type, "map": dict(b.map)}
     cons = etree.SubElement(sysel, _q("ssd", "Connections"))
-    for c in system.connections:
-        bs, bd = system.blocks[c.src], system.blocks[c.dst]
-        etree.SubElement(cons, _q("ssd", "Connection"), startElement=c.src, startConnector=bs.variable(c.output),
-                         endElement=c.dst, endConnector=bd.variable(c.input))
+    for c in system.fmu_connections():
+        etree.SubElement(cons, _q("ssd", "Connection"), startElement=c.src, startConnector=c.output,
+                         endElement=c.dst, endConnector=c.input)
     if units_used:
         units = etree.SubElement(root, _q("ssd", "Units"))
         for u in sorted(units_used):
             unit = etree.SubElement(units, _q("ssc", "Unit"), name=u)
             exps = UNITS.get(u, {})
             etree.SubElement(unit, _q("ssc", "BaseUnit"),
-                             **{k: str(exps[k]) for k in _BASE if k in exps})
+                             **{k: str(exps[k]) for k in BASE_ORDER if k in exps})
     etree.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0.0", stopTime=repr(float(system.stop)))
     ann = etree.SubElement(etree.SubElement(root, _q("ssd", "Annotations")), _q("ssc", "Annotation"), type=ANNOTATION)
     meta = {"step": system.step, "output_interval": system.output_interval, "record": list(system.record),
@@ -149,7 +139,7 @@ def import_ssp(path, unpack_dir) -> System:
         name = comp.get("name")
         src = unpack_dir / comp.get("source")
         swapped = meta.get("swapped", {}).get(name)
-        btype = meta.get("types", {}).get(name) or _fmu_variables(src)[0].modelName
+        btype = meta.get("types", {}).get(name) or read(src).model_name
         inverse = {v: k for k, v in (swapped or {}).get("map", {}).items()}
         params = {}
         for p in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet/"

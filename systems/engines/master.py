@@ -1,16 +1,16 @@
-"""Fixed-step co-simulation master over fmpy FMU2Slave instances.
+"""Fixed-step co-simulation master over our FMU host (systems.engines.fmu): the transfers
+between FMUs and the steps, which an algorithm (systems.engines.algorithms) puts in order.
 
-At each communication point t_n the master
-  1. propagates every connection output -> input in an order derived from
-     the FMUs' own ModelStructure: an output is read once every connected
-     input it depends on (its `dependencies`) has been set at t_n.  Inertia
-     states (phi, w) depend on nothing, so they go first; the force elements
-     are direct feedthrough, so their torques follow from the current
-     states; the torques then reach the inertias;
-  2. calls doStep(t_n, h) on every FMU.
-An FMU without dependency information is taken to depend on all its
-inputs.  A cycle of feedthrough dependencies is an algebraic loop; the
-master refuses it and names the variables in it.
+  * propagate(t) sets every connection output -> input in an order derived from the FMUs'
+    own ModelStructure (systems.model.order): an output is read once every connected input
+    it depends on has been set at t.  Inertia states (phi, w) depend on nothing, so they go
+    first; the force elements are direct feedthrough, so their torques follow from the
+    current states; the torques then reach the inertias.  step(t, h) is propagate + advance.
+  * transfer_jacobi(t) reads every connected output, then sets every input.
+  * advance(t, h) calls doStep(t, h) on every FMU.
+An FMU without dependency information is taken to depend on all its inputs.  A cycle of
+feedthrough dependencies is an algebraic loop; the master refuses it and names the
+variables in it.
 
 FMPy simulates single FMUs only (FMPy issues #15 and #662); this is the
 multi-FMU part.
@@ -20,26 +20,14 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 
-from .fmu import Fmu, FmuError
-from .plan import Connection, order
+from .fmu import FmuError
+from ..model import Connection, order
 
 
 class StepFailed(RuntimeError):
     def __init__(self, block, variable, time, detail):
         self.block, self.variable, self.time = block, variable, time
         super().__init__(f"block {block!r}, variable {variable!r}, t = {time:.9g} s: {detail}")
-
-
-def _dependencies(fmu: Fmu):
-    """output name -> set of input names it depends on at the same instant."""
-    inputs = {v.name for v in fmu.md.modelVariables if v.causality == "input"}
-    deps = {}
-    for u in fmu.md.outputs:
-        if u.dependencies is None:
-            deps[u.variable.name] = set(inputs)
-        else:
-            deps[u.variable.name] = {v.name for v in u.dependencies if v.name in inputs}
-    return deps
 
 
 class Master:
@@ -58,7 +46,7 @@ class Master:
 
     def _plan(self):
         """Per stage and source block: (source fmu, [output vrs], names, [(dst fmu, [input vrs], [positions])])."""
-        deps = {name: _dependencies(f) for name, f in self.fmus.items()}
+        deps = {name: f.description.dependencies for name, f in self.fmus.items()}
         plan = []
         for stage in order(self.connections, deps):
             by_src = defaultdict(list)
@@ -92,19 +80,14 @@ class Master:
                 dst.set_reals(dvrs, [values[p] for p in positions])
 
     def step(self, t, h):
+        """One Gauss-Seidel step: the inputs at t in dependency order, then doStep."""
         self.propagate(t)
         self.advance(t, h)
 
-    def step_jacobi(self, t, h):
-        """The other usual master (libcosim's fixed-step algorithm, fmpy's SSP runner): every FMU
-        steps from the inputs it was given, then all outputs are transferred.  Call propagate(0)
-        once before the first step, as those masters do in initialization."""
-        self.advance(t, h)
-        self.transfer_jacobi(t + h)
-
     def transfer_jacobi(self, t=float("nan")):
         """Read every connected output first, then set every input: no output sees an input set
-        at this instant (what libcosim and fmpy's SSP runner do after each step)."""
+        at this instant (what libcosim and fmpy's SSP runner do after each step; see
+        systems.engines.algorithms)."""
         got = []
         for src, vrs, names, targets in self.plan:
             try:
@@ -133,6 +116,7 @@ class Master:
         return None
 
     def initialize(self, start_time=0.0, stop_time=None, parameters=None):
+        """Initialize every FMU; parameters: block -> {variable: value}."""
         parameters = parameters or {}
         for name, f in self.fmus.items():
             f.initialize(start_time, stop_time, **parameters.get(name, {}))

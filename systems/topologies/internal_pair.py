@@ -16,8 +16,9 @@ import math
 import numpy as np
 
 from components.mesh.geometry import base_radius, transverse_contact_ratio
+from components.mesh.stiffness import rectangular_mean
 
-from .description import System
+from ..model import System
 
 Z_P, Z_G, M, ALPHA, WIDTH = 21, 84, 5e-3, 0.35, 50e-3  # seed 001 Table 1
 STUDY = {
@@ -34,7 +35,7 @@ STUDY = {
 def natural_frequency(**p):
     q = {**STUDY, **p}
     rb_g = base_radius(M, Z_G, ALPHA)
-    k_mean = q["k_s"] * (2 - EPS) + q["k_d"] * (EPS - 1)
+    k_mean = rectangular_mean(q["k_s"], q["k_d"], EPS)
     return math.sqrt(k_mean * rb_g**2 / q["J_ring"]) / (2 * math.pi)
 
 
@@ -49,7 +50,7 @@ def internal_pair(f_mesh, periods=300, steps_per_period=200, **p) -> System:
     h = 1.0 / (f_mesh * steps_per_period)
     # start on the drive flank at the static deflection, the ring at its kinematic speed
     F0 = q["T_load"] / rb_g
-    k0 = q["k_s"] * (2 - EPS) + q["k_d"] * (EPS - 1)
+    k0 = rectangular_mean(q["k_s"], q["k_d"], EPS)
     x0 = q["b"] / 2 + F0 / k0
     blocks = {
         "pinion": {"type": "SpeedSource", "params": {"w0": w_p}},
@@ -63,7 +64,7 @@ def internal_pair(f_mesh, periods=300, steps_per_period=200, **p) -> System:
              "mesh.tau_a -> pinion.tau_a", "mesh.tau_b -> ring.tau_a", "load.tau -> ring.tau_b"]
     return System("internal_pair", blocks, conns, record=["mesh.x", "mesh.x_dot", "mesh.F", "mesh.state", "mesh.s"],
                   step=h, stop=periods / f_mesh, output_interval=h, kind="",
-                  info={"f_mesh": f_mesh, "backlash": q["b"], "steps_per_period": steps_per_period})
+                  info={"f_mesh": f_mesh, "steps_per_period": steps_per_period})
 
 
 def poincare(results, system, skip_periods=100):

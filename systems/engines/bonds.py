@@ -1,0 +1,89 @@
+"""Power bonds and the energy each one carries (libcosim's ECCO idea), as an observer of the run.
+
+A bond is a flange where a force element meets a node (a block that owns the flange's motion:
+Inertia, SpeedSource), as the block specs declare them (components.ports.BlockSpec `bonds` and
+`node`): the element's bond torque output feeds one of the node's torque inputs AND the node's
+speed output feeds the element's matching speed input.  Connections name the block types' own
+ports, so a block played by another tool's FMU is bonded by its type's declarations; its map
+only renames the variables that are read.
+
+A force element computes its torque tau_n from the speed w_n it is given and "delivers"
+tau_n w_n h over the step; the node receives tau_n (phi_{n+1} - phi_n).  Their difference,
+summed over the run, is the bond's energy residual; it shrinks with the step and tells whether
+the step is small enough.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from components.catalog import SPECS
+
+from .observers import Observer
+
+
+@dataclass
+class Bond:
+    element: str
+    torque: str   # the element's torque output, e.g. tau_a
+    node: str
+    speed: str    # the node's speed output (w)
+    angle: str    # the node's angle output (phi)
+    delivered: float = 0.0
+    received: float = 0.0
+
+    @property
+    def residual(self):
+        return self.delivered - self.received
+
+    def as_dict(self):
+        scale = max(abs(self.delivered), abs(self.received), 1e-300)
+        return {"bond": f"{self.element}.{self.torque} -> {self.node}", "delivered_J": self.delivered,
+                "received_J": self.received, "residual_J": self.residual, "relative": abs(self.residual) / scale}
+
+
+def find_bonds(system) -> list:
+    """The system's bonds, in the order of their torque connections."""
+    feeds = {(c.dst, c.input): (c.src, c.output) for c in system.connections}
+    bonds = []
+    for c in system.connections:
+        node = SPECS[system.blocks[c.dst].type].node
+        speed_input = dict(SPECS[system.blocks[c.src].type].bonds).get(c.output)
+        if node is None or speed_input is None:
+            continue
+        phi, w, torque_inputs = node
+        if c.input in torque_inputs and feeds.get((c.src, speed_input)) == (c.dst, w):
+            bonds.append(Bond(c.src, c.output, c.dst, w, phi))
+    return bonds
+
+
+class BondEnergies(Observer):
+    """Sums every bond's delivered and received energy from the values the master transfers
+    (its angle is read from the node when the master does not read it anyway)."""
+
+    def __init__(self, system, master, h):
+        self.master, self.h = master, h
+        self.bonds = find_bonds(system)
+        self._taps = []
+        for bond in self.bonds:
+            element, node = system.blocks[bond.element], system.blocks[bond.node]
+            fmu = master.fmus[bond.node]
+            angle = node.variable(bond.angle)
+            self._taps.append((bond, master.where(bond.element, element.variable(bond.torque)),
+                               master.where(bond.node, node.variable(bond.speed)), fmu,
+                               fmu.vr(angle) if angle in fmu.variables else None, master.where(bond.node, angle)))
+        self._prev = [None] * len(self._taps)
+
+    def observe(self, n, t):
+        vals, h = self.master.values, self.h
+        for k, (bond, tau_at, w_at, fmu, phi_vr, phi_at) in enumerate(self._taps):
+            if tau_at is None or w_at is None or phi_vr is None or vals[tau_at[0]] is None:
+                continue  # vals[...] is None before a Jacobi master's first transfer
+            phi = vals[phi_at[0]][phi_at[1]] if phi_at is not None else fmu.get_reals([phi_vr])[0]
+            if self._prev[k] is not None:
+                tau_prev, w_prev, phi_p = self._prev[k]
+                bond.delivered += tau_prev * w_prev * h
+                bond.received += tau_prev * (phi - phi_p)
+            self._prev[k] = (vals[tau_at[0]][tau_at[1]], vals[w_at[0]][w_at[1]], phi)
+
+    def as_dicts(self) -> list:
+        return [b.as_dict() for b in self.bonds]

@@ -1,0 +1,179 @@
+"""Declarative system description: blocks, connections, what to record.
+
+A System is plain data, written in Python or loaded from a TOML file that a
+user can edit without code:
+
+    name = "two_inertias"
+    step = 1e-5            # communication step [s]
+    stop = 0.1             # [s]
+    output_interval = 1e-4 # [s]
+    connections = ["J1.phi -> spring.phi_a", "spring.tau_a -> J1.tau_a", ...]
+    record = ["J1.w", "spring.tau"]
+
+    [blocks.J1]
+    type = "Inertia"            # a block of the catalog: fmus/Inertia.fmu
+    params = { J = 2e-3 }
+
+    [blocks.spring]             # the same block from another tool's FMU:
+    type = "SpringDamper"
+    fmu = "ForeignSpring.fmu"
+    map = { c = "stiffness", phi_a = "angleA", tau_a = "torqueA" }   # our name -> theirs
+
+Port names in connections and record are always the block type's own
+(docs/ports.md); `map` translates them for a swapped FMU, names it leaves
+out are taken as they are.  validate() lists every problem at once: unknown
+block, type, port or parameter, wrong causality, an input fed twice, an
+input without a default left unconnected, a unit mismatch, a parameter out
+of range.
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import tomli_w
+
+from components.catalog import SPECS
+
+from ..exchange.modeldescription import read
+from .connection import Connection
+from .validation import SystemError_, validate
+
+
+@dataclass
+class Port:
+    name: str       # the block type's port name
+    variable: str   # the FMU's variable name (after the map)
+    causality: str  # parameter | input | output
+    unit: str
+    has_default: bool
+
+
+@dataclass
+class Block:
+    type: str
+    params: dict = field(default_factory=dict)
+    fmu: str | None = None
+    map: dict = field(default_factory=dict)
+
+    def variable(self, port: str) -> str:
+        return self.map.get(port, port)
+
+    def fmu_parameters(self) -> dict:
+        """The parameters as the FMU takes them: FMU variable names (after the map), and a law
+        chosen by name (k_model = "cai") as the Integer code its FMU variable holds."""
+        spec = SPECS.get(self.type)
+        declared = {v.name: v for v in spec.parameters} if spec is not None else {}
+        out = {}
+        for k, v in self.params.items():
+            var = declared.get(k)
+            if var is not None and var.options and isinstance(v, str) and v in var.options:
+                v = var.options[v]
+            out[self.variable(k)] = v
+        return out
+
+
+@dataclass
+class System:
+    name: str
+    blocks: dict
+    connections: list
+    record: list = field(default_factory=list)
+    step: float = 1e-5
+    stop: float = 0.1
+    output_interval: float | None = None
+    kind: str = ""          # topology name, for its metrics and plots
+    info: dict = field(default_factory=dict)  # topology values no block owns (t_settle, derived quantities)
+    base_dir: Path | None = None  # relative FMU paths in a TOML file are relative to it
+
+    def __post_init__(self):
+        self.blocks = {k: (v if isinstance(v, Block) else Block(**v)) for k, v in self.blocks.items()}
+        self.connections = [Connection.parse(c) for c in self.connections]
+
+    # -- ports ---------------------------------------------------------------------------
+    def fmu_path(self, name: str, fmu_dir: Path) -> Path:
+        b = self.blocks[name]
+        if b.fmu is None:
+            return Path(fmu_dir) / f"{b.type}.fmu"
+        p = Path(b.fmu)
+        return p if p.is_absolute() or self.base_dir is None else self.base_dir / p
+
+    def ports(self, name: str, fmu_dir: Path | None = None) -> dict:
+        """The block type's ports, resolved to the variables of the FMU that plays it."""
+        b = self.blocks[name]
+        spec = SPECS[b.type]
+        foreign = read(self.fmu_path(name, fmu_dir)).variables if b.fmu is not None else None
+        ports = {}
+        for v in spec.variables:
+            var = b.variable(v.name)
+            if foreign is None:
+                ports[v.name] = Port(v.name, var, v.kind, v.unit, v.start is not None)
+            elif var in foreign:
+                f = foreign[var]
+                ports[v.name] = Port(v.name, var, f.causality, f.unit, f.start is not None)
+        return ports
+
+    def param(self, block: str, name: str):
+        """The value of a block parameter that runs: the block's own, or its type's default.
+        Metrics and plots read parameters here, so each has one owner, the block."""
+        b = self.blocks[block]
+        if name in b.params:
+            return b.params[name]
+        var = SPECS[b.type].var(name)
+        if var.kind != "parameter":
+            raise KeyError(f"{block} ({b.type}): {name!r} is an {var.kind}, not a parameter")
+        return var.start
+
+    def fmu_connections(self) -> list:
+        """The connections in the variable names of the FMUs that play the blocks (after each map)."""
+        b = self.blocks
+        return [Connection(c.src, b[c.src].variable(c.output), c.dst, b[c.dst].variable(c.input))
+                for c in self.connections]
+
+    def validate(self, fmu_dir: Path | None = None) -> "System":
+        """Every problem at once (systems.model.validation); raises SystemError_."""
+        validate(self, fmu_dir)
+        return self
+
+    # -- files --------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        d = {"name": self.name, "kind": self.kind, "step": self.step, "stop": self.stop,
+             "connections": [str(c) for c in self.connections], "record": list(self.record)}
+        if self.output_interval is not None:
+            d["output_interval"] = self.output_interval
+        if self.info:
+            d["info"] = dict(self.info)
+        d["blocks"] = {}
+        for name, b in self.blocks.items():
+            entry = {"type": b.type, "params": dict(b.params)}
+            if b.fmu is not None:
+                entry["fmu"] = b.fmu
+                entry["map"] = dict(b.map)
+            d["blocks"][name] = entry
+        return d
+
+    def to_toml(self, path) -> Path:
+        path = Path(path)
+        path.write_bytes(tomli_w.dumps(self.to_dict()).encode())
+        return path
+
+    @classmethod
+    def from_dict(cls, d: dict, base_dir=None) -> "System":
+        d = dict(d)
+        blocks = {k: Block(**v) for k, v in d.pop("blocks", {}).items()}
+        known = {"name", "kind", "step", "stop", "connections", "record", "output_interval", "info"}
+        unknown = set(d) - known
+        if unknown:
+            raise SystemError_(d.get("name", "?"), [f"unknown top-level key {k!r}; known: {', '.join(sorted(known))}"
+                                                    for k in sorted(unknown)])
+        return cls(blocks=blocks, base_dir=base_dir, **d)
+
+    @classmethod
+    def from_toml(cls, path) -> "System":
+        path = Path(path)
+        with open(path, "rb") as f:
+            return cls.from_dict(tomllib.load(f), base_dir=path.parent)
+
+    def copy(self) -> "System":
+        return System.from_dict(self.to_dict(), base_dir=self.base_dir)
