@@ -1,17 +1,32 @@
-"""Speed of the co-simulation and of the monolithic reference, per topology, measured in one run.
+"""Speed of every engine, per topology, measured in one run and reported as ratios.
 
     python scripts/benchmark.py [--sim-time 0.05] [--topologies driveline antibacklash powersplit]
+                                [--no-compile-times] [--no-memory]
 
-Prints, per topology: wall seconds per simulated second for the fmpy
-co-simulation and for the monolithic scipy path, FMU doStep calls per
-second, and the ratios of both paths against a baseline measured in the
-same run (a bare fmpy loop stepping one Inertia FMU), because the machines
-are noisy and absolute figures are not comparable between runs.
+Per topology: the FMU co-simulation (our fmpy master, Gauss-Seidel) in microseconds per
+FMU-step, the compiled engine (components' kernels in one numba loop) in nanoseconds per whole
+step, and the monolithic scipy reference, each in wall seconds per simulated second, with the
+ratios between them.  Yardsticks measured in the same run, because the machines are noisy:
+
+* a bare fmpy loop stepping one Inertia FMU (setReal + doStep): the floor of any Python master;
+* the default driveline written by hand in C (scripts/bench/driveline.c, compiled here with cc,
+  same scheme and arithmetic, its constants from the kernels' prepared parameters): the
+  compiled engine's target is within 2x of it;
+* compile times of the compiled engine, first (in a fresh cache) and from the disk cache, each
+  in a new process;
+* peak memory of a 60 s driveline run (6 million steps, output every 1e-4 s) in the compiled
+  engine, in a new process.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import resource
+import subprocess
 import sys
+import tempfile
+import textwrap
 import time
 from pathlib import Path
 
@@ -19,6 +34,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from systems import topologies  # noqa: E402
+from systems.engines.compiled import Plan, run_compiled  # noqa: E402
 from systems.engines.cosim import run_cosim  # noqa: E402
 from systems.engines.fmu import Fmu  # noqa: E402
 from systems.engines.monolithic import run_monolithic  # noqa: E402
@@ -38,34 +54,134 @@ def baseline(fmu_dir, n=20000):
     return n / dt
 
 
+def c_driveline(tmp: Path):
+    """Compile the hand-written C driveline with the default system's constants; (path, system)."""
+    system = topologies.get("driveline").build()
+    plan = Plan(system)
+    P = dict(zip(plan.names, plan.P))
+    kin, gap, K, con = P["mesh"][0], P["mesh"][1], P["mesh"][2], P["mesh"][3]
+    eng, cl, ins = P["engine"], P["clutch"], P["input_shaft"]
+    consts = {
+        "STEP": system.step, "EVERY": round(system.output_interval / system.step),
+        "T_SETTLE": system.info["t_settle"],
+        "EN_TAU0": eng[0], "EN_A1": eng[1], "EN_OM1": eng[2], "EN_P1": eng[3],
+        "CL_K1": cl[0], "CL_K2": cl[1], "CL_TH12": cl[2], "CL_H1": cl[3], "CL_H2": cl[4], "CL_D": cl[5],
+        "CL_KH": cl[6], "CL_HSTART": cl[7], "IS_C": ins[0], "IS_D": ins[1], "IS_PHI0": ins[2],
+        "DS_T": P["drag_shaft"][0], "DS_D": P["drag_shaft"][1], "DG_T": P["drag_gear"][0], "DG_D": P["drag_gear"][1],
+        "FW_J": P["flywheel"][0], "HUB_J": P["hub"][0], "SH_J": P["shaft"][0], "GR_J": P["gear"][0],
+        "ME_ZA": kin[0], "ME_RBA": kin[1], "ME_RBB": kin[2], "ME_S0": kin[3], "ME_E0": kin[4], "ME_E1": kin[5],
+        "ME_EPH": kin[6], "ME_HALFB": gap[0], "ME_EPSA": K[4], "ME_EPS": K[5], "ME_CA": K[6], "ME_KP": K[7],
+        "ME_NPAIRS": K[8], "ME_GAMMA": con[2],
+    }
+    assert K[0] == 2 and con[0] == 1 and con[1] == 0.0, "the C yardstick is written for Cai + Hunt-Crossley"
+    (tmp / "params.h").write_text("".join(f"#define {k} ({v!r})\n" if isinstance(v, float) else f"#define {k} {v}\n"
+                                          for k, v in consts.items()))
+    exe = tmp / "driveline"
+    cmd = [os.environ.get("CC", "cc"), "-O2", "-march=native", "-ffp-contract=off", "-I", str(tmp), str(REPO / "scripts/bench/driveline.c"),
+           "-o", str(exe), "-lm"]
+    subprocess.run(cmd, check=True)
+    return exe, system
+
+
+def run_c(exe, n_steps):
+    out = subprocess.run([str(exe), str(n_steps)], capture_output=True, text=True, check=True).stdout.split()
+    return float(out[1]), float(out[3])
+
+
+CHILD_COMPILE = textwrap.dedent("""
+    import json, sys, time
+    t0 = time.perf_counter()
+    from systems.topologies import get
+    from systems.engines.compiled import run_compiled
+    r = run_compiled(get(sys.argv[1]).build(stop=1e-4))
+    print(json.dumps({"compile_s": r.meta["compile_s"], "process_s": time.perf_counter() - t0}))
+""")
+
+CHILD_MEMORY = textwrap.dedent("""
+    import json, resource, sys, time
+    from systems.topologies import get
+    from systems.engines.compiled import run_compiled
+    s = get("driveline").build(stop=60.0, output_interval=1e-4)
+    t0 = time.perf_counter()
+    r = run_compiled(s, csv_path=sys.argv[1])
+    print(json.dumps({"rows": len(r.time), "wall_s": time.perf_counter() - t0,
+                      "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+""")
+
+
+def child(script, *args, env=None):
+    out = subprocess.run([sys.executable, "-c", script, *args], capture_output=True, text=True, cwd=REPO,
+                         env=env, check=True).stdout
+    return json.loads(out.splitlines()[-1])
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sim-time", type=float, default=0.05, help="simulated seconds per topology")
+    ap.add_argument("--sim-time", type=float, default=0.05, help="simulated seconds per topology for the FMU path")
     ap.add_argument("--topologies", nargs="*", default=list(topologies.NAMES))
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus")
+    ap.add_argument("--no-compile-times", action="store_true")
+    ap.add_argument("--no-memory", action="store_true")
     args = ap.parse_args(argv)
 
     base = baseline(args.fmus)
-    print(f"baseline: one Inertia FMU, setReal + doStep: {base:,.0f} steps/s\n")
-    head = (f"{'topology':13s} {'FMUs':>4s} {'cosim s/s':>10s} {'FMU steps/s':>12s} {'vs baseline':>11s} "
-            f"{'mono s/s':>9s} {'mono steps':>10s} {'cosim/mono':>10s}")
+    print(f"baseline: one Inertia FMU, setReal + doStep: {base:,.0f} steps/s ({1e6 / base:.2f} us per FMU-step)")
+    with tempfile.TemporaryDirectory() as tmp:
+        exe, dl = c_driveline(Path(tmp))
+        n_c = round(dl.stop / dl.step)
+        ri_c, ns_c = run_c(exe, n_c)
+        ri_c2, ns_c2 = run_c(exe, n_c)
+        ns_c = min(ns_c, ns_c2)
+    print(f"hand-written C driveline: {ns_c:.1f} ns per step (full default run, RI {ri_c:.12g})\n")
+
+    head = (f"{'topology':13s} {'blocks':>6s} {'fmpy us/FMU-step':>16s} {'compiled ns/step':>16s} "
+            f"{'ns/block-step':>13s} {'fmpy/compiled':>13s} {'mono s/s':>9s} {'vs C':>6s}")
     print(head)
     print("-" * len(head))
     for name in args.topologies:
-        system = topologies.get(name).build(stop=args.sim_time)
+        mod = topologies.get(name)
+        system = mod.build(stop=args.sim_time)
+        nb = len(system.blocks)
         t0 = time.perf_counter()
         run_cosim(system, args.fmus)
         t_co = time.perf_counter() - t0
+        us_fmu = t_co / (nb * round(args.sim_time / system.step)) * 1e6
+        full = mod.build()
+        run_compiled(full.copy())  # warm: compile or load from the disk cache
         t0 = time.perf_counter()
-        mono = run_monolithic(system)
+        res = run_compiled(full)
+        t_c = time.perf_counter() - t0 - res.meta["compile_s"]
+        n_full = round(full.stop / full.step)
+        ns_step = t_c / n_full * 1e9
+        t0 = time.perf_counter()
+        run_monolithic(system)
         t_mono = time.perf_counter() - t0
-        n_fmu = len(system.blocks)
-        steps = n_fmu * round(args.sim_time / system.step)
-        fmu_rate = steps / t_co
-        print(f"{name:13s} {n_fmu:4d} {t_co / args.sim_time:10.1f} {fmu_rate:12,.0f} {fmu_rate / base:11.2f} "
-              f"{t_mono / args.sim_time:9.1f} {mono.meta['solver_steps']:10d} {t_co / t_mono:10.2f}")
-    print("\ncosim s/s, mono s/s: wall seconds per simulated second; vs baseline: FMU steps/s of the whole "
-          "master over the bare single-FMU loop (< 1: master overhead per FMU step); cosim/mono: wall-time ratio.")
+        vs_c = f"{ns_step / ns_c:6.2f}" if name == "driveline" else "     -"
+        if name == "driveline":
+            ri = mod.metrics(res, full)["RI"]
+            vs_c += f"  (RI compiled {ri:.12g}, C {ri_c:.12g})"
+        print(f"{name:13s} {nb:6d} {us_fmu:16.2f} {ns_step:16.1f} {ns_step / nb:13.1f} "
+              f"{us_fmu * nb * 1e3 / ns_step:13.0f} {t_mono / args.sim_time:9.1f} {vs_c}")
+    print("\nfmpy: the FMU co-simulation over --sim-time; compiled: the full default run, compile excluded; "
+          "fmpy/compiled: time per whole step, FMU path over compiled; vs C: compiled over the hand-written C.")
+
+    if not args.no_compile_times:
+        with tempfile.TemporaryDirectory() as cache:
+            env = {**os.environ, "XDG_CACHE_HOME": cache}
+            print("\ncompile of the compiled engine (a new process each; fresh cache, then from the cache):")
+            for name in args.topologies:
+                first = child(CHILD_COMPILE, name, env=env)
+                again = child(CHILD_COMPILE, name, env=env)
+                print(f"  {name:13s} first {first['compile_s']:6.2f} s   from cache {again['compile_s']:6.3f} s "
+                      f"(whole process {again['process_s']:.2f} s)")
+    if not args.no_memory:
+        with tempfile.TemporaryDirectory() as tmp:
+            m = child(CHILD_MEMORY, str(Path(tmp) / "results.csv"))
+            size = (Path(tmp) / "results.csv").stat().st_size / 1e6
+        print(f"\n60 s driveline, compiled, output every 1e-4 s: {m['rows']:,} rows in {m['wall_s']:.1f} s, "
+              f"peak RSS {m['peak_rss_mb']:.0f} MB, CSV {size:.0f} MB")
+    self_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"(this benchmark process: peak RSS {self_rss:.0f} MB)")
 
 
 if __name__ == "__main__":

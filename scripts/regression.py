@@ -36,8 +36,11 @@ def main(argv=None):
     args.dest.mkdir(parents=True, exist_ok=True)
     bad = 0
     for name in names:
-        res = todo[name](args.fmus)
-        path = args.dest / f"{name}.json"
+        reference, run = todo[name]
+        if args.action == "record" and reference != name:
+            continue  # held against another case's reference
+        res = run(args.fmus)
+        path = args.dest / f"{reference}.json"
         if args.action == "record":
             path.write_text(json.dumps(summarize(res)))
             print(f"recorded {name}: {len(res.time)} rows -> {path}")

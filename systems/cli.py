@@ -89,13 +89,14 @@ def write_outputs(results, system, out: Path, plots=True):
                 pl.phase(results, *spec["phase"], out / "phase.png", backlash=backlash(system, spec["phase"][:1]))
             if spec.get("spectrum"):
                 pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
+    summary["engine"] = results.meta.get("engine")
     summary["energy_residuals"] = results.meta.get("bonds", [])
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
     return summary
 
 
 def print_summary(summary, out):
-    print(f"\n{summary['system']}: simulated {summary['stop_s']:.4g} s -> {out}")
+    print(f"\n{summary['system']}: simulated {summary['stop_s']:.4g} s ({summary.get('engine')} engine) -> {out}")
     for k, v in summary.get("metrics", {}).items():
         if isinstance(v, float):
             print(f"  {k:32s} {v:.6g}")
@@ -120,8 +121,10 @@ def main(argv=None):
     ap.add_argument("--export-ssp", type=Path, metavar="FILE.ssp", help="also write the system as an SSP 1.0 archive")
     ap.add_argument("--export-fmu", type=Path, metavar="FILE.fmu",
                     help="also write the system as one FMU (fmpy Container FMU holding the block FMUs)")
-    ap.add_argument("--engine", choices=("fmpy", "libcosim"), default="fmpy",
-                    help="co-simulation master: ours over fmpy (default) or libcosim")
+    ap.add_argument("--engine", choices=("auto", "compiled", "fmpy", "libcosim"), default="auto",
+                    help="compiled: the system's kernels in one numba loop (same numbers as fmpy, ~100x "
+                         "faster); fmpy: the FMUs stepped by our master; libcosim: the FMUs in libcosim; "
+                         "auto (default): compiled when every block is ours, else fmpy")
     args = ap.parse_args(argv)
 
     if args.list:
@@ -141,10 +144,21 @@ def main(argv=None):
         for line in e.lines():
             print(f"error: {line}", file=sys.stderr)
         return 2
+    engine = args.engine
+    if engine in ("auto", "compiled"):
+        from .engines.compiled import compilable
+
+        why = compilable(system)
+        if why:
+            print(f"engine: fmpy, because {why}", file=sys.stderr)
+            engine = "fmpy"
+        else:
+            engine = "compiled"
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     out = args.out or (REPO / "runs" / f"{system.name}-{stamp}")
     out.mkdir(parents=True, exist_ok=True)
-    ensure_fmus(args.fmus, system)
+    if engine != "compiled" or args.export_ssp or args.export_fmu:
+        ensure_fmus(args.fmus, system)
     system.to_toml(out / "system.toml")
     if args.export_ssp:
         from .exchange.ssp import export_ssp
@@ -155,17 +169,28 @@ def main(argv=None):
 
         print(f"wrote {export_container(system, args.fmus, args.export_fmu)}")
     try:
-        if args.engine == "libcosim":
+        if engine == "libcosim":
             from .engines.libcosim import run_libcosim
 
             results = run_libcosim(system, args.fmus)
             results.write(out / "results.csv")
+        elif engine == "compiled":
+            from .engines.compiled import run_compiled
+
+            results = run_compiled(system, csv_path=out / "results.csv", progress=not args.no_progress)
         else:
             results = run_cosim(system, args.fmus, csv_path=out / "results.csv", progress=not args.no_progress)
     except RunFailed as e:
         (out / "error.txt").write_text(str(e) + "\n")
         print(f"error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as e:
+        kept = getattr(e, "results", None)
+        (out / "error.txt").write_text("interrupted\n")
+        if kept is not None and len(kept.time):
+            write_outputs(kept, system, out, plots=False)
+        print(f"interrupted; the results up to the interruption are in {out}", file=sys.stderr)
+        return 130
     summary = write_outputs(results, system, out, plots=not args.no_plots)
     print_summary(summary, out)
     return 0

@@ -20,26 +20,32 @@ SWEEP_RATIOS = (0.3, 0.6, 1.0, 1.4)  # f_mesh / f_n of the internal pair (script
 SWEEP_PERIODS = 120
 
 
-def cases():
-    """name -> run(fmu_dir) -> Results."""
-    def topology(name, engine):
-        def run(fmu_dir):
-            system = get(name).build()
-            if engine == "fmu":
-                return run_cosim(system, fmu_dir)
-            return run_monolithic(system)
-        return run
+def _engine(engine, system, fmu_dir):
+    if engine == "fmu":
+        return run_cosim(system, fmu_dir)
+    if engine == "compiled":
+        from ..engines.compiled import run_compiled
 
-    def sweep(ratio):
-        def run(fmu_dir):
-            system = internal_pair(ratio * natural_frequency(), periods=SWEEP_PERIODS)
-            return run_cosim(system, fmu_dir)
-        return run
+        return run_compiled(system)
+    return run_monolithic(system)
+
+
+def cases():
+    """name -> (reference name, run(fmu_dir) -> Results).  The compiled engine's cases are held
+    against the FMU co-simulation's references: it is that path's twin, to the bit."""
+    def topology(name, engine):
+        return lambda fmu_dir: _engine(engine, get(name).build(), fmu_dir)
+
+    def sweep(ratio, engine):
+        return lambda fmu_dir: _engine(engine, internal_pair(ratio * natural_frequency(), periods=SWEEP_PERIODS),
+                                       fmu_dir)
 
     out = {}
     for name in ("driveline", "antibacklash", "powersplit"):
-        out[f"{name}-fmu"] = topology(name, "fmu")
-        out[f"{name}-monolithic"] = topology(name, "monolithic")
+        out[f"{name}-fmu"] = (f"{name}-fmu", topology(name, "fmu"))
+        out[f"{name}-monolithic"] = (f"{name}-monolithic", topology(name, "monolithic"))
+        out[f"{name}-compiled"] = (f"{name}-fmu", topology(name, "compiled"))
     for r in SWEEP_RATIOS:
-        out[f"internal_pair-{r:g}"] = sweep(r)
+        out[f"internal_pair-{r:g}"] = (f"internal_pair-{r:g}", sweep(r, "fmu"))
+        out[f"internal_pair-{r:g}-compiled"] = (f"internal_pair-{r:g}", sweep(r, "compiled"))
     return out

@@ -76,4 +76,4 @@ def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None, order="
     finally:
         for f in fmus.values():
             f.free()
-    return series.results(meta={"bonds": bonds.as_dicts(), "step": h})
+    return series.results(meta={"bonds": bonds.as_dicts(), "step": h, "engine": f"fmpy-{algo.name}"})

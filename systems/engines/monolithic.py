@@ -136,4 +136,4 @@ def run_monolithic(system, stop=None, rtol=1e-10, atol=1e-13, max_step=None) -> 
             k += 1
         asm.commit(t_old, solver.t, solver.y)
     return Results(out_t[:k], {n: rows[:k, i] for i, n in enumerate(names)}, units,
-                   meta={"solver_steps": steps, "rhs_evaluations": solver.nfev})
+                   meta={"solver_steps": steps, "rhs_evaluations": solver.nfev, "engine": "monolithic"})

@@ -1,0 +1,129 @@
+"""Engine `compiled`: the system's kernels in one numba loop, the FMU co-simulation's twin.
+The full default horizons are held bit for bit against the FMU path's references in
+tests/test_regression.py; here: short runs against the FMUs directly (every recorded variable,
+the bond energies), a Johnson/friction mesh, the disk cache of a second process, a failure
+that names the block, Ctrl-C keeping the rows, and a foreign FMU refused in one line."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+from systems.analysis.results import Results  # noqa: E402
+from systems.engines.compiled import NotCompilable, compilable, run_compiled  # noqa: E402
+from systems.engines.cosim import RunFailed, run_cosim  # noqa: E402
+from systems.model import System  # noqa: E402
+from systems.topologies import antibacklash, driveline, powersplit  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _same(a, b):
+    assert np.array_equal(a.time, b.time)
+    for name in b.names:
+        assert np.array_equal(a[name], b[name]), name
+    assert a.meta["bonds"] == b.meta["bonds"]
+
+
+@pytest.mark.parametrize("system", [
+    driveline.build(stop=0.05), antibacklash.build(stop=0.004), antibacklash.build(stop=0.004, reverse=1),
+    powersplit.build(stop=0.01)], ids=["driveline", "antibacklash", "antibacklash-reverse", "powersplit"])
+def test_equals_the_fmu_cosimulation_bit_for_bit(system, fmu_dir):
+    _same(run_compiled(system), run_cosim(system, fmu_dir))
+
+
+def test_memory_laws_equal_too(fmu_dir):
+    """Johnson approach-speed memory, tooth friction and the mirrored back flank in one mesh."""
+    s = antibacklash.build(stop=0.004)
+    for m in ("mesh12", "mesh13"):
+        s.blocks[m].params.update(contact="johnson", ce=0.7, mu_model="dowson")
+        s.record += [f"{m}.E_diss", f"{m}.E_fric", f"{m}.v_minus", f"{m}.state"]
+    _same(run_compiled(s), run_cosim(s, fmu_dir))
+
+
+def test_a_foreign_block_is_refused_in_one_line(tmp_path):
+    s = driveline.build(stop=0.01)
+    s.blocks["input_shaft"].fmu = str(tmp_path / "Other.fmu")
+    why = compilable(s)
+    assert "\n" not in why and "input_shaft" in why and "another tool's FMU" in why
+    with pytest.raises(NotCompilable):
+        run_compiled(s)
+
+
+def test_a_failure_names_the_block_and_keeps_the_rows(tmp_path):
+    """A speed ramp to 1e308 rad/s^2 overflows at t = 1.798 s: named, rows up to it kept."""
+    s = System("blowup", {
+        "src": {"type": "SpeedSource", "params": {"w0": 0.0, "dwdt": 1e308}},
+        "shaft": {"type": "SpringDamper", "params": {"c": 1.0}},
+        "J": {"type": "Inertia", "params": {"J": 1.0}}},
+        ["src.phi -> shaft.phi_a", "src.w -> shaft.w_a", "J.phi -> shaft.phi_b", "J.w -> shaft.w_b",
+         "shaft.tau_a -> src.tau_a", "shaft.tau_b -> J.tau_a"],
+        record=["src.w", "J.w"], step=1e-3, stop=3.0, output_interval=1e-2)
+    csv = tmp_path / "results.csv"
+    with pytest.raises(RunFailed) as info:
+        run_compiled(s, csv_path=csv)
+    msg = str(info.value)
+    assert "block 'src'" in msg and "w" in msg and "t = 1.798" in msg, msg
+    on_disk = Results.read(csv)
+    assert on_disk.time[-1] == pytest.approx(1.79, abs=1e-9)
+    assert len(info.value.results.time) == len(on_disk.time)
+
+
+SECOND = textwrap.dedent("""
+    import json, sys
+    from systems.topologies import antibacklash
+    from systems.engines import compiled as C
+    from components.jit import _TWINS
+    s = antibacklash.build(stop=0.001)
+    C.run_compiled(s)
+    chunk = C.load(C.Plan(s))
+    print(json.dumps({"hits": sum(chunk.stats.cache_hits.values()), "misses": sum(chunk.stats.cache_misses.values()),
+                      "kernels_compiled": sum(len(d.overloads) for d in _TWINS.values())}))
+""")
+
+
+def test_a_second_process_compiles_nothing(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    runs = [json.loads(subprocess.run([sys.executable, "-c", SECOND], capture_output=True, text=True, env=env,
+                                      cwd=REPO, timeout=600, check=True).stdout.splitlines()[-1]) for _ in range(2)]
+    assert runs[0]["misses"] == 1 and runs[0]["kernels_compiled"] > 0  # the first process compiled
+    assert runs[1] == {"hits": 1, "misses": 0, "kernels_compiled": 0}
+
+
+INTERRUPTED = textwrap.dedent("""
+    import sys
+    from systems.topologies import driveline
+    from systems.engines.compiled import RunInterrupted, run_compiled, load, Plan
+    s = driveline.build(stop=2000.0, output_interval=1e-2)
+    load(Plan(s))  # compiled before the run starts, so the signal lands inside the loop
+    print("running", flush=True)
+    try:
+        run_compiled(s, csv_path=sys.argv[1], chunk_steps=20000)
+    except RunInterrupted as e:
+        print("kept", len(e.results.time), flush=True)
+""")
+
+
+def test_ctrl_c_keeps_the_rows_recorded_so_far(tmp_path):
+    csv = tmp_path / "results.csv"
+    proc = subprocess.Popen([sys.executable, "-c", INTERRUPTED, str(csv)], stdout=subprocess.PIPE, text=True,
+                            cwd=REPO)
+    assert proc.stdout.readline().strip() == "running"
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=120)
+    kept = int(out.split()[-1])
+    assert kept > 10
+    rows = Results.read(csv)
+    assert len(rows.time) == kept and rows.time[-1] < 2000.0
+    assert np.all(np.isfinite(rows["gear.a"]))
