@@ -32,9 +32,47 @@ class ResultWriter:
         if self._n % self._every == 0:
             self._f.flush()
 
+    def append_block(self, t, rows):
+        """Many rows at once (an array, one row per time), written and flushed together."""
+        self._f.write("".join(",".join(map(repr, [tk] + r)) + "\r\n" for tk, r in zip(t.tolist(), rows.tolist())))
+        self._n += len(rows)
+        self._f.flush()
+
     def close(self):
         if not self._f.closed:
             self._f.flush()
+            self._f.close()
+
+
+class ArrayWriter:
+    """The recorded rows streamed to a .npy file (float64, time in column 0) as the run goes, so a
+    long run holds one chunk in memory; np.load(path, mmap_mode="r") maps it back unread.  The
+    header's row count has a fixed width, so a run that stops early rewrites it in place."""
+
+    def __init__(self, path, n_cols):
+        self.path = Path(path)
+        self._f = open(self.path, "wb")
+        self._cols, self._written = n_cols + 1, 0
+        self._header()
+
+    def _header(self):
+        text = "{'descr': '<f8', 'fortran_order': False, 'shape': (%20d, %d), }" % (self._written, self._cols)
+        text += " " * (63 - (len(text) + 10) % 64) + "\n"  # magic (8) + length (2) + text: a multiple of 64
+        self._f.write(b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text.encode("latin1"))
+
+    def append_block(self, t, rows):
+        block = np.empty((len(rows), self._cols))
+        block[:, 0], block[:, 1:] = t, rows
+        self._f.write(block.tobytes())
+        self._written += len(rows)
+        end = self._f.tell()
+        self._f.seek(0)
+        self._header()
+        self._f.seek(end)
+        self._f.flush()
+
+    def close(self):
+        if not self._f.closed:
             self._f.close()
 
 

@@ -29,12 +29,13 @@ import signal
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 
 from components.catalog import SPECS
 
-from ..analysis.results import Results, ResultWriter
+from ..analysis.results import ArrayWriter, Results, ResultWriter
 from ..model.scheduling import order
 from .bonds import find_bonds
 from .master import StepFailed
@@ -266,33 +267,33 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), bonds, prev, *plan.P, *plan.S0, *plan.u0)  # compile or load
     compile_s = time.perf_counter() - t0
     chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
-    writer = ResultWriter(csv_path, system.record, plan.units) if csv_path else None
+    sink = _Sink(plan, csv_path)
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=n_steps, unit="step", desc=system.name, mininterval=0.5)
-    times, rows = [], []
     try:
         with _deferred_interrupts() as interrupted:
-            _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, times, rows, writer, bar, interrupted)
+            _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted)
     except KeyboardInterrupt:
-        raise RunInterrupted(_results(plan, times, rows, bonds, h, compile_s), csv_path) from None
+        sink.close()
+        raise RunInterrupted(sink.results(bonds, h, compile_s), csv_path) from None
     except StepFailed as e:
         from .cosim import RunFailed
 
-        res = _results(plan, times, rows, bonds, h, compile_s)
-        where = f"; results up to t = {times[-1][-1]:.6g} s are in {csv_path}" if (csv_path and times) else ""
-        raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", res, csv_path, e) from None
+        sink.close()
+        where = f"; results up to t = {sink.last_t:.6g} s are in {csv_path}" if (csv_path and sink.last_t) else ""
+        raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", sink.results(bonds, h, compile_s),
+                        csv_path, e) from None
     finally:
         if bar is not None:
             bar.close()
-        if writer:
-            writer.close()
-    return _results(plan, times, rows, bonds, h, compile_s)
+        sink.close()
+    return sink.results(bonds, h, compile_s)
 
 
-def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, times, rows, writer, bar, interrupted):
+def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted):
     S, U = list(plan.S0), list(plan.u0)
     n = 0
     while n <= n_steps:
@@ -301,7 +302,7 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, times, rows,
         status, n_end, bad, _, S_t, U_t = chunk(n, n1, n_steps, h, every, rec, bonds, prev, *plan.P, *S, *U)
         S, U = list(S_t), list(U_t)
         # rows of [n, n_end): n_end is the chunk's end, or the step that failed (not recorded)
-        _keep(rec[:(n_end - 1 - n) // every + 1 if n_end > n else 0], n, every, h, times, rows, writer)
+        sink.add(rec[:(n_end - 1 - n) // every + 1 if n_end > n else 0], n, every, h)
         if status:
             t = n_end * h
             y, _ = plan.kernels[bad].evaluate(plan.P[bad], S[bad], t, U[bad])
@@ -315,23 +316,44 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, times, rows,
             raise KeyboardInterrupt
 
 
-def _keep(rec, n0, every, h, times, rows, writer):
-    if not len(rec):
-        return
-    t = (n0 + every * np.arange(len(rec))) * h
-    times.append(t)
-    rows.append(rec.copy())
-    if writer:
-        for tk, row in zip(t, rec):
-            writer.append(tk, row)
+class _Sink:
+    """Where the rows go: a CSV file and, beside it, a .npy file streamed chunk by chunk (then the
+    Results map the .npy back, so a long run never holds its rows in memory); or memory only."""
 
+    def __init__(self, plan, csv_path):
+        self.plan, self.times, self.rows = plan, [], []
+        self.csv = ResultWriter(csv_path, plan.system.record, plan.units) if csv_path else None
+        self.npy = ArrayWriter(Path(csv_path).with_suffix(".npy"), len(plan.record)) if csv_path else None
+        self.last_t = None
 
-def _results(plan, times, rows, bonds, h, compile_s):
-    t = np.concatenate(times) if times else np.zeros(0)
-    arr = np.concatenate(rows) if rows else np.zeros((0, len(plan.record)))
-    names = list(plan.system.record)
-    for bond, (d, r) in zip(plan.bonds, bonds):
-        bond.delivered, bond.received = float(d), float(r)
-    return Results(t, {nm: arr[:, i] for i, nm in enumerate(names)}, dict(zip(names, plan.units)),
-                   meta={"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE,
-                         "compile_s": compile_s})
+    def add(self, rec, n0, every, h):
+        if not len(rec):
+            return
+        t = (n0 + every * np.arange(len(rec))) * h
+        self.last_t = float(t[-1])
+        if self.csv:
+            self.csv.append_block(t, rec)
+            self.npy.append_block(t, rec)
+        else:
+            self.times.append(t)
+            self.rows.append(rec.copy())
+
+    def close(self):
+        if self.csv:
+            self.csv.close()
+            self.npy.close()
+
+    def results(self, bonds, h, compile_s) -> Results:
+        plan = self.plan
+        if self.npy:
+            arr = np.load(self.npy.path, mmap_mode="r")
+            t, cols = arr[:, 0], arr[:, 1:]
+        else:
+            t = np.concatenate(self.times) if self.times else np.zeros(0)
+            cols = np.concatenate(self.rows) if self.rows else np.zeros((0, len(plan.record)))
+        names = list(plan.system.record)
+        for bond, (d, r) in zip(plan.bonds, bonds):
+            bond.delivered, bond.received = float(d), float(r)
+        return Results(t, {nm: cols[:, i] for i, nm in enumerate(names)}, dict(zip(names, plan.units)),
+                       meta={"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE,
+                             "compile_s": compile_s})
