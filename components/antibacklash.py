@@ -25,7 +25,7 @@ from __future__ import annotations
 import sys
 
 from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
-from .kernel import kernel
+from .kernel import keep_start, keep_update, kernel, never, no_memory
 from .ports import BlockSpec, out, param
 from .spring_damper import spring_damper_torque
 
@@ -34,17 +34,7 @@ def prepare(p):
     return (p["ktor"], p["c23"], -p["Tpre"] / p["ktor"], p["rb"])
 
 
-def initial(P):
-    return ()
-
-
-def has_memory(P):
-    return False
-
-
-@kernel
-def start(P, S, t, u):
-    return S
+initial, has_memory, start, update = no_memory, never, keep_start, keep_update
 
 
 @kernel
@@ -53,11 +43,6 @@ def evaluate(P, S, t, u):
     phi_rel, w_rel = relative(u)
     y = compliant(spring_damper_torque(ktor, c23, phi_rel0, phi_rel, w_rel), phi_rel, w_rel)
     return y + (-rb * phi_rel,), ()
-
-
-@kernel
-def update(P, S, t, h, u, y, z):
-    return S
 
 
 SPEC = BlockSpec(

@@ -29,3 +29,22 @@ KERNELS: dict = {}
 def kernel(f):
     KERNELS[f"{f.__module__}.{f.__qualname__}"] = f
     return f
+
+
+# -- what a block without memory uses -------------------------------------------------------------
+def no_memory(P):
+    return ()
+
+
+def never(P):
+    return False
+
+
+@kernel
+def keep_start(P, S, t, u):
+    return S
+
+
+@kernel
+def keep_update(P, S, t, h, u, y, z):
+    return S

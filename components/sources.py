@@ -14,10 +14,9 @@ Load           tau = -(T_load + d_load w): a constant resisting torque and a
 from __future__ import annotations
 
 import math
-import sys
 
 from .interfaces import NODE_TORQUES, node_torque_inputs
-from .kernel import kernel
+from .kernel import keep_start, keep_update, kernel, never, no_memory
 from .ports import BlockSpec, inp, out, param
 
 TWO_PI = 2.0 * math.pi
@@ -32,17 +31,7 @@ class _Kernel:
 
 
 def _stateless():
-    return {"initial": lambda P: (), "has_memory": lambda P: False}
-
-
-@kernel
-def no_start(P, S, t, u):
-    return S
-
-
-@kernel
-def no_update(P, S, t, h, u, y, z):
-    return S
+    return {"initial": no_memory, "has_memory": never, "start": keep_start, "update": keep_update}
 
 
 # -- TorqueSource -----------------------------------------------------------------------------
@@ -98,11 +87,9 @@ def load_update(P, S, t, h, u, y, z):
     return (S[0] + y[1] * h,)
 
 
-TORQUE_KERNEL = _Kernel(prepare=torque_prepare, start=no_start, evaluate=torque_evaluate, update=no_update,
-                        **_stateless())
-SPEED_KERNEL = _Kernel(prepare=speed_prepare, start=no_start, evaluate=speed_evaluate, update=no_update,
-                       **_stateless())
-LOAD_KERNEL = _Kernel(prepare=load_prepare, initial=lambda P: (0.0,), has_memory=lambda P: True, start=no_start,
+TORQUE_KERNEL = _Kernel(prepare=torque_prepare, evaluate=torque_evaluate, **_stateless())
+SPEED_KERNEL = _Kernel(prepare=speed_prepare, evaluate=speed_evaluate, **_stateless())
+LOAD_KERNEL = _Kernel(prepare=load_prepare, initial=lambda P: (0.0,), has_memory=lambda P: True, start=keep_start,
                       evaluate=load_evaluate, update=load_update)
 
 HARMONICS = []

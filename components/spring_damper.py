@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 
 from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
-from .kernel import kernel
+from .kernel import keep_start, keep_update, kernel, never, no_memory
 from .ports import BlockSpec, param
 
 
@@ -23,17 +23,7 @@ def prepare(p):
     return (p["c"], p["d"], p["phi_rel0"])
 
 
-def initial(P):
-    return ()
-
-
-def has_memory(P):
-    return False
-
-
-@kernel
-def start(P, S, t, u):
-    return S
+initial, has_memory, start, update = no_memory, never, keep_start, keep_update
 
 
 @kernel
@@ -41,11 +31,6 @@ def evaluate(P, S, t, u):
     c, d, phi_rel0 = P
     phi_rel, w_rel = relative(u)
     return compliant(spring_damper_torque(c, d, phi_rel0, phi_rel, w_rel), phi_rel, w_rel), ()
-
-
-@kernel
-def update(P, S, t, h, u, y, z):
-    return S
 
 
 SPEC = BlockSpec(

@@ -3,8 +3,8 @@
     python scripts/benchmark.py [--sim-time 0.05] [--topologies driveline antibacklash powersplit]
                                 [--no-compile-times] [--no-memory]
 
-Per topology: the FMU co-simulation (our fmpy master, Gauss-Seidel) in microseconds per
-FMU-step, the compiled engine (components' kernels in one numba loop) in nanoseconds per whole
+Per topology: the FMU co-simulation (our fmpy master, Gauss-Seidel; and the same master's loop
+in C, the compiled FMU master) in microseconds per FMU-step, the compiled engine (components' kernels in one numba loop) in nanoseconds per whole
 step, and the monolithic scipy reference, each in wall seconds per simulated second, with the
 ratios between them.  Yardsticks measured in the same run, because the machines are noisy:
 
@@ -37,6 +37,7 @@ from systems import topologies  # noqa: E402
 from systems.engines.compiled import Plan, run_compiled  # noqa: E402
 from systems.engines.cosim import run_cosim  # noqa: E402
 from systems.engines.fmu import Fmu  # noqa: E402
+from systems.engines.fmu_master import run_fmu_compiled  # noqa: E402
 from systems.engines.monolithic import run_monolithic  # noqa: E402
 
 
@@ -134,8 +135,8 @@ def main(argv=None):
         ns_c = min(ns_c, ns_c2)
     print(f"hand-written C driveline: {ns_c:.1f} ns per step (full default run, RI {ri_c:.12g})\n")
 
-    head = (f"{'topology':13s} {'blocks':>6s} {'fmpy us/FMU-step':>16s} {'compiled ns/step':>16s} "
-            f"{'ns/block-step':>13s} {'fmpy/compiled':>13s} {'mono s/s':>9s} {'vs C':>6s}")
+    head = (f"{'topology':13s} {'blocks':>6s} {'fmpy us/FMU-step':>16s} {'C master':>9s} {'ratio':>6s} "
+            f"{'compiled ns/step':>16s} {'ns/block-step':>13s} {'fmpy/compiled':>13s} {'mono s/s':>9s} {'vs C':>6s}")
     print(head)
     print("-" * len(head))
     for name in args.topologies:
@@ -146,6 +147,9 @@ def main(argv=None):
         run_cosim(system, args.fmus)
         t_co = time.perf_counter() - t0
         us_fmu = t_co / (nb * round(args.sim_time / system.step)) * 1e6
+        t0 = time.perf_counter()
+        run_fmu_compiled(system, args.fmus)
+        us_cm = (time.perf_counter() - t0) / (nb * round(args.sim_time / system.step)) * 1e6
         full = mod.build()
         run_compiled(full.copy())  # warm: compile or load from the disk cache
         t0 = time.perf_counter()
@@ -160,9 +164,10 @@ def main(argv=None):
         if name == "driveline":
             ri = mod.metrics(res, full)["RI"]
             vs_c += f"  (RI compiled {ri:.12g}, C {ri_c:.12g})"
-        print(f"{name:13s} {nb:6d} {us_fmu:16.2f} {ns_step:16.1f} {ns_step / nb:13.1f} "
+        print(f"{name:13s} {nb:6d} {us_fmu:16.2f} {us_cm:9.2f} {us_fmu / us_cm:6.2f} {ns_step:16.1f} {ns_step / nb:13.1f} "
               f"{us_fmu * nb * 1e3 / ns_step:13.0f} {t_mono / args.sim_time:9.1f} {vs_c}")
-    print("\nfmpy: the FMU co-simulation over --sim-time; compiled: the full default run, compile excluded; "
+    print("\nfmpy: the FMU co-simulation with the Python master over --sim-time; C master: the same FMUs in the "
+          "compiled FMU master (ratio: fmpy over it); compiled: the full default run, compile excluded; "
           "fmpy/compiled: time per whole step, FMU path over compiled; vs C: compiled over the hand-written C.")
 
     if not args.no_compile_times:

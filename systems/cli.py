@@ -121,10 +121,11 @@ def main(argv=None):
     ap.add_argument("--export-ssp", type=Path, metavar="FILE.ssp", help="also write the system as an SSP 1.0 archive")
     ap.add_argument("--export-fmu", type=Path, metavar="FILE.fmu",
                     help="also write the system as one FMU (fmpy Container FMU holding the block FMUs)")
-    ap.add_argument("--engine", choices=("auto", "compiled", "fmpy", "libcosim"), default="auto",
-                    help="compiled: the system's kernels in one numba loop (same numbers as fmpy, ~100x "
-                         "faster); fmpy: the FMUs stepped by our master; libcosim: the FMUs in libcosim; "
-                         "auto (default): compiled when every block is ours, else fmpy")
+    ap.add_argument("--engine", choices=("auto", "compiled", "fmu", "fmpy", "libcosim"), default="auto",
+                    help="compiled: the system's kernels in one numba loop (bit for bit the FMU co-simulation, "
+                         "~1000x faster); fmu: the FMUs stepped by our master's loop in C; fmpy: the same master "
+                         "in Python (the readable reference); libcosim: the FMUs in libcosim; auto (default): "
+                         "compiled when every block is ours, else fmu")
     args = ap.parse_args(argv)
 
     if args.list:
@@ -150,8 +151,8 @@ def main(argv=None):
 
         why = compilable(system)
         if why:
-            print(f"engine: fmpy, because {why}", file=sys.stderr)
-            engine = "fmpy"
+            print(f"engine: fmu (the FMUs in the compiled FMU master), because {why}", file=sys.stderr)
+            engine = "fmu"
         else:
             engine = "compiled"
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -178,6 +179,10 @@ def main(argv=None):
             from .engines.compiled import run_compiled
 
             results = run_compiled(system, csv_path=out / "results.csv", progress=not args.no_progress)
+        elif engine == "fmu":
+            from .engines.fmu_master import run_fmu_compiled
+
+            results = run_fmu_compiled(system, args.fmus, csv_path=out / "results.csv", progress=not args.no_progress)
         else:
             results = run_cosim(system, args.fmus, csv_path=out / "results.csv", progress=not args.no_progress)
     except RunFailed as e:

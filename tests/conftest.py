@@ -62,6 +62,19 @@ def host(tmp_path_factory):
 
 
 @pytest.fixture
+def overflow_system():
+    """A speed source whose ramp dwdt = 1e308 rad/s^2 makes w overflow to inf at t = 1.798 s
+    (step 1 ms), driving an inertia through a spring: the failure the engines must report."""
+    return System("overflow", {
+        "src": {"type": "SpeedSource", "params": {"w0": 0.0, "dwdt": 1e308}},
+        "shaft": {"type": "SpringDamper", "params": {"c": 1.0}},
+        "J": {"type": "Inertia", "params": {"J": 1.0}}},
+        ["src.phi -> shaft.phi_a", "src.w -> shaft.w_a", "J.phi -> shaft.phi_b", "J.w -> shaft.w_b",
+         "shaft.tau_a -> src.tau_a", "shaft.tau_b -> J.tau_a"],
+        record=["src.w", "J.w"], step=1e-3, stop=3.0, output_interval=1e-2)
+
+
+@pytest.fixture
 def pair_system():
     """pair_system(spring=None, **system_keywords) -> two inertias, a spring-damper between them
     and a torque source: the small system the validation, swap and SSP tests change."""

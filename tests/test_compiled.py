@@ -22,7 +22,6 @@ pytest.importorskip("numba")
 from systems.analysis.results import Results  # noqa: E402
 from systems.engines.compiled import NotCompilable, compilable, run_compiled  # noqa: E402
 from systems.engines.cosim import RunFailed, run_cosim  # noqa: E402
-from systems.model import System  # noqa: E402
 from systems.topologies import antibacklash, driveline, powersplit  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -60,15 +59,9 @@ def test_a_foreign_block_is_refused_in_one_line(tmp_path):
         run_compiled(s)
 
 
-def test_a_failure_names_the_block_and_keeps_the_rows(tmp_path):
+def test_a_failure_names_the_block_and_keeps_the_rows(tmp_path, overflow_system):
     """A speed ramp to 1e308 rad/s^2 overflows at t = 1.798 s: named, rows up to it kept."""
-    s = System("blowup", {
-        "src": {"type": "SpeedSource", "params": {"w0": 0.0, "dwdt": 1e308}},
-        "shaft": {"type": "SpringDamper", "params": {"c": 1.0}},
-        "J": {"type": "Inertia", "params": {"J": 1.0}}},
-        ["src.phi -> shaft.phi_a", "src.w -> shaft.w_a", "J.phi -> shaft.phi_b", "J.w -> shaft.w_b",
-         "shaft.tau_a -> src.tau_a", "shaft.tau_b -> J.tau_a"],
-        record=["src.w", "J.w"], step=1e-3, stop=3.0, output_interval=1e-2)
+    s = overflow_system
     csv = tmp_path / "results.csv"
     with pytest.raises(RunFailed) as info:
         run_compiled(s, csv_path=csv)

@@ -102,15 +102,9 @@ def test_swap_spring_for_a_foreign_c_fmu(fmu_dir, foreign_fmu, pair_system):
 
 
 # -- failures ---------------------------------------------------------------------------------
-def test_a_failing_block_stops_the_run_and_keeps_the_results(tmp_path, fmu_dir):
+def test_a_failing_block_stops_the_run_and_keeps_the_results(tmp_path, fmu_dir, overflow_system):
     """w = dwdt t of a speed source overflows to inf past t = 1.797e308 / 1e308 = 1.797 s."""
-    s = System("overflow", {
-        "src": {"type": "SpeedSource", "params": {"w0": 0.0, "dwdt": 1e308}},
-        "shaft": {"type": "SpringDamper", "params": {"c": 1.0}},
-        "J": {"type": "Inertia", "params": {"J": 1.0}}},
-        ["src.phi -> shaft.phi_a", "src.w -> shaft.w_a", "J.phi -> shaft.phi_b", "J.w -> shaft.w_b",
-         "shaft.tau_a -> src.tau_a", "shaft.tau_b -> J.tau_a"],
-        record=["src.w", "J.w"], step=1e-3, stop=3.0, output_interval=1e-2)
+    s = overflow_system
     csv = tmp_path / "results.csv"
     with pytest.raises(RunFailed) as info:
         run_cosim(s, fmu_dir, csv_path=csv)

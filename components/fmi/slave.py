@@ -21,7 +21,7 @@ from xml.etree.ElementTree import Element, SubElement
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from ..ports import INPUT, OUTPUT, PARAMETER, BlockSpec
+from ..ports import INPUT, PARAMETER, BlockSpec
 from ..units import BASE_ORDER, UNITS
 
 
@@ -47,6 +47,19 @@ class BlockSlave(Fmi2Slave):
         for v in spec.variables:
             self._register(v)
         names = [v.name for v in spec.inputs]
+        # value reference -> (0 parameter | 1 input | 2 output, name or index), for the Real calls
+        kinds = {v.name: v for v in spec.variables}
+        self._real_at = {}
+        for vr, var in self.vars.items():
+            decl = kinds[var.name]
+            if decl.type != "Real":
+                continue
+            if decl.kind == PARAMETER:
+                self._real_at[vr] = (0, decl.name)
+            elif decl.kind == INPUT:
+                self._real_at[vr] = (1, names.index(decl.name))
+            else:
+                self._real_at[vr] = (2, self._out_index[decl.name])
         # (phi index, w index) of each flange whose angle and speed come in as inputs
         self._flanges = [(names.index(n), names.index("w" + n[3:])) for n in names
                          if n.startswith("phi") and ("w" + n[3:]) in names]
@@ -96,6 +109,41 @@ class BlockSlave(Fmi2Slave):
                     raise FloatingPointError(msg)
             self._y = y
         return self._y[j]
+
+    def get_real(self, vrs):
+        """PythonFMU's get_real without a getter call per variable: outputs from one evaluation."""
+        at, out = self._real_at, []
+        for vr in vrs:
+            try:
+                kind, key = at[vr]
+            except KeyError:
+                raise TypeError(f"{self.spec.name}: no Real variable with value reference {vr}") from None
+            if kind == 2:
+                y = self._y
+                if y is None:
+                    self._output(0)
+                    y = self._y
+                out.append(y[key])
+            elif kind == 1:
+                out.append(float(self._u[key]))
+            else:
+                out.append(float(self._params[key]))
+        return out
+
+    def set_real(self, vrs, values):
+        at = self._real_at
+        for vr, value in zip(vrs, values):
+            try:
+                kind, key = at[vr]
+            except KeyError:
+                raise TypeError(f"{self.spec.name}: no Real variable with value reference {vr}") from None
+            if kind == 1:
+                self._u[key] = value
+                self._y = None
+            elif kind == 0:
+                self._set_param(key, value)
+            else:
+                raise TypeError(f"{self.spec.name}: value reference {vr} is an output; outputs cannot be set")
 
     # -- FMI calls -------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):

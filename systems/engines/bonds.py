@@ -63,19 +63,19 @@ class BondEnergies(Observer):
     def __init__(self, system, master, h):
         self.master, self.h = master, h
         self.bonds = find_bonds(system)
-        self._taps = []
+        self.taps = []  # (bond, where the master reads tau, w, the node, angle vr, where it reads phi)
         for bond in self.bonds:
             element, node = system.blocks[bond.element], system.blocks[bond.node]
             fmu = master.fmus[bond.node]
             angle = node.variable(bond.angle)
-            self._taps.append((bond, master.where(bond.element, element.variable(bond.torque)),
+            self.taps.append((bond, master.where(bond.element, element.variable(bond.torque)),
                                master.where(bond.node, node.variable(bond.speed)), fmu,
                                fmu.vr(angle) if angle in fmu.variables else None, master.where(bond.node, angle)))
-        self._prev = [None] * len(self._taps)
+        self._prev = [None] * len(self.taps)
 
     def observe(self, n, t):
         vals, h = self.master.values, self.h
-        for k, (bond, tau_at, w_at, fmu, phi_vr, phi_at) in enumerate(self._taps):
+        for k, (bond, tau_at, w_at, fmu, phi_vr, phi_at) in enumerate(self.taps):
             if tau_at is None or w_at is None or phi_vr is None or vals[tau_at[0]] is None:
                 continue  # vals[...] is None before a Jacobi master's first transfer
             phi = vals[phi_at[0]][phi_at[1]] if phi_at is not None else fmu.get_reals([phi_vr])[0]

@@ -29,13 +29,13 @@ import signal
 import sys
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 
 from components.catalog import SPECS
 
-from ..analysis.results import ArrayWriter, Results, ResultWriter
+from ..analysis.results import Results
+from .rows import Rows
 from ..model.scheduling import order
 from .bonds import find_bonds
 from .master import StepFailed
@@ -267,7 +267,7 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), bonds, prev, *plan.P, *plan.S0, *plan.u0)  # compile or load
     compile_s = time.perf_counter() - t0
     chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
-    sink = _Sink(plan, csv_path)
+    sink = Rows(system.record, plan.units, csv_path)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -278,19 +278,19 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
             _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted)
     except KeyboardInterrupt:
         sink.close()
-        raise RunInterrupted(sink.results(bonds, h, compile_s), csv_path) from None
+        raise RunInterrupted(sink.results(_meta(plan, bonds, h, compile_s)), csv_path) from None
     except StepFailed as e:
         from .cosim import RunFailed
 
         sink.close()
         where = f"; results up to t = {sink.last_t:.6g} s are in {csv_path}" if (csv_path and sink.last_t) else ""
-        raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", sink.results(bonds, h, compile_s),
+        raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", sink.results(_meta(plan, bonds, h, compile_s)),
                         csv_path, e) from None
     finally:
         if bar is not None:
             bar.close()
         sink.close()
-    return sink.results(bonds, h, compile_s)
+    return sink.results(_meta(plan, bonds, h, compile_s))
 
 
 def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted):
@@ -316,44 +316,7 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, i
             raise KeyboardInterrupt
 
 
-class _Sink:
-    """Where the rows go: a CSV file and, beside it, a .npy file streamed chunk by chunk (then the
-    Results map the .npy back, so a long run never holds its rows in memory); or memory only."""
-
-    def __init__(self, plan, csv_path):
-        self.plan, self.times, self.rows = plan, [], []
-        self.csv = ResultWriter(csv_path, plan.system.record, plan.units) if csv_path else None
-        self.npy = ArrayWriter(Path(csv_path).with_suffix(".npy"), len(plan.record)) if csv_path else None
-        self.last_t = None
-
-    def add(self, rec, n0, every, h):
-        if not len(rec):
-            return
-        t = (n0 + every * np.arange(len(rec))) * h
-        self.last_t = float(t[-1])
-        if self.csv:
-            self.csv.append_block(t, rec)
-            self.npy.append_block(t, rec)
-        else:
-            self.times.append(t)
-            self.rows.append(rec.copy())
-
-    def close(self):
-        if self.csv:
-            self.csv.close()
-            self.npy.close()
-
-    def results(self, bonds, h, compile_s) -> Results:
-        plan = self.plan
-        if self.npy:
-            arr = np.load(self.npy.path, mmap_mode="r")
-            t, cols = arr[:, 0], arr[:, 1:]
-        else:
-            t = np.concatenate(self.times) if self.times else np.zeros(0)
-            cols = np.concatenate(self.rows) if self.rows else np.zeros((0, len(plan.record)))
-        names = list(plan.system.record)
-        for bond, (d, r) in zip(plan.bonds, bonds):
-            bond.delivered, bond.received = float(d), float(r)
-        return Results(t, {nm: cols[:, i] for i, nm in enumerate(names)}, dict(zip(names, plan.units)),
-                       meta={"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE,
-                             "compile_s": compile_s})
+def _meta(plan, bonds, h, compile_s):
+    for bond, (d, r) in zip(plan.bonds, bonds):
+        bond.delivered, bond.received = float(d), float(r)
+    return {"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE, "compile_s": compile_s}

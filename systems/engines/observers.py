@@ -36,8 +36,8 @@ class Samples:
             vrs, columns = groups.setdefault((block, fmus[block].variables[var].integer), ([], []))
             vrs.append(fmus[block].vr(var))
             columns.append(i)
-        self._groups = [(fmus[block], integer, vrs, columns) for (block, integer), (vrs, columns) in groups.items()]
-        self.read_order = [i for *_, columns in self._groups for i in columns]
+        self.groups = [(fmus[block], integer, vrs, columns) for (block, integer), (vrs, columns) in groups.items()]
+        self.read_order = [i for *_, columns in self.groups for i in columns]
         self._n, self._row = None, None
 
     def at(self, n, t):
@@ -50,7 +50,7 @@ class Samples:
 
     def _read(self, t):
         row = [0.0] * len(self.names)
-        for fmu, integer, vrs, columns in self._groups:
+        for fmu, integer, vrs, columns in self.groups:
             try:
                 values = fmu.get_ints(vrs) if integer else fmu.get_reals(vrs)
             except FmuError as e:

@@ -26,6 +26,8 @@
 typedef struct {
     PyObject *cls;      /* the slave class */
     PyObject *slave;    /* the slave instance */
+    /* looked up once at instantiation: the per-step calls then make no attribute look-ups */
+    PyObject *queue, *m_get_real, *m_set_real, *m_get_integer, *m_do_step;
     fmi2CallbackFunctions cb;
     char *name;
     char *resources;
@@ -44,6 +46,7 @@ static void log_msg(Component *c, fmi2Status status, const char *category, const
 static void flush_log(Component *c)
 {
     if (c->slave == NULL) return;
+    if (c->queue != NULL && PyList_Check(c->queue) && PyList_Size(c->queue) == 0) return; /* nothing pending */
     PyObject *queue = PyObject_GetAttrString(c->slave, "log_queue");
     if (queue == NULL || !PyList_Check(queue)) { PyErr_Clear(); Py_XDECREF(queue); return; }
     Py_ssize_t n = PyList_Size(queue);
@@ -205,7 +208,16 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         }
         if (c->cls != NULL) c->slave = new_slave(c);
         if (c->slave == NULL) py_error(c, "fmi2Instantiate");
-        else { flush_log(c); ok = 1; }
+        else {
+            c->queue = PyObject_GetAttrString(c->slave, "log_queue");
+            c->m_get_real = PyObject_GetAttrString(c->slave, "get_real");
+            c->m_set_real = PyObject_GetAttrString(c->slave, "set_real");
+            c->m_get_integer = PyObject_GetAttrString(c->slave, "get_integer");
+            c->m_do_step = PyObject_GetAttrString(c->slave, "do_step");
+            PyErr_Clear(); /* a missing one falls back to a look-up per call */
+            flush_log(c);
+            ok = 1;
+        }
     }
     if (!ok) {
         Py_CLEAR(c->cls);
@@ -222,6 +234,8 @@ void fmi2FreeInstance(fmi2Component comp)
     Component *c = (Component *)comp;
     if (c == NULL) return;
     PyGILState_STATE gil = PyGILState_Ensure();
+    Py_CLEAR(c->queue); Py_CLEAR(c->m_get_real); Py_CLEAR(c->m_set_real); Py_CLEAR(c->m_get_integer);
+    Py_CLEAR(c->m_do_step);
     Py_CLEAR(c->slave);
     Py_CLEAR(c->cls);
     PyGILState_Release(gil);
@@ -283,13 +297,24 @@ static PyObject *vr_list(const fmi2ValueReference vr[], size_t nvr)
     return l;
 }
 
+/* slave.method(*args), through the bound method cached at instantiation when there is one */
+static PyObject *call_slave(Component *c, PyObject *cached, const char *method, PyObject *a, PyObject *b)
+{
+    if (cached != NULL) return PyObject_CallFunctionObjArgs(cached, a, b, NULL);
+    PyObject *m = PyObject_GetAttrString(c->slave, method);
+    if (m == NULL) return NULL;
+    PyObject *r = PyObject_CallFunctionObjArgs(m, a, b, NULL);
+    Py_DECREF(m);
+    return r;
+}
+
 /* get_<kind>(vrs) -> list; convert each item with conv. */
-#define GETTER(FN, METHOD, CTYPE, CONV)                                                      \
+#define GETTER(FN, METHOD, CACHED, CTYPE, CONV)                                              \
     fmi2Status FN(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, CTYPE value[]) \
     {                                                                                        \
         ENTER(c)                                                                             \
         PyObject *vrs = vr_list(vr, nvr);                                                   \
-        PyObject *r = vrs ? PyObject_CallMethod(c->slave, METHOD, "O", vrs) : NULL;         \
+        PyObject *r = vrs ? call_slave(c, CACHED, METHOD, vrs, NULL) : NULL;                 \
         Py_XDECREF(vrs);                                                                     \
         if (r == NULL) FAIL(#FN)                                                             \
         PyObject *seq = PySequence_Fast(r, "getter must return a sequence");                \
@@ -309,9 +334,9 @@ static PyObject *vr_list(const fmi2ValueReference vr[], size_t nvr)
         LEAVE()                                                                              \
     }
 
-GETTER(fmi2GetReal, "get_real", fmi2Real, value[i] = PyFloat_AsDouble(item))
-GETTER(fmi2GetInteger, "get_integer", fmi2Integer, value[i] = (fmi2Integer)PyLong_AsLong(item))
-GETTER(fmi2GetBoolean, "get_boolean", fmi2Boolean, value[i] = PyObject_IsTrue(item) ? fmi2True : fmi2False)
+GETTER(fmi2GetReal, "get_real", c->m_get_real, fmi2Real, value[i] = PyFloat_AsDouble(item))
+GETTER(fmi2GetInteger, "get_integer", c->m_get_integer, fmi2Integer, value[i] = (fmi2Integer)PyLong_AsLong(item))
+GETTER(fmi2GetBoolean, "get_boolean", NULL, fmi2Boolean, value[i] = PyObject_IsTrue(item) ? fmi2True : fmi2False)
 
 static PyObject *kept_strings = NULL; /* keeps the bytes behind returned fmi2String alive */
 
@@ -336,7 +361,7 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
     LEAVE()
 }
 
-#define SETTER(FN, METHOD, CTYPE, MAKE)                                                            \
+#define SETTER(FN, METHOD, CACHED, CTYPE, MAKE)                                                    \
     fmi2Status FN(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const CTYPE value[]) \
     {                                                                                              \
         ENTER(c)                                                                                   \
@@ -344,7 +369,7 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
         PyObject *vals = PyList_New((Py_ssize_t)nvr);                                              \
         if (vrs == NULL || vals == NULL) { Py_XDECREF(vrs); Py_XDECREF(vals); FAIL(#FN) }          \
         for (size_t i = 0; i < nvr; i++) PyList_SET_ITEM(vals, (Py_ssize_t)i, MAKE);               \
-        PyObject *r = PyObject_CallMethod(c->slave, METHOD, "OO", vrs, vals);                     \
+        PyObject *r = call_slave(c, CACHED, METHOD, vrs, vals);                                   \
         Py_DECREF(vrs);                                                                            \
         Py_DECREF(vals);                                                                           \
         if (r == NULL) FAIL(#FN)                                                                   \
@@ -352,16 +377,19 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
         LEAVE()                                                                                    \
     }
 
-SETTER(fmi2SetReal, "set_real", fmi2Real, PyFloat_FromDouble(value[i]))
-SETTER(fmi2SetInteger, "set_integer", fmi2Integer, PyLong_FromLong(value[i]))
-SETTER(fmi2SetBoolean, "set_boolean", fmi2Boolean, PyBool_FromLong(value[i]))
-SETTER(fmi2SetString, "set_string", fmi2String, PyUnicode_FromString(value[i] ? value[i] : ""))
+SETTER(fmi2SetReal, "set_real", c->m_set_real, fmi2Real, PyFloat_FromDouble(value[i]))
+SETTER(fmi2SetInteger, "set_integer", NULL, fmi2Integer, PyLong_FromLong(value[i]))
+SETTER(fmi2SetBoolean, "set_boolean", NULL, fmi2Boolean, PyBool_FromLong(value[i]))
+SETTER(fmi2SetString, "set_string", NULL, fmi2String, PyUnicode_FromString(value[i] ? value[i] : ""))
 
 fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
     (void)noSetFMUStatePriorToCurrentPoint;
     ENTER(c)
-    PyObject *r = PyObject_CallMethod(c->slave, "do_step", "dd", t, h);
+    PyObject *pt = PyFloat_FromDouble(t), *ph = PyFloat_FromDouble(h);
+    PyObject *r = (pt && ph) ? call_slave(c, c->m_do_step, "do_step", pt, ph) : NULL;
+    Py_XDECREF(pt);
+    Py_XDECREF(ph);
     if (r == NULL) FAIL("fmi2DoStep")
     int ok = PyObject_IsTrue(r);
     Py_DECREF(r);
