@@ -99,14 +99,15 @@ CHILD_COMPILE = textwrap.dedent("""
 """)
 
 CHILD_MEMORY = textwrap.dedent("""
-    import json, resource, sys, time
+    import json, sys, time
     from systems.topologies import get
     from systems.engines.compiled import run_compiled
     s = get("driveline").build(stop=60.0, output_interval=1e-4)
     t0 = time.perf_counter()
     r = run_compiled(s, csv_path=sys.argv[1])
-    print(json.dumps({"rows": len(r.time), "wall_s": time.perf_counter() - t0,
-                      "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+    # VmHWM: this process's own peak (ru_maxrss would carry the parent's over fork and exec)
+    hwm = [int(l.split()[1]) for l in open("/proc/self/status") if l.startswith("VmHWM")][0]
+    print(json.dumps({"rows": len(r.time), "wall_s": time.perf_counter() - t0, "peak_rss_mb": hwm / 1024}))
 """)
 
 
