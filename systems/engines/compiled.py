@@ -80,6 +80,7 @@ class Plan:
         self.inputs = [[v.name for v in s.inputs] for s in self.specs]
         self.outputs = [[v.name for v in s.outputs] for s in self.specs]
         self.u0 = [tuple(float(v.start) for v in s.inputs) for s in self.specs]
+        self.input_offsets = [sum(len(x) for x in self.u0[:b]) for b in range(len(self.u0))]
         deps = {}
         for n, s in zip(self.names, self.specs):
             every = {v.name for v in s.inputs}
@@ -110,6 +111,10 @@ class Plan:
                                    self.outputs[nd].index(bond.angle)))
         self.real_outputs = [[j for j, v in enumerate(s.outputs) if v.type == "Real"] for s in self.specs]
 
+    def u_array(self):
+        """Every block's inputs at their start values, one float array (the loop's u)."""
+        return np.array([v for u in self.u0 for v in u] or [0.0], dtype=np.float64)
+
 
 # -- code generation -----------------------------------------------------------------------------
 def _source(plan: Plan) -> str:
@@ -125,21 +130,22 @@ def _source(plan: Plan) -> str:
         emit(f"ev_{t} = compiled(SPECS[{t!r}].kernel.evaluate)")
         emit(f"up_{t} = compiled(SPECS[{t!r}].kernel.update)")
         emit(f"st_{t} = compiled(SPECS[{t!r}].kernel.start)")
-    args = ", ".join([f"P{b}" for b in range(nb)] + [f"S{b}" for b in range(nb)] + [f"U{b}" for b in range(nb)])
+        outs = plan.real_outputs[plan.types.index(t)]
+        emit("")
+        emit("@numba.njit(cache=True)")
+        emit(f"def finite_{t}(y):")  # one small function per type keeps the loop's body short to type
+        emit("    return " + (" and ".join(f"math.isfinite(y[{j}])" for j in outs) or "True"))
+    args = ", ".join([f"P{b}" for b in range(nb)] + [f"S{b}" for b in range(nb)])
+    off = plan.input_offsets
     emit("")
     emit("@numba.njit(cache=True)")
-    emit(f"def chunk(n0, n1, n_steps, h, every, rec, bonds, prev, {args}):")
+    # the inputs live in one float array u (block b's at off[b]...): array elements, unlike
+    # locals, cost numba's SSA pass nothing, and that pass is most of the compile time
+    emit(f"def chunk(n0, n1, n_steps, h, every, rec, bonds, prev, u, {args}):")
     ind = "    "
-    for b in range(nb):
-        nu = len(plan.inputs[b])
-        if nu:
-            emit(ind + ", ".join(f"u{b}_{i}" for i in range(nu)) + ("," if nu == 1 else "") + f" = U{b}")
 
     def utuple(b):
-        return _tuple([f"u{b}_{i}" for i in range(len(plan.inputs[b]))])
-
-    # every return hands back the memory and the inputs as they are (one tuple type for both)
-    returned = _tuple([f"S{b}" for b in range(nb)]) + ", " + _tuple([utuple(b) for b in range(nb)])
+        return _tuple([f"u[{off[b] + i}]" for i in range(len(plan.inputs[b]))])
 
     def ev(b, tvar="tev"):
         return f"y{b}, z{b} = ev_{plan.types[b]}(P{b}, S{b}, {tvar}, {utuple(b)})"
@@ -150,6 +156,7 @@ def _source(plan: Plan) -> str:
     nbond = len(plan.bond_taps)
     for k in range(nbond):
         emit(ind + f"pt{k}, pw{k}, pp{k}, has{k} = prev[{k}, 0], prev[{k}, 1], prev[{k}, 2], n0 > 0")
+    emit(ind + "bad = -1")
     emit(ind + "n = n0")
     emit(ind + "while n < n1:")
     I2 = ind * 2
@@ -163,18 +170,17 @@ def _source(plan: Plan) -> str:
             emit(I + ind + f"S{b} = st_{plan.types[b]}(P{b}, S{b}, tev, {utuple(b)})")
             started.add(b)
         emit(I + ev(b))
-        outs = plan.real_outputs[b]
-        if outs:
-            cond = " and ".join(f"math.isfinite(y{b}[{j}])" for j in outs)
-            emit(I + f"if not ({cond}):")
-            emit(I + ind + f"return 1, n, {b}, -1, {returned}")
+        if plan.real_outputs[b]:
+            emit(I + f"if not finite_{plan.types[b]}(y{b}):")
+            emit(I + ind + f"bad = {b}")
+            emit(I + ind + "break")
 
     dirty = set(range(nb))
     for src, j, dst, i in plan.program:
         if src in dirty:
             evaluate(src, I2)
             dirty.discard(src)
-        emit(I2 + f"u{dst}_{i} = y{src}[{j}]")
+        emit(I2 + f"u[{off[dst] + i}] = y{src}[{j}]")
         dirty.add(dst)
     # bonds: the element's torque and the node's speed and angle as the master read them
     for b in sorted(dirty):
@@ -188,7 +194,7 @@ def _source(plan: Plan) -> str:
     emit(I2 + "if n % every == 0:")
     emit(I2 + ind + "row = (n - n0) // every")
     for col, (b, kind, j) in enumerate(plan.record):
-        value = f"y{b}[{j}]" if kind == "y" else f"u{b}_{j}"
+        value = f"y{b}[{j}]" if kind == "y" else f"u[{off[b] + j}]"
         emit(I2 + ind + f"rec[row, {col}] = {value}")
     emit(I2 + "if n == n_steps:")
     emit(I2 + ind + "n += 1")
@@ -196,11 +202,11 @@ def _source(plan: Plan) -> str:
     for b in range(nb):
         emit(I2 + f"S{b} = up_{plan.types[b]}(P{b}, S{b}, t, h, {utuple(b)}, y{b}, z{b})")
         for ip, iw in plan.flanges[b]:
-            emit(I2 + f"u{b}_{ip} += u{b}_{iw} * h")
+            emit(I2 + f"u[{off[b] + ip}] += u[{off[b] + iw}] * h")
     emit(I2 + "n += 1")
     for k in range(nbond):
         emit(ind + f"prev[{k}, 0], prev[{k}, 1], prev[{k}, 2] = pt{k}, pw{k}, pp{k}")
-    emit(ind + f"return 0, n, -1, -1, {returned}")
+    emit(ind + "return (1 if bad >= 0 else 0), n, bad, -1, " + _tuple([f"S{b}" for b in range(nb)]))
     return "\n".join(L) + "\n"
 
 
@@ -264,7 +270,7 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     nrec, nbond = len(plan.record), len(plan.bond_taps)
     bonds = np.zeros((max(nbond, 1), 2))
     prev = np.zeros((max(nbond, 1), 3))
-    chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), bonds, prev, *plan.P, *plan.S0, *plan.u0)  # compile or load
+    chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), bonds, prev, plan.u_array(), *plan.P, *plan.S0)  # compile/load
     compile_s = time.perf_counter() - t0
     chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
     sink = Rows(system.record, plan.units, csv_path)
@@ -294,18 +300,19 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
 
 
 def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted):
-    S, U = list(plan.S0), list(plan.u0)
+    S, u = list(plan.S0), plan.u_array()
     n = 0
     while n <= n_steps:
         n1 = min(n + chunk_steps, n_steps + 1)
         rec = np.empty(((n1 - 1 - n) // every + 1, len(plan.record)))
-        status, n_end, bad, _, S_t, U_t = chunk(n, n1, n_steps, h, every, rec, bonds, prev, *plan.P, *S, *U)
-        S, U = list(S_t), list(U_t)
+        status, n_end, bad, _, S_t = chunk(n, n1, n_steps, h, every, rec, bonds, prev, u, *plan.P, *S)
+        S = list(S_t)
         # rows of [n, n_end): n_end is the chunk's end, or the step that failed (not recorded)
         sink.add(rec[:(n_end - 1 - n) // every + 1 if n_end > n else 0], n, every, h)
         if status:
             t = n_end * h
-            y, _ = plan.kernels[bad].evaluate(plan.P[bad], S[bad], t, U[bad])
+            o = plan.input_offsets[bad]
+            y, _ = plan.kernels[bad].evaluate(plan.P[bad], S[bad], t, tuple(u[o:o + len(plan.inputs[bad])].tolist()))
             outs = plan.outputs[bad]
             which = [outs[j] for j in plan.real_outputs[bad] if not math.isfinite(y[j])] or [outs[0]]
             raise StepFailed(plan.names[bad], "/".join(which), t, f"output {which[0]} = {y[outs.index(which[0])]}")
