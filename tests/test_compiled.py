@@ -120,3 +120,22 @@ def test_ctrl_c_keeps_the_rows_recorded_so_far(tmp_path):
     rows = Results.read(csv)
     assert len(rows.time) == kept and rows.time[-1] < 2000.0
     assert np.all(np.isfinite(rows["gear.a"]))
+
+
+def test_the_cli_keeps_an_interrupted_run(tmp_path):
+    """SIGTERM during `run`: exit 130, error.txt says so, the rows and the metrics of what ran stay."""
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "systems", "driveline", "--stop", "5000", "--set",
+                             "output_interval=0.01", "--set", "t_settle=0", "--out", str(out), "--no-progress",
+                             "--no-plots"], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    csv = out / "results.csv"
+    deadline = time.time() + 300
+    while time.time() < deadline and not (csv.exists() and csv.stat().st_size > 50_000):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert (out / "error.txt").read_text().strip() == "interrupted"
+    rows = Results.read(csv)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["stop_s"] == rows.time[-1] < 5000 and metrics["engine"] == "compiled"
