@@ -1,5 +1,5 @@
 """Shared fixtures: the FMUs are built once per test session by the project's own build; the
-foreign spring FMU and the plain C host are built once per session from their sources here."""
+foreign spring and inertia FMUs and the plain C host are built once per session from their sources here."""
 from __future__ import annotations
 
 import importlib.util
@@ -47,6 +47,16 @@ def foreign_fmu(tmp_path_factory):
     builder = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(builder)
     return builder.build_foreign_spring(tmp_path_factory.mktemp("foreign"))
+
+
+@pytest.fixture(scope="session")
+def foreign_inertia(tmp_path_factory):
+    """ForeignInertia.fmu: the hand-written C inertia of tests/foreign (the library's Inertia
+    scheme term for term), built from its file like foreign_fmu."""
+    spec = importlib.util.spec_from_file_location("foreign_inertia", HERE / "foreign" / "foreign_inertia.py")
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    return builder.build_foreign_inertia(tmp_path_factory.mktemp("foreign_inertia"))
 
 
 @pytest.fixture(scope="session")
