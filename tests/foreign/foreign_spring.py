@@ -2,7 +2,9 @@
 
 Importable by path (no relative imports): ``build_foreign_spring(dest_dir)`` compiles
 spring_damper.c with the system C compiler against the FMI 2.0 headers shipped with fmpy,
-writes modelDescription.xml and zips both into ``dest_dir/ForeignSpring.fmu``.
+writes modelDescription.xml and zips both into ``dest_dir/ForeignSpring.fmu``.  Built with
+-ffp-contract=off: where the target has FMA (aarch64, -march=native) GCC would otherwise fuse
+c*x + d*y and round differently from the library's SpringDamper.
 """
 from __future__ import annotations
 
@@ -135,7 +137,7 @@ def build_foreign_spring(dest_dir) -> Path:
         root = Path(tmp)
         binary = root / "binaries" / "linux64" / f"{MODEL_IDENTIFIER}.so"
         binary.parent.mkdir(parents=True)
-        cmd = [compiler, "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
+        cmd = [compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-Wall", "-Wextra",
                "-I", str(headers), "-o", str(binary), str(SOURCE)]
         result = subprocess.run(cmd, capture_output=True, text=True)
         if result.returncode != 0:
