@@ -39,24 +39,26 @@ def load(fmu_dir):
         f.free()
 
 
+def _build_foreign(module, function, dest):
+    """Run a tests/foreign builder, loaded from its file (not imported from a path entry)."""
+    spec = importlib.util.spec_from_file_location(module, HERE / "foreign" / f"{module}.py")
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    return getattr(builder, function)(dest)
+
+
 @pytest.fixture(scope="session")
 def foreign_fmu(tmp_path_factory):
     """ForeignSpring.fmu: the hand-written C spring-damper of tests/foreign, packaged as another
-    tool would export it (its builder is loaded from its file, not imported from a path entry)."""
-    spec = importlib.util.spec_from_file_location("foreign_spring", HERE / "foreign" / "foreign_spring.py")
-    builder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(builder)
-    return builder.build_foreign_spring(tmp_path_factory.mktemp("foreign"))
+    tool would export it."""
+    return _build_foreign("foreign_spring", "build_foreign_spring", tmp_path_factory.mktemp("foreign"))
 
 
 @pytest.fixture(scope="session")
 def foreign_inertia(tmp_path_factory):
     """ForeignInertia.fmu: the hand-written C inertia of tests/foreign (the library's Inertia
-    scheme term for term), built from its file like foreign_fmu."""
-    spec = importlib.util.spec_from_file_location("foreign_inertia", HERE / "foreign" / "foreign_inertia.py")
-    builder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(builder)
-    return builder.build_foreign_inertia(tmp_path_factory.mktemp("foreign_inertia"))
+    scheme term for term)."""
+    return _build_foreign("foreign_inertia", "build_foreign_inertia", tmp_path_factory.mktemp("foreign_inertia"))
 
 
 @pytest.fixture(scope="session")
