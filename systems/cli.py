@@ -90,6 +90,12 @@ def write_outputs(results, system, out: Path, plots=True):
             if spec.get("spectrum"):
                 pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
     summary["engine"] = results.meta.get("engine")
+    from .analysis.provenance import provenance
+    from .topologies import steady
+
+    window = steady(results, system).time if system.kind else results.time
+    summary["provenance"] = provenance(results, system, (window[0], window[-1], len(window)) if len(window)
+                                       else (0.0, 0.0, 0))
     summary["energy_residuals"] = results.meta.get("bonds", [])
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
     return summary

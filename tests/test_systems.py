@@ -134,6 +134,14 @@ def test_cli_writes_a_run_folder(tmp_path, fmu_dir):
     assert ran.blocks["clutch"].params["H1"] == 0.2 and ran.blocks["mesh"].params["cai_pair"] == 4
     res = Results.read(out / "results.csv")
     assert res.time[-1] == pytest.approx(0.05) and res.units["mesh.x"] == "m"
+    # how the numbers were made: engine, step, sampling, the metrics' window, the software
+    prov = summary["provenance"]
+    assert prov["engine"] == summary["engine"] == "compiled" and prov["step_s"] == 1e-5
+    assert prov["sampling_s"]["gear.a"] == 1e-4 and set(prov["sampling_s"]) == set(res.names)
+    steady = res.time[res.time >= 0.025]  # t_settle 1 s is past the run's middle: its second half
+    assert prov["metrics_window_s"] == [steady[0], steady[-1]] and prov["samples_in_window"] == len(steady)
+    git = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=REPO).stdout.strip()
+    assert prov["software"]["git"].split("+")[0] == git and prov["software"]["python"] == sys.version.split()[0]
     from fmpy.validation import validate_fmu
 
     from systems.exchange.ssp import validate_ssp

@@ -1,0 +1,54 @@
+"""How a run's numbers were made, for metrics.json: engine, step, sampling, the window the
+metrics use, and the software that ran (package version, git revision, interpreter, numba)."""
+from __future__ import annotations
+
+import platform
+import subprocess
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def package_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("backlash-fmu")
+    except Exception:  # run from a checkout that is not installed
+        return "unknown"
+
+
+def git_revision() -> str | None:
+    """HEAD of the checkout this code runs from, with '+dirty' if files differ from it; None
+    outside a git checkout."""
+    try:
+        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True,
+                             timeout=10)
+        if rev.returncode != 0:
+            return None
+        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return rev.stdout.strip() + ("+dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def provenance(results, system, window) -> dict:
+    """window: (t_start, t_end) of the samples the metrics use."""
+    try:
+        import numba
+
+        numba_version = numba.__version__
+    except ImportError:
+        numba_version = None
+    interval = system.output_interval or system.step
+    return {
+        "engine": results.meta.get("engine"),
+        "step_s": system.step,
+        "stop_s": system.stop,
+        "sampling_s": {name: interval for name in results.names},
+        "metrics_window_s": [float(window[0]), float(window[1])],
+        "samples_in_window": int(window[2]) if len(window) > 2 else None,
+        "software": {"backlash-fmu": package_version(), "git": git_revision(), "python": platform.python_version(),
+                     "numba": numba_version},
+    }
