@@ -9,6 +9,7 @@ import pytest
 from systems.analysis.results import Results
 from systems.engines.cosim import RunFailed, run_cosim
 from systems.engines.fmu_master import run_fmu_compiled
+from systems.model import System
 from systems.topologies import antibacklash, driveline, powersplit
 
 
@@ -69,3 +70,13 @@ def test_the_cli_runs_a_system_with_a_foreign_fmu_in_the_fmu_master(fmu_dir, for
     notes = [line for line in proc.stderr.splitlines() if line.startswith("engine:")]
     assert len(notes) == 1 and "spring" in notes[0] and "another tool's FMU" in notes[0]
     assert json.loads((tmp_path / "run" / "metrics.json").read_text())["engine"] == "fmu-compiled"
+
+
+def test_one_output_feeding_several_inputs_of_one_block(fmu_dir):
+    """A source's torque on all six inputs of one inertia: one setReal of six values from one read."""
+    s = System("fanout", {"src": {"type": "TorqueSource", "params": {"tau0": 0.5, "A1": 0.1, "f1": 20.0}},
+                          "J": {"type": "Inertia", "params": {"J": 2e-3}}},
+               [f"src.tau -> J.tau_{x}" for x in "abcdef"], record=["J.w", "J.a"], step=1e-4, stop=0.05)
+    c = run_fmu_compiled(s, fmu_dir)
+    _same(c, run_cosim(s, fmu_dir))
+    assert c["J.a"][1] == pytest.approx(6 * (0.5 + 0.1 * np.sin(2 * np.pi * 20.0 * 1e-4)) / 2e-3, rel=1e-12)

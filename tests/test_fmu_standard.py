@@ -75,3 +75,21 @@ def test_port_tables_are_generated_from_the_code():
     from components.docs import PATH, render
 
     assert PATH.read_text() == render(), "docs/ports.md is stale: run python -m components.docs"
+
+
+def test_reset_starts_the_instance_afresh(load):
+    """fmi2Reset: the next initialization starts from the declared start values, and every call
+    (getReal, setReal, doStep, the log) reaches the new slave, not the one before the reset."""
+    f = load("Inertia", "reset_me", w_start=1.0)
+    f.do_step(0.0, 0.1)
+    assert f.get("phi", "w") == [pytest.approx(0.1), 1.0]
+    f.slave.reset()
+    f.initialize()
+    assert f.get("phi", "w") == [0.0, 0.0]
+    f.set(tau_a=2.0)
+    f.do_step(0.0, 0.5)  # J = 1e-3 by default: a = 2000 rad/s^2, phi = a t^2 / 2
+    assert f.get("phi") == pytest.approx(0.5 * 2000.0 * 0.25)
+    f.messages.clear()
+    with pytest.raises(Exception):
+        f.set_reals([f.vr("phi")], [1.0])  # an output: refused, and the reason reaches the host's log
+    assert any("output" in m for _, m in f.messages), f.messages

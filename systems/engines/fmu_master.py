@@ -116,7 +116,10 @@ class _Arrays:
             b_w.append(self.e_val[w_at[0]] + w_at[1])
             b_phi.append(self.e_val[phi_at[0]] + phi_at[1])
         arr = lambda ctype, xs: (ctype * max(1, len(xs)))(*xs)  # noqa: E731
-        widest = max([len(v) for _, v, _, _ in master.plan] + [n for n in g["n"]] + [1])
+        # scratch holds what one setReal gives a destination (an output may feed several of its
+        # inputs, so a target can be wider than its entry); rowbuf/iscratch one record group
+        widest = max([len(dvrs) for _, _, _, targets in master.plan for _, dvrs, _ in targets]
+                     + [len(v) for _, v, _, _ in master.plan] + g["n"] + [1])
         self.keep = dict(
             comp=arr(_V, [f.slave.component for f in fmus]),
             get_real=arr(_V, [fn(f, "fmi2GetReal") for f in fmus]),
@@ -194,7 +197,10 @@ def run_fmu_compiled(system, fmu_dir, csv_path=None, progress=False, stop=None, 
                     rec = np.empty(((n1 - 1 - n) // every + 1, len(system.record)))
                     n_end = lib.run_chunk(ctypes.byref(plan.plan), n, n1, n_steps, h, every,
                                           rec.ctypes.data_as(_P(_D)), err)
-                    rows.add(rec[:(n_end - 1 - n) // every + 1 if n_end > n else 0], n, every, h)
+                    # rows of [n, n_end); a failed doStep at n_end comes after row n_end was recorded,
+                    # as in the Python master, whose observers read before the FMUs step
+                    last = n_end if (n_end < n1 and err[0] == E_STEP) else n_end - 1
+                    rows.add(rec[:(last - n) // every + 1 if last >= n else 0], n, every, h)
                     if n_end < n1:
                         raise plan.failure(tuple(err), n_end * h, samples)
                     if bar is not None:

@@ -148,6 +148,20 @@ static PyObject *new_slave(Component *c)
     return slave;
 }
 
+/* Look up, once per slave, what every step calls: the bound methods and the log queue (the
+   slave keeps that list and empties it in place; it never replaces it).  GIL held. */
+static void bind_slave(Component *c)
+{
+    Py_CLEAR(c->queue); Py_CLEAR(c->m_get_real); Py_CLEAR(c->m_set_real); Py_CLEAR(c->m_get_integer);
+    Py_CLEAR(c->m_do_step);
+    c->queue = PyObject_GetAttrString(c->slave, "log_queue");
+    c->m_get_real = PyObject_GetAttrString(c->slave, "get_real");
+    c->m_set_real = PyObject_GetAttrString(c->slave, "set_real");
+    c->m_get_integer = PyObject_GetAttrString(c->slave, "get_integer");
+    c->m_do_step = PyObject_GetAttrString(c->slave, "do_step");
+    PyErr_Clear(); /* a missing one falls back to a look-up per call */
+}
+
 #define ENTER(c) Component *c = (Component *)(comp); if (c == NULL) return fmi2Error; \
     PyGILState_STATE gil__ = PyGILState_Ensure(); fmi2Status st__ = fmi2OK;
 #define LEAVE() flush_log(c); PyGILState_Release(gil__); return st__;
@@ -209,12 +223,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         if (c->cls != NULL) c->slave = new_slave(c);
         if (c->slave == NULL) py_error(c, "fmi2Instantiate");
         else {
-            c->queue = PyObject_GetAttrString(c->slave, "log_queue");
-            c->m_get_real = PyObject_GetAttrString(c->slave, "get_real");
-            c->m_set_real = PyObject_GetAttrString(c->slave, "set_real");
-            c->m_get_integer = PyObject_GetAttrString(c->slave, "get_integer");
-            c->m_do_step = PyObject_GetAttrString(c->slave, "do_step");
-            PyErr_Clear(); /* a missing one falls back to a look-up per call */
+            bind_slave(c);
             flush_log(c);
             ok = 1;
         }
@@ -286,6 +295,7 @@ fmi2Status fmi2Reset(fmi2Component comp)
     PyObject *fresh = new_slave(c);
     if (fresh == NULL) FAIL("fmi2Reset")
     Py_XSETREF(c->slave, fresh);
+    bind_slave(c); /* the cached methods and queue belonged to the old slave */
     LEAVE()
 }
 
