@@ -19,8 +19,11 @@ import sys
 from pathlib import Path
 
 from . import topologies
+from .analysis.provenance import provenance
+from .analysis.resolution import resolution
 from .engines.cosim import RunFailed, run_cosim
 from .model import System, SystemError_
+from .topologies import steady
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -90,13 +93,11 @@ def write_outputs(results, system, out: Path, plots=True):
             if spec.get("spectrum"):
                 pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
     summary["engine"] = results.meta.get("engine")
-    from .analysis.provenance import provenance
-    from .topologies import steady
-
-    window = steady(results, system).time if system.kind else results.time
-    summary["provenance"] = provenance(results, system, (window[0], window[-1], len(window)) if len(window)
-                                       else (0.0, 0.0, 0))
     summary["energy_residuals"] = results.meta.get("bonds", [])
+    window = steady(results, system) if system.kind else results
+    summary["resolution"] = resolution(window, system, summary["energy_residuals"])
+    summary["provenance"] = provenance(results, system, (window.time[0], window.time[-1], len(window.time))
+                                       if len(window.time) else (0.0, 0.0, 0))
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
     return summary
 
@@ -111,6 +112,10 @@ def print_summary(summary, out):
     worst = max(summary.get("energy_residuals", []), key=lambda b: b["relative"], default=None)
     if worst:
         print(f"  {'largest bond energy residual':32s} {worst['relative']:.3g} ({worst['bond']})")
+    for name, m in summary.get("resolution", {}).get("meshes", {}).items():
+        print(f"  {'contacts ' + name + ' (short)':32s} {m['contacts']:.0f} ({m['short_contacts']:.0f})")
+    for w in summary.get("resolution", {}).get("warnings", []):
+        print(f"warning: {w}")
 
 
 def main(argv=None):

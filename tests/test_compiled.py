@@ -139,3 +139,20 @@ def test_the_cli_keeps_an_interrupted_run(tmp_path):
     rows = Results.read(csv)
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["stop_s"] == rows.time[-1] < 5000 and metrics["engine"] == "compiled"
+
+
+@pytest.mark.parametrize("step, warned", [(None, False), (5e-5, True)])
+def test_an_under_resolved_run_says_so(tmp_path, step, warned):
+    """At 5e-5 s the driveline's ~100 us contacts last 2 steps (a drop test loses 90 % of its
+    restitution at 2 steps per contact); at the default step they last ~20: the run warns at 5e-5,
+    in its summary and in metrics.json, and not at the default."""
+    out = tmp_path / "run"
+    args = ["--set", f"step={step}"] if step else []
+    proc = subprocess.run([sys.executable, "-m", "systems", "driveline", *args, "--out", str(out), "--no-progress",
+                           "--no-plots"], capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads((out / "metrics.json").read_text())["resolution"]
+    assert bool(res["warnings"]) == warned and ("warning: under-resolved" in proc.stdout) == warned
+    mesh = res["meshes"]["mesh"]
+    assert mesh["contacts"] > 10  # the gear rattles: there are contacts to judge
+    assert (mesh["short_fraction"] > 0.5) == warned

@@ -361,3 +361,26 @@ def test_friction_torques_at_a_known_contact(load, before_pitch):
     assert mesh.get("F") == pytest.approx(F, rel=1e-12)
     assert mesh.get("tau_a") == pytest.approx(-rb_a * F - sign * mu * F * rho_a, rel=1e-9)
     assert mesh.get("tau_b") == pytest.approx(rb_b * F + sign * mu * F * (L - rho_a), rel=1e-9)
+
+
+@pytest.mark.parametrize("steps_per_contact, short", [(40, 0), (5, 1)])
+def test_contacts_are_counted_and_the_unresolved_ones_named(fmu_dir, steps_per_contact, short):
+    """One impact of a linear undamped contact lasts pi sqrt(m_e / k) (the half period of the
+    contact oscillator, independent of the approach speed): at 40 steps per contact it is
+    resolved, at 5 steps it is counted as short (fewer than n_resolve = 10 steps)."""
+    from systems.engines.cosim import run_cosim
+    from systems.model import System
+
+    J_a, J_b, v, b, k = 1e-3, 4e-3, 0.1, 1e-4, 2e8
+    m_e = 1.0 / (RB_A**2 / J_a + RB_B**2 / J_b)
+    h = np.pi * np.sqrt(m_e / k) / steps_per_contact
+    s = System("drop", {"p": {"type": "Inertia", "params": {"J": J_a, "w_start": v / RB_A}},
+                        "g": {"type": "Inertia", "params": {"J": J_b}},
+                        "mesh": {"type": "GearMesh", "params": {"rb_a": RB_A, "rb_b": RB_B, "b": b, "k": k}}},
+               ["p.phi -> mesh.phi_a", "p.w -> mesh.w_a", "g.phi -> mesh.phi_b", "g.w -> mesh.w_b",
+                "mesh.tau_a -> p.tau_a", "mesh.tau_b -> g.tau_a"],
+               record=["mesh.side", "mesh.impacts", "mesh.short_contacts"], step=h,
+               stop=b / 2 / v + 3 * steps_per_contact * h, output_interval=h)
+    r = run_cosim(s, fmu_dir)
+    assert r["mesh.impacts"][-1] == 1 and r["mesh.short_contacts"][-1] == short
+    assert abs(int(np.sum(r["mesh.side"] != 0)) - steps_per_contact) <= 1  # the duration the formula gives

@@ -19,7 +19,7 @@ def _dte(res, system, skip=0):
 
 @pytest.fixture(scope="module")
 def runs(fmu_dir):
-    system = driveline.build(stop=0.05)
+    system = driveline.build(stop=0.05, step=1e-5)  # the 0.5 % below is measured at 1e-5 s
     system.record = list(STATES)
     lc = run_libcosim(system, fmu_dir)  # its first sample is after the first step
     gs = run_cosim(system, fmu_dir)

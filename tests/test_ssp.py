@@ -18,7 +18,7 @@ STATES = ["flywheel.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
 
 @pytest.fixture(scope="module")
 def archive(tmp_path_factory, fmu_dir):
-    system = driveline.build(stop=0.03, output_interval=1e-5)
+    system = driveline.build(stop=0.03, step=1e-5, output_interval=1e-5)  # the figures below are at 1e-5 s
     system.record += [s for s in STATES if s not in system.record]
     return system, export_ssp(system, fmu_dir, tmp_path_factory.mktemp("ssp") / "driveline.ssp")
 

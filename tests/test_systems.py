@@ -136,7 +136,7 @@ def test_cli_writes_a_run_folder(tmp_path, fmu_dir):
     assert res.time[-1] == pytest.approx(0.05) and res.units["mesh.x"] == "m"
     # how the numbers were made: engine, step, sampling, the metrics' window, the software
     prov = summary["provenance"]
-    assert prov["engine"] == summary["engine"] == "compiled" and prov["step_s"] == 1e-5
+    assert prov["engine"] == summary["engine"] == "compiled" and prov["step_s"] == 5e-6
     assert prov["sampling_s"]["gear.a"] == 1e-4 and set(prov["sampling_s"]) == set(res.names)
     steady = res.time[res.time >= 0.025]  # t_settle 1 s is past the run's middle: its second half
     assert prov["metrics_window_s"] == [steady[0], steady[-1]] and prov["samples_in_window"] == len(steady)

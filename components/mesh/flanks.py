@@ -76,3 +76,20 @@ def meshing_state(side, pairs):
     if side == WEDGED:
         return 9
     return side * pairs
+
+
+@kernel
+def count_contacts(side_c, side, n_in, impacts, short, n_resolve):
+    """Contacts and how well the step resolves them, committed once per step: a contact begins
+    where the side leaves 0 (an impact) and is short when it ends after fewer than n_resolve
+    steps.  A drop test through the compiled engine loses 0.5 % of its restitution at 10 steps
+    per contact, 3 % at 5 and 90 % at 2 (docs/components.md), so a short contact is one whose
+    rebound the step does not resolve.  Counted in steps of whoever commits: communication steps
+    in co-simulation, accepted solver steps in the monolithic reference."""
+    if side != GAP:
+        if side_c == GAP:
+            return 1.0, impacts + 1.0, short
+        return n_in + 1.0, impacts, short
+    if side_c != GAP and n_in < n_resolve:
+        return 0.0, impacts, short + 1.0
+    return 0.0, impacts, short

@@ -89,7 +89,7 @@ def pair(p, thin_a=0.0):
 
 
 def prepare(p):
-    """P = (kin, gap, stiffness, contact, back, friction, memory), each the constants of one part."""
+    """P = (kin, gap, stiffness, contact, back, friction, memory, n_resolve), each part's constants."""
     rb_a, rb_b = radii(p)
     internal = bool(p["internal"])
     K = prepare_stiffness(p)
@@ -117,9 +117,8 @@ def prepare(p):
     if p["mu_model"]:
         g = pair(p)
         friction = friction[:4] + (g.u_A, g.u_B, g.pb, g.a * math.sin(g.alpha_w))
-    damped = (law == ct.VISCOUS and c > 0.0) or (law == ct.HUNT_CROSSLEY and p["gamma"] > 0.0) or law == ct.JOHNSON
-    memory = law == ct.JOHNSON or bool(p["mu_model"]) or damped
-    return (kin, gap, K, contact, back, friction, memory)
+    # every mesh has memory: the committed side, the contact counts, the work integrals
+    return (kin, gap, K, contact, back, friction, True, float(p["n_resolve"]))
 
 
 def has_memory(P):
@@ -129,8 +128,9 @@ def has_memory(P):
 def initial(P):
     v_floor = P[3][4]
     # side, approach speeds (drive, back), friction work, damping work, then what the last step
-    # left for the work integrals: valid flag, phi_a, phi_b, friction torques, x, damping force
-    return (0, v_floor, v_floor, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    # left for the work integrals: valid flag, phi_a, phi_b, friction torques, x, damping force;
+    # then the steps in the current contact, the impacts and the short contacts so far
+    return (0, v_floor, v_floor, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @kernel
@@ -141,8 +141,9 @@ def start(P, S, t, u):
 # -- the step (kernels) ------------------------------------------------------------------------
 @kernel
 def evaluate(P, S, t, u):
-    kin, gap, K, con, back, fric, memory = P
-    side_c, vd_c, vb_c, E_fric_c, E_damp_c, has_prev, pa0, pb0, fa0, fb0, x0, Fd0 = S
+    kin, gap, K, con, back, fric = P[0], P[1], P[2], P[3], P[4], P[5]
+    side_c, vd_c, vb_c, E_fric_c, E_damp_c, has_prev, pa0, pb0, fa0, fb0, x0, Fd0 = (
+        S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8], S[9], S[10], S[11])
     phi_a, w_a, phi_b, w_b, da = u
     rb_a, rb_b = kin[1], kin[2]
     x, x_dot, s = fl.kinematics(kin, phi_a, w_a, phi_b, w_b)
@@ -191,7 +192,8 @@ def evaluate(P, S, t, u):
         E_fric -= fa0 * (phi_a - pa0) + fb0 * (phi_b - pb0)
         E_damp += Fd0 * (x - x0)
     state = fl.meshing_state(side, st.pairs_in_contact(K, s if side == fl.DRIVE else sb))
-    y = (tau_a, tau_b, F, x, x_dot, k, side, s, v_minus, 2.0 * half_b, E_fric, state, E_fric + E_damp)
+    y = (tau_a, tau_b, F, x, x_dot, k, side, s, v_minus, 2.0 * half_b, E_fric, state, E_fric + E_damp,
+         int(S[13]), int(S[14]))
     return y, (side, vd, vb, fa, fb, F - elastic, E_damp)
 
 
@@ -200,7 +202,8 @@ def update(P, S, t, h, u, y, z):
     if not P[6]:
         return S
     side, vd, vb, fa, fb, F_damp, E_damp = z
-    return (side, vd, vb, y[10], E_damp, 1.0, u[0], u[2], fa, fb, y[3], F_damp)
+    n_in, impacts, short = fl.count_contacts(S[0], side, S[12], S[13], S[14], P[7])
+    return (side, vd, vb, y[10], E_damp, 1.0, u[0], u[2], fa, fb, y[3], F_damp, n_in, impacts, short)
 
 
 def explain(P, S, t, u):
@@ -308,6 +311,8 @@ SPEC = BlockSpec(
               exclusive_min=True),
         param("ce_form", "1", "0: chi = 3(1 - ce^2)/4 (Lankarani-Nikravesh, seed 001); 1: chi that delivers ce exactly",
               1, options=ct.CE_FORMS),
+        param("n_resolve", "1", "Steps a contact must last to count as resolved (a shorter one is a short contact; "
+              "10 keeps a drop test's restitution within 0.5 %)", 10, min=1, type="Integer"),
         param("v_floor", "m/s", "Smallest approach speed the Johnson law divides by (grazing contacts)", 1e-3,
               min=0.0, exclusive_min=True),
         param("c", "N.s/m", "Viscous mesh damping; 0: from zeta", 0.0, min=0.0),
@@ -348,6 +353,10 @@ SPEC = BlockSpec(
             type="Integer"),
         loss_output("tooth friction plus contact damping: the work of the damping part F - k p of the mesh "
                     "force and of the friction torques, each held over a step, along the motion"),
+        out("impacts", "1", "Contacts begun since the start (the side left 0), counted at the committed steps",
+            type="Integer", depends=()),
+        out("short_contacts", "1", "Contacts that ended after fewer than n_resolve steps: rebounds the step "
+            "does not resolve", type="Integer", depends=()),
     ],
     kernel=sys.modules[__name__],
     bonds=FLANGE_BONDS,

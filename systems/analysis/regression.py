@@ -34,7 +34,9 @@ def cases():
     """name -> (reference name, run(fmu_dir) -> Results).  The compiled engine's cases are held
     against the FMU co-simulation's references: it is that path's twin, to the bit."""
     def topology(name, engine):
-        return lambda fmu_dir: _engine(engine, get(name).build(), fmu_dir)
+        # the references are the defaults when they were recorded: the driveline's step was 1e-5 s then
+        pinned = {"driveline": {"step": 1e-5}}.get(name, {})
+        return lambda fmu_dir: _engine(engine, get(name).build(**pinned), fmu_dir)
 
     def sweep(ratio, engine):
         return lambda fmu_dir: _engine(engine, internal_pair(ratio * natural_frequency(), periods=SWEEP_PERIODS),

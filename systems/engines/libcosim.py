@@ -82,12 +82,24 @@ def _observe(ex, system, fmu_dir, index, vrs, n_steps, every):
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer)
     names = list(system.record)
-    refs = [(index[r.split(".")[0]], vrs[r.split(".")[0]][system.blocks[r.split(".")[0]].variable(r.split(".")[1])])
-            for r in names]
+    from libcosimpy.CosimEnums import CosimVariableType
+
+    def integer(block, var):  # Integer outputs (a mesh's side, its contact counts) are read as integers
+        for v in ex.slave_variables(index[block]):
+            if (v.name.decode() if isinstance(v.name, bytes) else v.name) == var:
+                return v.type == CosimVariableType.INTEGER.value or v.type == CosimVariableType.INTEGER
+        return False
+
+    refs = []
+    for r in names:
+        block, port = r.split(".", 1)
+        var = system.blocks[block].variable(port)
+        refs.append((index[block], vrs[block][var], integer(block, var)))
     units = {r: system.ports(r.split(".")[0], fmu_dir)[r.split(".")[1]].unit for r in names}
 
     def sample():
-        return [observer.last_real_values(i, [vr])[0] for i, vr in refs]
+        return [float(observer.last_integer_values(i, [vr])[0]) if is_int else observer.last_real_values(i, [vr])[0]
+                for i, vr, is_int in refs]
 
     times, rows = [], []
     ex.step(1)  # libcosim initializes on the first step; the sample after it is t = h

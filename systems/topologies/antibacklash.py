@@ -67,7 +67,8 @@ DEFAULTS = {
 }
 
 RECORD = ["g1.w", "g2.w", "g3.w", "g1.a", "mesh12.x", "mesh12.F", "mesh12.x_dot", "mesh13.x", "mesh13.F",
-          "mesh13.x_dot", "spring.tau", "spring.x_tor", "mesh12.k_mesh", "mesh13.k_mesh"]
+          "mesh13.x_dot", "spring.tau", "spring.x_tor", "mesh12.k_mesh", "mesh13.k_mesh",
+          "mesh12.impacts", "mesh12.short_contacts", "mesh13.impacts", "mesh13.short_contacts"]
 
 PLOTS = {
     "time": ["g1.w", "g2.w", "mesh12.F", "mesh13.F", "spring.tau", "spring.x_tor"],

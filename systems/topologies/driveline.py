@@ -50,7 +50,9 @@ DEFAULTS = {
     "C_a": (-20.0, "1", "Cai shape coefficient (not in the seed; docs/components.md)"),
     "centre_distance": (0.075, "m", "chosen: 75 mm passenger-car gearbox; sets the base radii with r_p/r_c"),
     "alpha_n": (20.0 * DEG, "rad", "assumed normal pressure angle"),
-    "step": (1e-5, "s", "communication step (seed 000 uses 1e-5 s)"),
+    "step": (5e-6, "s", "communication step: the mesh's contacts last ~100 us; at 1e-5 s 27 % of them last fewer "
+                        "than the 10 steps that keep a rebound's restitution within 0.5 %, at 5e-6 s none "
+                        "(closing note of issue #9/#10; the run warns when it is under-resolved)"),
     "stop": (2.0, "s", "seed 004 §5.1 reads the operating point after 2 s"),
     "output_interval": (1e-4, "s", "seed 004 §4: 0.1 ms sampling"),
     "t_settle": (1.0, "s", "metrics use t >= t_settle"),
@@ -58,7 +60,8 @@ DEFAULTS = {
 
 RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "gear.a", "clutch.phi_rel",
           "clutch.tau", "clutch.H", "clutch.E_diss", "mesh.x", "mesh.x_dot", "mesh.F", "mesh.k_mesh",
-          "engine.tau", "shaft.phi", "gear.phi"]
+          "engine.tau", "shaft.phi", "gear.phi",
+          "mesh.impacts", "mesh.short_contacts"]
 
 
 def geometry(gear, centre_distance, alpha_n):

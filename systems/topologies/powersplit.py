@@ -145,6 +145,7 @@ def build(**overrides) -> System:
                 f"{mII}.tau_a -> {n4}.tau_b", f"{mII}.tau_b -> out.{next(out_inputs)}",
             ]
             record += [f"{mI}.x", f"{mI}.F", f"{mII}.x", f"{mII}.F", f"{mII}.x_dot", f"{sh}.tau"]
+            record += [f"{m}.{c}" for m in (mI, mII) for c in ("impacts", "short_contacts")]  # resolution
         record += [f"in{s}.tau"]
     return System("powersplit", blocks, conns, record=record, step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="powersplit",
