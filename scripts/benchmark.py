@@ -102,7 +102,7 @@ CHILD_MEMORY = textwrap.dedent("""
     import json, sys, time
     from systems.topologies import get
     from systems.engines.compiled import run_compiled
-    s = get("driveline").build(stop=60.0, output_interval=1e-4)
+    s = get("driveline").build(stop=60.0, step=1e-5, output_interval=1e-4)  # 6 million steps, as issue 9 asks
     t0 = time.perf_counter()
     r = run_compiled(s, csv_path=sys.argv[1])
     # VmHWM: this process's own peak (ru_maxrss would carry the parent's over fork and exec)
