@@ -209,3 +209,21 @@ def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp
     summary = json.loads((out / "metrics.json").read_text())
     assert summary["metrics"]["fraction_separated"] == by_hand
     assert drawn == {"dte": [2e-4], "phase": [2e-4]}
+
+
+def test_rattle_index_of_signals_with_a_known_rms_ratio():
+    """Seed 004 eq. (8) on synthetic accelerations: a gear signal 3x the flywheel's RMS (other
+    frequencies, whole periods) gives RI = 3, and its batch-means interval holds 3 and is tight;
+    a gear that rattles in half of the window only gives a wide interval around sqrt(1/2) 3."""
+    from systems.analysis.metrics import rattle_index, rattle_index_interval
+
+    t = np.arange(0, 1.0, 1e-4)
+    fly = np.sin(2 * np.pi * 20 * t)  # two periods in each of the ten batches
+    gear = 3 * np.sin(2 * np.pi * 500 * t)
+    assert rattle_index(gear, fly) == pytest.approx(3.0, rel=1e-12)
+    lo, hi, ris = rattle_index_interval(gear, fly)
+    assert lo == pytest.approx(3.0, rel=1e-9) and hi == pytest.approx(3.0, rel=1e-9) and len(ris) == 10
+    half = np.where(t < 0.5, gear, 0.0)
+    assert rattle_index(half, fly) == pytest.approx(3.0 / np.sqrt(2), rel=1e-12)
+    lo, hi, _ = rattle_index_interval(half, fly)
+    assert lo < 3.0 / np.sqrt(2) < hi and hi - lo > 1.0

@@ -114,13 +114,15 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from ..analysis.metrics import rms, rattle_index
+    from ..analysis.metrics import rattle_index, rattle_index_interval, rms
 
     r = steady(results, system)
     b = system.param("mesh", "b")
     x = r["mesh.x"]
     return {
         "RI": rattle_index(r["gear.a"], r["flywheel.a"]),
+        # batch means over 10 equal parts of the window (0.1 s each by default: 2.5 engine periods)
+        "RI_ci95": list(rattle_index_interval(r["gear.a"], r["flywheel.a"])[:2]),
         "rms_gear_a_rad_s2": rms(r["gear.a"]),
         "rms_flywheel_a_rad_s2": rms(r["flywheel.a"]),
         # seed 004's Delta-theta = phi_a - phi_b (flywheel ahead of the hub in drive) = -phi_rel
