@@ -164,7 +164,10 @@ class BlockSlave(Fmi2Slave):
                      Fmi2Status.error)
             return False
         try:
-            self._block.step(current_time, step_size, tuple(self._u))
+            # at the FMU's own clock, where the outputs were just evaluated: the host's current_time is
+            # the same instant but may differ in the last bit ((n-1) h + h against n h), which would
+            # evaluate the block again for nothing (no kernel's update depends on t)
+            self._block.step(self._t, step_size, tuple(self._u))
         except Exception as e:
             self.log(f"{self.spec.name} '{self.instance_name}': doStep at t = {current_time:.9g} s failed: {e}\n"
                      + traceback.format_exc(), Fmi2Status.error)
