@@ -30,7 +30,7 @@ from __future__ import annotations
 import sys
 
 from .interfaces import NODE_TORQUES, node_torque_inputs
-from .kernel import kernel
+from .kernel import keep_start, kernel
 from .ports import BlockSpec, out, param
 
 TORQUE_INPUTS = NODE_TORQUES
@@ -49,9 +49,7 @@ def has_memory(P):
     return False  # its (phi, w) are the motion states an integrator owns; nothing else to commit
 
 
-@kernel
-def start(P, S, t, u):
-    return S
+start = keep_start  # nothing to take from the first inputs
 
 
 @kernel

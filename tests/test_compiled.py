@@ -81,7 +81,7 @@ SECOND = textwrap.dedent("""
     C.run_compiled(s)
     chunk = C.load(C.Plan(s))
     print(json.dumps({"hits": sum(chunk.stats.cache_hits.values()), "misses": sum(chunk.stats.cache_misses.values()),
-                      "kernels_compiled": sum(len(d.overloads) for d in _TWINS.values())}))
+                      "kernels_compiled": sum(sum(d.stats.cache_misses.values()) for d in _TWINS.values())}))
 """)
 
 

@@ -45,7 +45,7 @@ import math
 import sys
 
 from ..interfaces import FLANGE_BONDS, FLANGE_INPUTS, loss_output
-from ..kernel import kernel
+from ..kernel import keep_start, kernel
 from ..ports import BlockSpec, inp, out, param, rule
 from ..units import DEG
 from . import contact as ct
@@ -133,9 +133,7 @@ def initial(P):
     return (0, v_floor, v_floor, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-@kernel
-def start(P, S, t, u):
-    return S
+start = keep_start  # nothing to take from the first inputs
 
 
 # -- the step (kernels) ------------------------------------------------------------------------

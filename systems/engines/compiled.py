@@ -33,6 +33,7 @@ import time
 import numpy as np
 
 from components.catalog import SPECS
+from components.kernel import keep_start
 
 from ..analysis.results import Results
 from .rows import Rows
@@ -111,6 +112,15 @@ class Plan:
                                    self.outputs[nd].index(bond.angle)))
         self.real_outputs = [[j for j, v in enumerate(s.outputs) if v.type == "Real"] for s in self.specs]
 
+    def anchors(self):
+        """(Y, Z): one evaluation of every block by its compiled kernel, at its initial memory and
+        start inputs; the generated loop takes them as its outputs' initial values (types only:
+        every one is overwritten before it is read)."""
+        from components.jit import compiled
+
+        YZ = [compiled(k.evaluate)(P, S, 0.0, u) for k, P, S, u in zip(self.kernels, self.P, self.S0, self.u0)]
+        return [y for y, _ in YZ], [z for _, z in YZ]
+
     def u_array(self):
         """Every block's inputs at their start values, one float array (the loop's u)."""
         return np.array([v for u in self.u0 for v in u] or [0.0], dtype=np.float64)
@@ -135,7 +145,8 @@ def _source(plan: Plan) -> str:
         emit("@numba.njit(cache=True)")
         emit(f"def finite_{t}(y):")  # one small function per type keeps the loop's body short to type
         emit("    return " + (" and ".join(f"math.isfinite(y[{j}])" for j in outs) or "True"))
-    args = ", ".join([f"P{b}" for b in range(nb)] + [f"S{b}" for b in range(nb)])
+    args = ", ".join([f"P{b}" for b in range(nb)] + [f"S{b}" for b in range(nb)]
+                     + [f"Y{b}" for b in range(nb)] + [f"Z{b}" for b in range(nb)])
     off = plan.input_offsets
     emit("")
     emit("@numba.njit(cache=True)")
@@ -149,10 +160,11 @@ def _source(plan: Plan) -> str:
 
     def ev(b, tvar="tev"):
         return f"y{b}, z{b} = ev_{plan.types[b]}(P{b}, S{b}, {tvar}, {utuple(b)})"
-    # type anchors for the outputs (pure calls; overwritten before any use)
-    tev0 = "(0.0 if n0 == 0 else (n0 - 1) * h + h)"
+    # the outputs' type anchors come in as arguments (Y, Z: one evaluation made from Python by the
+    # same compiled kernel, so of the same types): an evaluate call here would be one more inlined
+    # copy of every block's kernel
     for b in range(nb):
-        emit(ind + ev(b, tev0))
+        emit(ind + f"y{b}, z{b} = Y{b}, Z{b}")
     nbond = len(plan.bond_taps)
     for k in range(nbond):
         emit(ind + f"pt{k}, pw{k}, pp{k}, has{k} = prev[{k}, 0], prev[{k}, 1], prev[{k}, 2], n0 > 0")
@@ -165,15 +177,17 @@ def _source(plan: Plan) -> str:
     started = set()
 
     def evaluate(b, I):
-        if b not in started:
+        if b not in started and plan.kernels[b].start is not keep_start:  # identity starts cost nothing
             emit(I + "if n == 0:")
             emit(I + ind + f"S{b} = st_{plan.types[b]}(P{b}, S{b}, tev, {utuple(b)})")
             started.add(b)
         emit(I + ev(b))
         if plan.real_outputs[b]:
-            emit(I + f"if not finite_{plan.types[b]}(y{b}):")
+            # the step's first non-finite output is remembered and the step left once, after the
+            # transfers: one exit from the loop instead of one per evaluation keeps the number of
+            # merge points (and LLVM's work on the loop-carried tuples) linear in the blocks
+            emit(I + f"if bad < 0 and not finite_{plan.types[b]}(y{b}):")
             emit(I + ind + f"bad = {b}")
-            emit(I + ind + "break")
 
     dirty = set(range(nb))
     for src, j, dst, i in plan.program:
@@ -186,6 +200,8 @@ def _source(plan: Plan) -> str:
     for b in sorted(dirty):
         evaluate(b, I2)
     dirty.clear()
+    emit(I2 + "if bad >= 0:")
+    emit(I2 + ind + "break")
     for k, (e, jt, nd, jw, jp) in enumerate(plan.bond_taps):
         emit(I2 + f"if has{k}:")
         emit(I2 + ind + f"bonds[{k}, 0] += pt{k} * pw{k} * h")
@@ -270,7 +286,8 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     nrec, nbond = len(plan.record), len(plan.bond_taps)
     bonds = np.zeros((max(nbond, 1), 2))
     prev = np.zeros((max(nbond, 1), 3))
-    chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), bonds, prev, plan.u_array(), *plan.P, *plan.S0)  # compile/load
+    Y, Z = plan.anchors()
+    chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), bonds, prev, plan.u_array(), *plan.P, *plan.S0, *Y, *Z)  # compile/load
     compile_s = time.perf_counter() - t0
     chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
     sink = Rows(system.record, plan.units, csv_path)
@@ -281,7 +298,7 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
         bar = tqdm(total=n_steps, unit="step", desc=system.name, mininterval=0.5)
     try:
         with _deferred_interrupts() as interrupted:
-            _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted)
+            _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted, Y + Z)
     except KeyboardInterrupt:
         sink.close()
         raise RunInterrupted(sink.results(_meta(plan, bonds, h, compile_s)), csv_path) from None
@@ -299,13 +316,19 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     return sink.results(_meta(plan, bonds, h, compile_s))
 
 
-def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted):
+def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted, anchors):
     S, u = list(plan.S0), plan.u_array()
     n = 0
     while n <= n_steps:
         n1 = min(n + chunk_steps, n_steps + 1)
         rec = np.empty(((n1 - 1 - n) // every + 1, len(plan.record)))
-        status, n_end, bad, _, S_t = chunk(n, n1, n_steps, h, every, rec, bonds, prev, u, *plan.P, *S)
+        try:
+            status, n_end, bad, _, S_t = chunk(n, n1, n_steps, h, every, rec, bonds, prev, u, *plan.P, *S, *anchors)
+        except Exception as e:  # a kernel that raised (numba keeps the type and text, not the block)
+            raise StepFailed("(one of the blocks)", "-", n * h,
+                             f"the compiled loop raised {type(e).__name__}: {e} between t = {n * h:.9g} s and "
+                             f"{min(n1, n_steps) * h:.9g} s; the rows before are kept, and the fmu engine names "
+                             f"the block") from e
         S = list(S_t)
         # rows of [n, n_end): n_end is the chunk's end, or the step that failed (not recorded)
         sink.add(rec[:(n_end - 1 - n) // every + 1 if n_end > n else 0], n, every, h)
