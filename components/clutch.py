@@ -169,6 +169,34 @@ def update(P, S, t, h, u, y, z):
     return (H, dtheta, S[2] + (dE + P[5] * dw * dw * h))
 
 
+# -- switching functions (the event-located reference, components.kernel) ---------------------
+# (name, direction), direction +1: only upward sign changes are events, -1 only downward, 0 both.
+# The stages change at dtheta = +-theta12 (eq. 1 kinks, eq. 2's bounds jump).  Between two
+# commits the Jenkins element follows a straight path from the committed (H, dtheta) (hysteresis_path),
+# which is exact while the slider does not reverse: so it starts slipping where the trial torque
+# H0 + k_h (dtheta - dtheta_c) reaches a bound (a kink of T_c), and stops where dtheta_dot changes
+# sign while it slips, which must be committed there.  "Slipping" is read from the memory (the
+# committed H on the bound), fixed over a solver step, so each function is continuous within it.
+SWITCHES = (("drive_stage", 0), ("coast_stage", 0), ("slip_upper", 1), ("slip_lower", -1),
+            ("stick_upper", -1), ("stick_lower", 1))
+
+
+@kernel
+def switches(P, S, t, u):
+    theta12, H1, H2, k_h = P[2], P[3], P[4], P[6]
+    H_c, dtheta_c = S[0], S[1]
+    dtheta = u[0] - u[2]
+    dw = u[1] - u[3]
+    lo, hi = hysteresis_bounds(stage_of(dtheta, theta12), H1, H2)
+    H0 = min(max(H_c, lo), hi)
+    trial = H0 + k_h * (dtheta - dtheta_c)
+    at_hi = H0 >= hi and hi > lo  # no loop (H1 = H2 = 0): nothing slips
+    at_lo = H0 <= lo and hi > lo
+    return (dtheta - theta12, dtheta + theta12,
+            -1.0 if at_hi else trial - hi, 1.0 if at_lo else trial - lo,
+            dw if at_hi else 1.0, dw if at_lo else -1.0)
+
+
 SPEC = BlockSpec(
     name="Clutch",
     description="Clutch damper: two-stage stiffness k1/k2 at theta12 with idle/drive hysteresis H1/H2 (seed 004 eq. 1-3)",

@@ -18,6 +18,18 @@ A block module provides, beside its BlockSpec:
     has_memory(P) -> bool             whether S holds memory besides the motion states an integrator owns
                                       (the monolithic path commits it per accepted step)
 
+and, where its right-hand side has state-dependent switches, for the event-located reference:
+
+    SWITCHES = ((name, direction), ...)   one entry per switching surface; direction +1: only
+                                      upward sign changes are events, -1 only downward, 0 both
+    switches(P, S, t, u) -> tuple     the switching functions' values, in SWITCHES' order: each
+                                      continuous in (t, u) for fixed memory S, changing sign where the
+                                      outputs of evaluate jump or kink (contact onset, a stiffness
+                                      step, a slider sticking); computed with the block's own kernels
+
+The monolithic reference locates each sign change on its dense output, commits the memory there
+(update) and restarts the solver (docs/engines.md).  A block without SWITCHES is smooth.
+
 `@kernel` only records a function, so that components.jit can find every function a kernel may
 call; it does not change it.
 """

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 
 class Block:
-    __slots__ = ("kernel", "P", "S", "has_memory", "_started", "_key", "_y", "_z", "_evaluate", "_update")
+    __slots__ = ("kernel", "P", "S", "has_memory", "_started", "_key", "_y", "_z", "_evaluate", "_update",
+                 "switch_names", "switch_directions", "_switches")
 
     def __init__(self, kernel, params: dict):
         self.kernel = kernel
@@ -22,6 +23,10 @@ class Block:
         self._key = None
         self._y = self._z = None
         self._evaluate, self._update = kernel.evaluate, kernel.update
+        table = getattr(kernel, "SWITCHES", ())
+        self.switch_names = tuple(name for name, _ in table)
+        self.switch_directions = tuple(direction for _, direction in table)
+        self._switches = getattr(kernel, "switches", None)
 
     def outputs(self, t, u):
         key = (t, u)
@@ -38,6 +43,14 @@ class Block:
         y = self.outputs(t, u)
         self.S = self._update(self.P, self.S, t, h, u, y, self._z)
         self._key = None  # the memory moved: earlier evaluations are stale
+
+    def switches(self, t, u):
+        """The switching functions at (t, u) with the committed memory (components.kernel)."""
+        if self._switches is None:
+            return ()
+        if not self._started:
+            self.outputs(t, u)
+        return self._switches(self.P, self.S, t, u)
 
     def explain(self, t, u):
         """Why the outputs at (t, u) are not finite, if the block can tell."""

@@ -43,14 +43,22 @@ CE_FORMS = {"lankarani": 0, "exact": 1}
 
 
 @kernel
+def clip_margin(model, k, p, p_dot, c, gamma):
+    """What decides the clip F >= 0 while p > 0: the viscous force k p + c p_dot itself, the factor
+    that multiplies k p in the other laws.  Its zero is where the contact stops pushing before the
+    teeth part (a switching surface of the event-located reference)."""
+    if model == VISCOUS:
+        return k * p + c * p_dot
+    if model == HUNT_CROSSLEY:
+        return 1.0 + 1.5 * gamma * p_dot
+    return 1.0 + gamma * p_dot
+
+
+@kernel
 def contact_force(model, k, p, p_dot, c, gamma):
     """gamma is the Hunt-Crossley coefficient, or chi / v_minus for the Johnson law."""
-    if model == VISCOUS:
-        F = k * p + c * p_dot
-    elif model == HUNT_CROSSLEY:
-        F = k * p * (1.0 + 1.5 * gamma * p_dot)
-    else:
-        F = k * p * (1.0 + gamma * p_dot)
+    m = clip_margin(model, k, p, p_dot, c, gamma)
+    F = m if model == VISCOUS else k * p * m
     return F if F > 0.0 else 0.0
 
 

@@ -22,8 +22,14 @@ GAP, DRIVE, BACK, WEDGED = 0, 1, -1, 2  # contact side
 
 
 @kernel
+def mesh_coordinate(z_a, s0, phi_a):
+    """The mesh position before it is wrapped into one period: mesh periods since s = 0."""
+    return z_a * phi_a / TWO_PI + s0
+
+
+@kernel
 def mesh_position(z_a, s0, phi_a):
-    v = z_a * phi_a / TWO_PI + s0
+    v = mesh_coordinate(z_a, s0, phi_a)
     return v - math.floor(v)
 
 

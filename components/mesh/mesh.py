@@ -206,6 +206,51 @@ def update(P, S, t, h, u, y, z):
     return (side, vd, vb, y[10], E_damp, 1.0, u[0], u[2], fa, fb, y[3], F_damp, n_in, impacts, short)
 
 
+# -- switching functions (the event-located reference, components.kernel) ---------------------
+# One function per surface where the right-hand side jumps or kinks; (name, direction): which sign
+# changes are events, +1 upward only, -1 downward only, 0 both.  A flank's contact starts where its
+# penetration turns positive (wedging: both at once); the clip F >= 0 starts where clip_margin turns
+# negative inside a contact; the stiffness steps (or kinks) where the mesh position passes one of
+# stiffness.breakpoints, a family s_i + j/n_i written as sin(pi n_i (v - s_i)), v unwrapped.  The
+# clip and the stiffness count only on a flank the committed side says is in contact: the memory
+# is fixed over a solver step, so each function stays continuous within it.
+SWITCHES = (("drive_contact", 0), ("back_contact", 0), ("drive_clip", 0), ("back_clip", 0),
+            ("drive_stiffness_1", 0), ("drive_stiffness_2", 0), ("back_stiffness_1", 0), ("back_stiffness_2", 0))
+
+
+@kernel
+def _breakpoint(n, s_i, v, active):
+    return math.sin(math.pi * n * (v - s_i)) if (active and n > 0) else 1.0
+
+
+@kernel
+def switches(P, S, t, u):
+    kin, gap, K, con, back = P[0], P[1], P[2], P[3], P[4]
+    side_c, vd_c, vb_c = S[0], S[1], S[2]
+    phi_a, w_a, phi_b, w_b, da = u
+    x, x_dot, s = fl.kinematics(kin, phi_a, w_a, phi_b, w_b)
+    half_b = fl.half_backlash(gap, da)
+    p_d = x - half_b
+    p_b = -x - half_b
+    on_d = side_c == fl.DRIVE or side_c == fl.WEDGED
+    on_b = side_c == fl.BACK or side_c == fl.WEDGED
+    law, c, gamma, chi = con[0], con[1], con[2], con[3]
+    johnson = law == ct.JOHNSON
+    k = st.stiffness(K, s)
+    k_b = k
+    if back[0] and back[1]:
+        k_b = st.stiffness(K, fl.back_position(back[2], s))
+    clip_d = ct.clip_margin(law, k, p_d, x_dot, c, chi / vd_c if johnson else gamma) if on_d else 1.0
+    clip_b = ct.clip_margin(law, k_b, p_b, -x_dot, c, chi / vb_c if johnson else gamma) if on_b else 1.0
+    (n1, s1), (n2, s2) = st.breakpoints(K)
+    v = fl.mesh_coordinate(kin[0], kin[3], phi_a)
+    vb = v
+    if back[0] and back[1]:
+        vb = back[2] - v  # the back flank's mesh position before wrapping (flanks.back_position)
+    return (p_d, p_b, clip_d, clip_b, _breakpoint(n1, s1, v, on_d), _breakpoint(n2, s2, v, on_d),
+            _breakpoint(n1, s1, vb, on_b), _breakpoint(n2, s2, vb, on_b))
+
+
 def explain(P, S, t, u):
     """Why an evaluation is not finite, where the inputs say so."""
     gap, da = P[1], u[4]

@@ -179,6 +179,23 @@ def pairs_in_contact(K, s):
     return 1
 
 
+@kernel
+def breakpoints(K):
+    """((n1, s1), (n2, s2)): the mesh positions where k(s) jumps or kinks, each family s = s_i + j/n_i
+    (j integer; n_i = 0: unused).  CAI and RECTANGULAR: s = 0, where a pair enters, and the place
+    where pairs_in_contact drops (eps - n_pairs + 1, eps_alpha - 1), both steps of k; TABLE: the
+    kinks of the interpolant at its N nodes; CONSTANT and FOURIER are smooth."""
+    model, eps_alpha, eps, n_pairs, table = K[0], K[4], K[5], K[8], K[10]
+    if model == RECTANGULAR:
+        return (1, 0.0), ((1, eps_alpha - 1.0) if eps_alpha > 1.0 else (0, 0.0))
+    if model == CAI:
+        leave = eps - (n_pairs - 1)
+        return (1, 0.0), ((1, leave) if 0.0 < leave < 1.0 else (0, 0.0))
+    if model == TABLE:
+        return (len(table), 0.0), (0, 0.0)
+    return (0, 0.0), (0, 0.0)
+
+
 def lowest(K, n=720):
     """The smallest stiffness over one period, sampled at n points (the Fourier check)."""
     return min(stiffness(K, i / n) for i in range(n))

@@ -27,7 +27,7 @@ def _engine(engine, system, fmu_dir):
         from ..engines.compiled import run_compiled
 
         return run_compiled(system)
-    return run_monolithic(system)
+    return run_monolithic(system, events=False)  # the references were recorded without event location
 
 
 def cases():

@@ -10,8 +10,18 @@ Blocks with memory (the clutch's hysteresis element) commit it after every
 accepted solver step, at the state the step ended in; outputs between two
 accepted steps are evaluated from the memory at the start of the step, as
 the FMU does between communication points.
+
+With events=True (the default) every state-dependent switch of the right-hand side is located
+(the blocks' switching functions, components.kernel; systems.engines.events): a tooth contact's
+onset and exit on each flank, the clip of the contact force, a step of the mesh stiffness, the
+clutch's stage boundaries and its slider sticking and slipping.  At each event the memory is
+committed and the solver restarts, so that no adaptive step passes over a short contact or
+carries a discontinuity inside it.  events=False keeps the path without event location
+(docs/engines.md, "The event-located reference").
 """
 from __future__ import annotations
+
+from collections import Counter
 
 import numpy as np
 from scipy.integrate import DOP853
@@ -20,6 +30,7 @@ from components.catalog import SPECS
 
 from ..model import order
 from ..analysis.results import Results
+from .events import Switches, bracket
 
 STATE_BLOCKS = ("Inertia",)
 
@@ -105,15 +116,93 @@ class Assembly:
         return self.output(block, self.out_idx[block][port])
 
 
-def run_monolithic(system, stop=None, rtol=1e-10, atol=1e-13, max_step=None) -> Results:
-    asm = Assembly(system)
-    stop = system.stop if stop is None else stop
+def run_monolithic(system, stop=None, rtol=1e-10, atol=1e-13, max_step=None, events=True) -> Results:
+    """The system as one ODE.  max_step: None is no limit with events, and ten communication steps
+    without them (the path as it was)."""
+    if events:
+        return _run_events(system, stop, rtol, atol, max_step)
+    return _run_plain(system, stop, rtol, atol, max_step)
+
+
+def _outputs(asm, system, stop):
     interval = system.output_interval or system.step
     n_out = int(round(stop / interval))
     out_t = np.arange(n_out + 1) * interval
     names = list(system.record)
     units = {r: asm.specs[r.split(".", 1)[0]].var(r.split(".", 1)[1]).unit for r in names}
-    rows = np.empty((len(out_t), len(names)))
+    return out_t, names, units, np.empty((len(out_t), len(names)))
+
+
+def _run_events(system, stop, rtol, atol, max_step) -> Results:
+    asm = Assembly(system)
+    stop = system.stop if stop is None else stop
+    out_t, names, units, rows = _outputs(asm, system, stop)
+    sw = Switches(asm)
+    max_step = np.inf if max_step is None else max_step
+
+    def solver_at(t, y):
+        return DOP853(asm.rhs, t, y, stop, rtol=rtol, atol=atol, max_step=max_step)
+
+    def sample_to(t_end, dense):
+        nonlocal k
+        while k < len(out_t) and out_t[k] <= t_end + 1e-15:
+            asm.evaluate(out_t[k], dense(out_t[k]))
+            rows[k] = [asm.read(r) for r in names]
+            k += 1
+
+    y = asm.y0()
+    asm.evaluate(0.0, y)
+    rows[0] = [asm.read(r) for r in names]
+    k = 1
+    solver = solver_at(0.0, y)
+    g0 = sw.values(0.0, y)
+    steps = nfev = restarts = 0
+    counts, log = Counter(), []
+    while solver.status == "running":
+        t_old = solver.t
+        msg = solver.step()
+        if solver.status == "failed":
+            raise RuntimeError(f"monolithic solver failed at t = {solver.t:.6g} s: {msg}")
+        steps += 1
+        g1 = sw.values(solver.t, solver.y)
+        crossed = sw.crossed(g0, g1)
+        dense = solver.dense_output()
+        if not crossed:
+            sample_to(solver.t, dense)
+            asm.commit(t_old, solver.t, solver.y)
+            g0 = sw.values(solver.t, solver.y)
+            continue
+        # the first event of the step: bracket each function that changed sign, keep the earliest
+        t_ev = solver.t
+        for j, _ in crossed:
+            def g(t, j=j):
+                return sw.values(t, dense(t))[j]
+            if g(t_ev) * g0[j] <= 0.0:  # it changes sign before the earliest event found so far
+                t_ev = bracket(g, t_old, t_ev, g0[j])[1]
+        y_ev = solver.y if t_ev == solver.t else dense(t_ev)
+        fired = sw.crossed(g0, sw.values(t_ev, y_ev))
+        for j, d in fired:
+            kind = f"{sw.names[j]}:{'up' if d > 0 else 'down'}"
+            counts[kind] += 1
+            log.append((float(t_ev), kind))
+        sample_to(t_ev, dense)
+        asm.commit(t_old, t_ev, y_ev)
+        g0 = sw.values(t_ev, y_ev)
+        nfev += solver.nfev
+        restarts += 1
+        solver = solver_at(t_ev, y_ev)
+    nfev += solver.nfev
+    meta = {"solver_steps": steps, "rhs_evaluations": nfev, "engine": "monolithic", "events": dict(counts),
+            "event_count": len(log), "event_log": log, "restarts": restarts,
+            "switch_evaluations": sw.evaluations, "rtol": rtol, "atol": atol,
+            "max_step": None if max_step == np.inf else max_step, "event_location": True}
+    return Results(out_t[:k], {n: rows[:k, i] for i, n in enumerate(names)}, units, meta=meta)
+
+
+def _run_plain(system, stop, rtol, atol, max_step) -> Results:
+    asm = Assembly(system)
+    stop = system.stop if stop is None else stop
+    out_t, names, units, rows = _outputs(asm, system, stop)
     solver = DOP853(asm.rhs, 0.0, asm.y0(), stop, rtol=rtol, atol=atol, max_step=max_step or 10 * system.step)
     k = 0
 
@@ -136,4 +225,5 @@ def run_monolithic(system, stop=None, rtol=1e-10, atol=1e-13, max_step=None) -> 
             k += 1
         asm.commit(t_old, solver.t, solver.y)
     return Results(out_t[:k], {n: rows[:k, i] for i, n in enumerate(names)}, units,
-                   meta={"solver_steps": steps, "rhs_evaluations": solver.nfev, "engine": "monolithic"})
+                   meta={"solver_steps": steps, "rhs_evaluations": solver.nfev, "engine": "monolithic",
+                         "event_location": False})
