@@ -72,3 +72,45 @@ def test_single_linear_impact(zeta):
     if zeta == 0.0:
         assert v_out == pytest.approx(v, rel=1e-12)
     assert res["mesh.F"][-1] == 0.0
+
+
+# The default driveline's rattle is chaotic: the onsets of runs at rtol 1e-10 and 1e-12 part by a
+# factor of about e every 5 ms once the gear bounces on its flank (scripts/events_check.py: growth
+# rate ~200 1/s over the first 0.3 s).  Over 0.075 s (three impacts, the rattle setting in) an
+# rtol-1e-8 run is within 1e-7 s of the base; by the fifth impact (0.085 s) it is not.
+HORIZON = 0.075
+
+
+def _onsets(res):
+    return [t for t, k in res.meta["event_log"] if k.startswith("mesh.") and k.endswith("_contact:up")]
+
+
+@pytest.fixture(scope="module")
+def rattle():
+    system = driveline.build(stop=HORIZON)
+    return system, run_monolithic(system)
+
+
+@pytest.mark.parametrize("setting", [{"rtol": 1e-8}, {"max_step": 1e-5}], ids=["rtol 1e-8", "max_step 1e-5"])
+def test_driveline_impacts_do_not_depend_on_the_solver(rattle, setting):
+    """Default rattling driveline over its predictable horizon HORIZON = 0.075 s (docs/engines.md):
+    the contact onsets on both flanks agree in number and within 1e-7 s between the base run
+    (rtol 1e-10, no step limit) and rtol 1e-8, and max_step 1e-5 s."""
+    system, base = rattle
+    other = run_monolithic(system, **setting)
+    a, b = _onsets(base), _onsets(other)
+    assert len(a) >= 3 and len(a) == len(b)
+    assert max(abs(x - y) for x, y in zip(a, b)) < 1e-7
+    exits = [t for t, k in base.meta["event_log"] if k.endswith("_contact:down")]
+    assert len(exits) == len(a) and all(on < off for on, off in zip(a, exits))
+    # what the reference reports about itself
+    m = base.meta
+    assert m["event_count"] == sum(m["events"].values()) == len(m["event_log"])
+    assert m["solver_steps"] > 0 and m["rhs_evaluations"] > 12 * m["solver_steps"]
+    # the gear is in the gap between the impacts: the sampled DTE agrees with the event log
+    x, half_b = base["mesh.x"], system.param("mesh", "b") / 2
+    t = base.time
+    inside = np.zeros(len(t), bool)
+    for on, off in zip(a, exits):
+        inside |= (t > on) & (t < off)
+    assert np.all(np.abs(x[~inside]) <= half_b + 1e-12) and np.all(np.abs(x[inside]) > half_b)
