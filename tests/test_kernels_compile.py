@@ -64,6 +64,7 @@ def test_compiled_equals_interpreted(block, params):
     k = spec.kernel
     P = k.prepare(spec.checked(params))
     ev, up, st = compiled(k.evaluate), compiled(k.update), compiled(k.start)
+    sw = compiled(k.switches) if hasattr(k, "switches") else None
     rng = random.Random(7)
     S = S_c = k.initial(P)
     t, h = 0.0, 1e-5
@@ -75,6 +76,9 @@ def test_compiled_equals_interpreted(block, params):
         y, z = k.evaluate(P, S, t, u)
         y_c, z_c = ev(P, S_c, t, u)
         assert y_c == y and z_c == z, (n, y, y_c)
+        if sw is not None:  # the switching functions of the event-located reference compile too
+            g = k.switches(P, S, t, u)
+            assert sw(P, S_c, t, u) == g and len(g) == len(k.SWITCHES), (n, g)
         S, S_c = k.update(P, S, t, h, u, y, z), up(P, S_c, t, h, u, y_c, z_c)
         assert S_c == S, (n, S, S_c)
         if block == "GearMesh":

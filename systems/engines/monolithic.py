@@ -116,11 +116,12 @@ class Assembly:
         return self.output(block, self.out_idx[block][port])
 
 
-def run_monolithic(system, stop=None, rtol=1e-10, atol=1e-13, max_step=None, events=True) -> Results:
+def run_monolithic(system, stop=None, rtol=1e-10, atol=1e-13, max_step=None, events=True, probes=3) -> Results:
     """The system as one ODE.  max_step: None is no limit with events, and ten communication steps
-    without them (the path as it was)."""
+    without them (the path as it was).  probes: points inside each step, besides its end, where
+    the switching functions are checked for a switch crossed twice within the step."""
     if events:
-        return _run_events(system, stop, rtol, atol, max_step)
+        return _run_events(system, stop, rtol, atol, max_step, probes)
     return _run_plain(system, stop, rtol, atol, max_step)
 
 
@@ -133,7 +134,7 @@ def _outputs(asm, system, stop):
     return out_t, names, units, np.empty((len(out_t), len(names)))
 
 
-def _run_events(system, stop, rtol, atol, max_step) -> Results:
+def _run_events(system, stop, rtol, atol, max_step, probes) -> Results:
     asm = Assembly(system)
     stop = system.stop if stop is None else stop
     out_t, names, units, rows = _outputs(asm, system, stop)
@@ -167,13 +168,23 @@ def _run_events(system, stop, rtol, atol, max_step) -> Results:
         g1 = sw.values(solver.t, solver.y)
         crossed = sw.crossed(g0, g1)
         dense = solver.dense_output()
+        t_end = solver.t
+        if not crossed and probes:
+            # a switch that is crossed twice inside the step (a contact begun and ended, a grazing
+            # touch) leaves both ends on one side: look inside, on the dense output
+            for i in range(1, probes + 1):
+                t_p = t_old + (solver.t - t_old) * i / (probes + 1)
+                crossed = sw.crossed(g0, sw.values(t_p, dense(t_p)))
+                if crossed:
+                    t_end = t_p
+                    break
         if not crossed:
             sample_to(solver.t, dense)
             asm.commit(t_old, solver.t, solver.y)
             g0 = sw.values(solver.t, solver.y)
             continue
         # the first event of the step: bracket each function that changed sign, keep the earliest
-        t_ev = solver.t
+        t_ev = t_end
         for j, _ in crossed:
             def g(t, j=j):
                 return sw.values(t, dense(t))[j]
@@ -195,7 +206,7 @@ def _run_events(system, stop, rtol, atol, max_step) -> Results:
     meta = {"solver_steps": steps, "rhs_evaluations": nfev, "engine": "monolithic", "events": dict(counts),
             "event_count": len(log), "event_log": log, "restarts": restarts,
             "switch_evaluations": sw.evaluations, "rtol": rtol, "atol": atol,
-            "max_step": None if max_step == np.inf else max_step, "event_location": True}
+            "max_step": None if max_step == np.inf else max_step, "probes": probes, "event_location": True}
     return Results(out_t[:k], {n: rows[:k, i] for i, n in enumerate(names)}, units, meta=meta)
 
 
