@@ -4,6 +4,7 @@ reference drive, with the call pattern of a co-simulation slave.
     block = SPEC.build(**params)
     y = block.outputs(t, u)      # evaluated once per (t, u): doStep commits at what was just read
     block.step(t, h, u)          # commit the memory at the end of the step
+    g = block.switches(t, u)     # the switching functions (event-located reference), () if smooth
 
 No physics here: components.kernel says what each function does.
 """
