@@ -1,0 +1,62 @@
+"""The `study` command: run a study file, or resume it (the same command again).
+
+    study studies/example.toml                   local worker processes, one per core
+    study studies/example.toml --workers 2
+    study studies/example.toml --scheduler tcp://host:8786    a dask.distributed cluster
+    study studies/example.toml --out runs/mine   the study folder (default runs/studies/<name>)
+    study studies/example.toml --retry-failed    run the failed and timed-out points again
+    study studies/example.toml --list            the points and their keys, nothing run
+
+Exit status: 0 when every point has a result (failed points are results: see the status
+column), 2 for a study file that cannot run, 130 when stopped by SIGINT/SIGTERM.
+"""
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from .points import expand
+from .spec import StudyError, load
+from .study import run_study
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="study", description=__doc__.split("\n\n")[0])
+    ap.add_argument("file", type=Path, help="the study file (TOML; docs/studies.md)")
+    ap.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    ap.add_argument("--scheduler", metavar="ADDRESS", help="run on this dask.distributed scheduler instead")
+    ap.add_argument("--out", type=Path, help="study folder (default runs/studies/<study name>)")
+    ap.add_argument("--fmus", type=Path, help="folder of the built FMUs (engines fmu, fmpy, libcosim)")
+    ap.add_argument("--retry-failed", action="store_true", help="run failed and timed-out points again")
+    ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--list", action="store_true", help="list the points and their keys and exit")
+    args = ap.parse_args(argv if argv is not None else sys.argv[1:])
+    try:
+        study = load(args.file)
+        if args.list:
+            for p in expand(study):
+                where = f" line {p.line} {p.branch}" if p.line is not None else ""
+                print(f"{p.index:5d} {p.key}{where} {p.engine} {p.values}")
+            return 0
+        result = run_study(study, out=args.out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus,
+                           retry_failed=args.retry_failed, progress=not args.no_progress)
+    except StudyError as e:
+        for line in e.lines():
+            print(f"error: {line}", file=sys.stderr)
+        return 2
+    counts = ", ".join(f"{n} {s}" for s, n in result.counts.items() if n)
+    print(f"study {study.name}: {counts or 'no points finished'} ({result.ran} run now, {result.reused} kept) "
+          f"-> {result.table}")
+    if result.interrupted:
+        again = ["study", str(args.file)] + (["--out", str(args.out)] if args.out else []) \
+            + (["--scheduler", args.scheduler] if args.scheduler else [])
+        print(f"interrupted; the finished points are kept in {result.out / 'points'}; resume with: "
+              f"{' '.join(shlex.quote(a) for a in again)}", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,110 @@
+"""One point, run in the process that calls it: System -> engine -> metrics -> a row.
+
+Whatever goes wrong inside a point (a validation error, a parameter out of range, a NaN that
+stops the run, an FMU error, a metric that cannot be computed) is the point's result, status
+"failed" with the message; it never stops the study.  A point that runs too long is stopped
+from outside (systems.studies.pool kills the worker) and recorded "timeout".
+"""
+from __future__ import annotations
+
+import math
+import os
+import platform
+import socket
+import time
+from functools import lru_cache
+from pathlib import Path
+
+from ..model import System
+from . import carry
+
+
+@lru_cache(maxsize=1)
+def software() -> dict:
+    from ..analysis.provenance import git_revision, package_version
+
+    import numba
+
+    return {"version": package_version(), "git": git_revision(), "python": platform.python_version(),
+            "numba": numba.__version__, "host": socket.gethostname()}
+
+
+def run_engine(system, engine, fmu_dir):
+    if engine == "compiled":
+        from ..engines.compiled import run_compiled
+
+        return run_compiled(system)
+    if engine == "fmu":
+        from ..engines.fmu_master import run_fmu_compiled
+
+        return run_fmu_compiled(system, fmu_dir)
+    if engine == "libcosim":
+        from ..engines.libcosim import run_libcosim
+
+        return run_libcosim(system, fmu_dir)
+    from ..engines.cosim import run_cosim
+
+    return run_cosim(system, fmu_dir)
+
+
+def signal_metrics(results, system) -> dict:
+    """Metrics of a system that is no topology: each recorded signal's mean, rms, min, max and
+    amplitude (max - min)/2 over the settle window (t >= info.t_settle, or the second half)."""
+    from ..analysis.metrics import rms
+    from ..topologies import steady
+
+    r = steady(results, system)
+    out = {}
+    for name in r.names:
+        x = r[name]
+        if not len(x):
+            continue
+        lo, hi = float(x.min()), float(x.max())
+        out.update({f"{name}.mean": float(x.mean()), f"{name}.rms": rms(x), f"{name}.min": lo, f"{name}.max": hi,
+                    f"{name}.amp": 0.5 * (hi - lo)})
+    return out
+
+
+def metrics(results, system) -> dict:
+    if system.kind:
+        from .. import topologies
+
+        return topologies.get(system.kind).metrics(results, system)
+    return signal_metrics(results, system)
+
+
+def _warnings(results, system) -> list:
+    from ..analysis.resolution import resolution
+    from ..topologies import steady
+
+    return resolution(steady(results, system), system, results.meta.get("bonds", []))["warnings"]
+
+
+def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tuple:
+    """point: {"system": System dict, "base_dir", "engine"}; state: carried from the previous
+    point of a continuation line (or None).  Returns (outcome, end state or None)."""
+    t0 = time.perf_counter()
+    outcome = {"status": "ok", "error": "", "engine": point["engine"], "metrics": {}, "warnings": [],
+               "pid": os.getpid(), **software()}
+    end = None
+    try:
+        base = point.get("base_dir")
+        system = System.from_dict(point["system"], base_dir=Path(base) if base else None)
+        carry.apply(system, state)
+        if want_state:
+            system.record = list(system.record) + carry.record_for(system)
+        results = run_engine(system, point["engine"], fmu_dir)
+        m = metrics(results, system)
+        outcome["metrics"] = m
+        outcome["warnings"] = _warnings(results, system)
+        bad = [k for k, v in m.items() if isinstance(v, float) and not math.isfinite(v)]
+        if bad:
+            outcome["warnings"].append(f"non-finite metrics: {', '.join(bad)}")
+        if want_state:
+            end = carry.end_state(results, system)
+            outcome["start_state"] = state or {}
+    except Exception as e:  # noqa: BLE001 - a point's failure is its result
+        outcome["status"] = "failed"
+        outcome["error"] = f"{type(e).__name__}: {e}".strip()
+    outcome["wall_s"] = time.perf_counter() - t0
+    return outcome, end

@@ -1,0 +1,252 @@
+"""A study file (TOML) read into a Study: what to run, what to vary, what to keep.
+
+    name = "ri_k1"                      # default: the file's stem
+    topology = "driveline"              # or: system = "my_system.toml" (relative to this file)
+    engine = "auto"                     # auto | compiled | fmu | fmpy | libcosim
+
+    [fixed]                             # overrides every point shares: topology parameters or BLOCK.PARAM
+    H1 = 0.1
+    "clutch.k_h" = 5e3
+
+    [sweep]                             # the axes; their cartesian product (a grid) unless zipped
+    k1 = {log = [0.05, 5.0], n = 10, unit = "N.m/deg"}   # log range; unit: converted to SI here
+    gear = [1, 2, 3, 4, 5]              # a list
+    zip = [["theta12", "k2"]]           # optional: these axes vary together (equal lengths); zip = true: all
+
+    [[points]]                          # optional: an explicit list of points (each a table of values),
+    H1 = 0.0                            # multiplied with the sweep's grid
+    [[points]]
+    H1 = 0.3
+
+    [run]                               # per-point run settings
+    stop = 0.5                          # simulated time [s]
+    settle = 0.25                       # metrics from t >= settle [s] (the topology's t_settle)
+    step = 5e-6                         # communication step [s] (optional)
+    output_interval = 1e-4              # [s] (optional)
+    timeout = 120                       # wall-clock limit of one point [s]; the worker is killed past it
+
+    [metrics]
+    keep = ["RI", "clutch_dtheta_mean_deg"]   # default: every scalar metric of the topology
+
+    [continuation]                      # optional: follow one axis in order from the previous end state
+    parameter = "src.f1"
+    branches = ["up", "down"]           # default: up, then down from where up ended
+
+Values are SI (the blocks' units, docs/ports.md) unless an axis names a `unit` from UNITS, which
+is converted here, at the edge; the table then has both the SI column and the given one.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from components.units import DEG, NMM
+
+ENGINES = ("auto", "compiled", "fmu", "fmpy", "libcosim")
+RUN_KEYS = ("stop", "settle", "step", "output_interval", "timeout")
+TOP_KEYS = {"name", "topology", "system", "engine", "fixed", "sweep", "points", "run", "metrics", "continuation",
+            "description"}
+BRANCHES = ("up", "down")
+
+# unit a study may give a value in -> factor to the SI unit the blocks take (docs/conventions.md)
+UNITS = {
+    "deg": DEG, "N.m/deg": 1.0 / DEG, "N.m.s/deg": 1.0 / DEG, "N.mm": NMM, "N.mm/rad": NMM, "N.mm/deg": NMM / DEG,
+    "mm": 1e-3, "um": 1e-6, "rpm": 2.0 * math.pi / 60.0, "kHz": 1e3,
+}
+
+
+class StudyError(ValueError):
+    """A study file that cannot be run: every problem at once, each naming the study."""
+
+    def __init__(self, study, problems):
+        self.study, self.problems = study, list(problems)
+        super().__init__("\n".join(self.lines()))
+
+    def lines(self):
+        return [f"study {self.study!r}: {p}" for p in self.problems]
+
+
+@dataclass
+class Axis:
+    name: str               # topology parameter or BLOCK.PARAM
+    values: list            # SI
+    unit: str | None = None  # the unit the study gave them in (None: SI)
+    given: list | None = None  # the values as given, in `unit`
+
+
+@dataclass
+class Study:
+    name: str
+    source: dict            # {"topology": name} or {"system": absolute path}
+    engine: str = "auto"
+    fixed: dict = field(default_factory=dict)
+    axes: list = field(default_factory=list)       # [Axis]
+    zipped: list = field(default_factory=list)     # [[axis name, ...]]: groups that vary together
+    points: list = field(default_factory=list)     # explicit [{name: value}]
+    run: dict = field(default_factory=dict)
+    keep: list | None = None                       # metric names; None: every scalar
+    continuation: dict | None = None               # {"parameter": name, "branches": [...]}
+    path: Path | None = None
+    text: str = ""                                  # the file as read, kept beside the table
+
+    def axis(self, name) -> Axis:
+        return next(a for a in self.axes if a.name == name)
+
+    def swept(self) -> list:
+        """The names that vary between points, in the table's column order."""
+        names = [a.name for a in self.axes]
+        for p in self.points:
+            names += [k for k in p if k not in names]
+        return names
+
+    def combinations(self) -> list:
+        """Every point's swept values {name: SI value}, in the study's order (the grid's last axis
+        fastest, zipped groups as one axis, then the explicit points)."""
+        groups, seen = [], set()
+        for a in self.axes:
+            if a.name in seen:
+                continue
+            group = next((g for g in self.zipped if a.name in g), [a.name])
+            seen.update(group)
+            cols = [self.axis(n).values for n in group]
+            groups.append([dict(zip(group, vals)) for vals in zip(*cols)])
+        if self.points:
+            groups.append([dict(p) for p in self.points])
+        out = []
+        for combo in itertools.product(*groups):
+            d = {}
+            for part in combo:
+                d.update(part)
+            out.append(d)
+        return out or [{}]
+
+
+def _range(name, spec, problems):
+    """An axis's values from a list or a {lin|log = [a, b], n = N} table."""
+    if isinstance(spec, list):
+        if not spec:
+            problems.append(f"sweep {name}: empty list")
+        return list(spec)
+    if isinstance(spec, dict):
+        kind = [k for k in ("lin", "log") if k in spec]
+        extra = set(spec) - {"lin", "log", "n", "unit", "values"}
+        if extra:
+            problems.append(f"sweep {name}: unknown key(s) {', '.join(sorted(extra))}; known: lin, log, n, unit, values")
+        if "values" in spec:
+            return list(spec["values"])
+        if len(kind) != 1 or not isinstance(spec.get(kind[0]), list) or len(spec[kind[0]]) != 2:
+            problems.append(f"sweep {name}: give a list, or lin = [first, last] or log = [first, last] with n")
+            return []
+        a, b = (float(v) for v in spec[kind[0]])
+        n = spec.get("n")
+        if not isinstance(n, int) or n < 1:
+            problems.append(f"sweep {name}: n must be an integer >= 1, got {n!r}")
+            return []
+        if kind[0] == "log":
+            if a <= 0 or b <= 0:
+                problems.append(f"sweep {name}: a log range needs positive ends, got [{a}, {b}]")
+                return []
+            return [a] if n == 1 else [math.exp(math.log(a) + (math.log(b) - math.log(a)) * i / (n - 1))
+                                       for i in range(n)]
+        return [a] if n == 1 else [a + (b - a) * i / (n - 1) for i in range(n)]
+    problems.append(f"sweep {name}: expected a list or a table (lin/log, n), got {type(spec).__name__}")
+    return []
+
+
+def _uniform(values):
+    """A list with any float in it becomes all floats, so that one compiled loop serves every
+    point (numba specialises on the argument types)."""
+    if any(isinstance(v, float) for v in values) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                         for v in values):
+        return [float(v) for v in values]
+    return values
+
+
+def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
+    name = d.get("name") or (path.stem if path else "study")
+    problems = [f"unknown top-level key {k!r}; known: {', '.join(sorted(TOP_KEYS))}" for k in d if k not in TOP_KEYS]
+    if ("topology" in d) == ("system" in d):
+        problems.append("name exactly one of topology = NAME or system = FILE")
+    source = {}
+    if "topology" in d:
+        source = {"topology": d["topology"]}
+    elif "system" in d:
+        p = Path(d["system"])
+        p = p if p.is_absolute() or path is None else (path.parent / p)
+        if not p.exists():
+            problems.append(f"system file {str(p)!r} does not exist")
+        source = {"system": str(p.resolve())}
+    engine = d.get("engine", "auto")
+    if engine not in ENGINES:
+        problems.append(f"engine {engine!r}: allowed {', '.join(ENGINES)}")
+    sweep = dict(d.get("sweep", {}))
+    zipped = sweep.pop("zip", [])
+    axes = []
+    for key, spec in sweep.items():
+        values = _range(key, spec, problems)
+        unit = spec.get("unit") if isinstance(spec, dict) else None
+        if unit is not None and unit not in UNITS:
+            problems.append(f"sweep {key}: unit {unit!r} unknown; known: {', '.join(UNITS)} (or leave it out: SI)")
+            unit = None
+        given = list(values) if unit else None
+        si = [v * UNITS[unit] for v in values] if unit else values
+        axes.append(Axis(key, _uniform(si), unit, given))
+    if zipped is True:
+        zipped = [[a.name for a in axes]] if axes else []
+    if not isinstance(zipped, list) or not all(isinstance(g, list) for g in zipped):
+        problems.append("sweep zip: give a list of lists of axis names, or zip = true")
+        zipped = []
+    names = {a.name: a for a in axes}
+    for g in zipped:
+        unknown = [n for n in g if n not in names]
+        if unknown:
+            problems.append(f"sweep zip: {', '.join(unknown)} not among the sweep's axes ({', '.join(names)})")
+        elif len({len(names[n].values) for n in g}) > 1:
+            problems.append(f"sweep zip {g}: the zipped axes need equal lengths, got "
+                            + ", ".join(f"{n}: {len(names[n].values)}" for n in g))
+    run = dict(d.get("run", {}))
+    for k in run:
+        if k not in RUN_KEYS:
+            problems.append(f"run.{k}: unknown; known: {', '.join(RUN_KEYS)}")
+        elif not isinstance(run[k], (int, float)) or run[k] <= 0:
+            problems.append(f"run.{k} must be a positive number of seconds, got {run[k]!r}")
+    metrics = d.get("metrics", {})
+    keep = metrics.get("keep") if isinstance(metrics, dict) else None
+    cont = d.get("continuation")
+    if cont is not None:
+        par = cont.get("parameter")
+        if par not in names:
+            problems.append(f"continuation.parameter {par!r} must be one of the sweep's axes ({', '.join(names)})")
+        elif any(par in g for g in zipped):
+            problems.append(f"continuation.parameter {par!r} cannot be zipped with other axes")
+        branches = cont.get("branches", list(BRANCHES))
+        if not branches or any(b not in BRANCHES for b in branches) or len(set(branches)) != len(branches):
+            problems.append(f"continuation.branches {branches!r}: a list of distinct 'up', 'down'")
+        extra = set(cont) - {"parameter", "branches"}
+        if extra:
+            problems.append(f"continuation: unknown key(s) {', '.join(sorted(extra))}; known: parameter, branches")
+        cont = {"parameter": par, "branches": list(branches)}
+    points = d.get("points", [])
+    if not isinstance(points, list) or not all(isinstance(p, dict) for p in points):
+        problems.append("points: an array of tables ([[points]])")
+        points = []
+    clash = [k for p in points for k in p if k in names]
+    if clash:
+        problems.append(f"points: {', '.join(sorted(set(clash)))} also swept in [sweep]")
+    if problems:
+        raise StudyError(name, problems)
+    return Study(name=name, source=source, engine=engine, fixed=dict(d.get("fixed", {})), axes=axes, zipped=zipped,
+                 points=points, run=run, keep=keep, continuation=cont, path=path, text=text)
+
+
+def load(path) -> Study:
+    path = Path(path).resolve()
+    text = path.read_text()
+    try:
+        d = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise StudyError(path.stem, [f"{path}: not valid TOML: {e}"]) from None
+    return parse(d, path, text)

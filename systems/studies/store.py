@@ -1,0 +1,117 @@
+"""A study's folder: one JSON file per finished point, and the table assembled from them.
+
+    <out>/study.toml              the study file as it was run
+    <out>/points/<key>.json       one finished point (ok, failed or timeout), written to a temporary
+                                  name, synced and renamed: a point file is whole or absent, whenever
+                                  the study is killed
+    <out>/results.parquet, .csv   the table, a row per point in the study's order (rewritten, also
+                                  atomically, whenever the study stops)
+
+A point file is named by its key (systems.studies.points), so running the same study again
+finds what is done; a point whose definition changed has another key and runs again.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+STATUS = ("ok", "failed", "timeout")
+
+
+def _atomic_write(path: Path, data: bytes):
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+class Store:
+    def __init__(self, out):
+        self.out = Path(out)
+        self.dir = self.out / "points"
+        self.dir.mkdir(parents=True, exist_ok=True)
+
+    def path(self, key) -> Path:
+        return self.dir / f"{key}.json"
+
+    def write(self, record: dict):
+        _atomic_write(self.path(record["key"]), json.dumps(record, indent=1).encode())
+
+    def finished(self) -> dict:
+        """key -> record of every point file in the folder (unreadable leftovers are ignored)."""
+        out = {}
+        for p in self.dir.glob("*.json"):
+            try:
+                rec = json.loads(p.read_text())
+            except (OSError, ValueError):
+                continue
+            if rec.get("status") in STATUS:
+                out[rec["key"]] = rec
+        return out
+
+    def write_study(self, text: str):
+        _atomic_write(self.out / "study.toml", text.encode())
+
+    def write_table(self, rows: list, columns: list, metadata: dict) -> tuple:
+        import pyarrow as pa
+        import pyarrow.csv as pacsv
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows], schema=_schema(rows, columns))
+        table = table.replace_schema_metadata({k: json.dumps(v) for k, v in metadata.items()})
+        parquet, csv = self.out / "results.parquet", self.out / "results.csv"
+        tmp = parquet.with_name(".results.parquet.tmp")
+        pq.write_table(table, tmp)
+        os.replace(tmp, parquet)
+        tmp = csv.with_name(".results.csv.tmp")
+        pacsv.write_csv(table, tmp)
+        os.replace(tmp, csv)
+        return parquet, csv
+
+
+def _schema(rows, columns):
+    """One arrow type per column from its values (ints and floats together: float64), so a
+    column that starts with a missing value still gets the right type."""
+    import pyarrow as pa
+
+    fields = []
+    for c in columns:
+        vals = [r.get(c) for r in rows if r.get(c) is not None]
+        if not vals:
+            t = pa.float64()
+        elif all(isinstance(v, bool) for v in vals):
+            t = pa.bool_()
+        elif all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
+            t = pa.int64()
+        elif all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+            t = pa.float64()
+        else:
+            t = pa.string()
+        fields.append(pa.field(c, t))
+    return pa.schema(fields)
+
+
+def scalar(v) -> bool:
+    return isinstance(v, (int, float, bool))
+
+
+def metric_columns(records, keep) -> list:
+    """(column, metric, index) of the metrics kept: `keep` in order (a list-valued metric as
+    name_0, name_1, ...), or every scalar metric in order of appearance."""
+    cols, seen = [], set()
+    names = keep
+    if names is None:
+        names = []
+        for r in records:
+            names += [k for k, v in r.get("metrics", {}).items() if scalar(v) and k not in names]
+    for name in names:
+        width = max((len(r["metrics"][name]) for r in records
+                     if isinstance(r.get("metrics", {}).get(name), (list, tuple))), default=0)
+        for col in ([(name, name, None)] if width == 0 else [(f"{name}_{j}", name, j) for j in range(width)]):
+            if col[0] not in seen:
+                seen.add(col[0])
+                cols.append(col)
+    return cols
