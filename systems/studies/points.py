@@ -18,7 +18,7 @@ from components.catalog import SPECS
 
 from .. import topologies
 from ..model import System
-from .spec import Study, StudyError
+from .spec import RUN_KEYS, Study, StudyError
 
 
 @dataclass
@@ -55,7 +55,8 @@ def check_names(study: Study):
         problems += [f"{n!r} is not a parameter of topology {study.source['topology']!r}; known: {', '.join(known)}"
                      for n in top if n not in known]
     else:
-        problems += [f"{n!r}: a system file takes BLOCK.PARAM names only" for n in top]
+        problems += [f"{n!r}: a system file takes BLOCK.PARAM names and the run settings "
+                     f"({', '.join(RUN_KEYS[:-1])}) only" for n in top if n not in RUN_KEYS[:-1]]
     if problems:
         raise StudyError(study.name, problems)
     first = study.combinations()[0]
@@ -90,6 +91,7 @@ def build_system(study: Study, values: dict, blocks=True) -> System:
     if not blocks:
         over = {k: v for k, v in over.items() if "." not in k}
     top = {k: v for k, v in over.items() if "." not in k}
+    run = dict(study.run)
     if "topology" in study.source:
         mod = topologies.get(study.source["topology"])
         top = {k: (float(v) if isinstance(mod.DEFAULTS[k][0], float) and isinstance(v, int) else v)
@@ -97,11 +99,11 @@ def build_system(study: Study, values: dict, blocks=True) -> System:
         system = mod.build(**top)
     else:
         system = System.from_toml(study.source["system"])
+        run.update(top)  # a system file's top-level names are run settings (stop, step, ...)
     for k, v in over.items():
         if "." in k:
             b, p = k.split(".", 1)
             system.blocks[b].params[p] = _typed(system, k, v)
-    run = study.run
     if "stop" in run:
         system.stop = float(run["stop"])
     if "step" in run:

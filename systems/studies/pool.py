@@ -38,14 +38,18 @@ class Worker:
                                      stdout=subprocess.PIPE, env=env, start_new_session=True)
         os.set_blocking(self.proc.stdout.fileno(), False)
         self.buf = b""
+        self.timeout = None
         self.task = None
         self.next_i = 0
         self.deadline = None
+        self.ready = False  # imports done: a point's time limit counts from then
+
+    def _arm(self):
+        self.deadline = time.monotonic() + self.timeout if (self.timeout and self.ready) else None
 
     def send(self, task, timeout):
-        self.task, self.next_i = task, 0
-        self.deadline = time.monotonic() + timeout if timeout else None
-        self.timeout = timeout
+        self.task, self.next_i, self.timeout = task, 0, timeout
+        self._arm()
         self.proc.stdin.write((json.dumps(task) + "\n").encode())
         self.proc.stdin.flush()
 
@@ -64,13 +68,17 @@ class Worker:
     def events(self, msgs):
         out = []
         for m in msgs:
-            if m.get("done"):
+            if m.get("ready"):
+                self.ready = True
+                if self.task is not None:
+                    self._arm()
+            elif m.get("done"):
                 out.append(("done", self.task))
                 self.task, self.deadline = None, None
             else:
                 out.append(("point", self.task, m["i"], m["outcome"], m.get("end_state")))
                 self.next_i = m["i"] + 1
-                self.deadline = time.monotonic() + self.timeout if self.timeout else None
+                self._arm()
         return out
 
     def kill(self):

@@ -10,6 +10,7 @@ line ends after its running point.  The process keeps what it compiled between t
 so the points of one system structure share one compiled loop (systems.engines.compiled keys
 it by the generated source, which holds no parameter values).
 
+It says {"ready": true} once its imports are done (the per-point time limit counts from then).
 It stops when stdin closes (its parent is gone, even if killed with SIGKILL): a reader thread
 sees the end of the file and exits the process, at the latest when the running point's
 current chunk of steps returns.  Anything else the engines print goes to stderr; stdout is
@@ -38,7 +39,8 @@ def _reader(tasks: queue.Queue, stop: threading.Event):
 
 
 def serve(out):
-    from .runner import run_point
+    from ..engines import compiled  # noqa: F401 - numba and the engines imported before the first point's clock
+    from .runner import run_point, software
 
     tasks: queue.Queue = queue.Queue()
     stop = threading.Event()
@@ -47,6 +49,9 @@ def serve(out):
     def send(msg):
         out.write(json.dumps(msg) + "\n")
         out.flush()
+
+    software()
+    send({"ready": True})
 
     while True:
         task = tasks.get()
