@@ -8,7 +8,7 @@
     study studies/example.toml --list            the points and their keys, nothing run
 
 Exit status: 0 when every point has a result (failed points are results: see the status
-column), 2 for a study file that cannot run, 130 when stopped by SIGINT/SIGTERM.
+column), 2 for a study file that cannot run (or a scheduler that cannot be reached), 130 when stopped by SIGINT/SIGTERM.
 """
 from __future__ import annotations
 
@@ -45,6 +45,9 @@ def main(argv=None):
     except StudyError as e:
         for line in e.lines():
             print(f"error: {line}", file=sys.stderr)
+        return 2
+    except ConnectionError as e:
+        print(f"error: {e}", file=sys.stderr)
         return 2
     counts = ", ".join(f"{n} {s}" for s, n in result.counts.items() if n)
     print(f"study {study.name}: {counts or 'no points finished'} ({result.ran} run now, {result.reused} kept) "

@@ -220,7 +220,13 @@ class DaskPool:
     def __init__(self, scheduler, timeout=None):
         from distributed import Client
 
-        self.client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
+        if hasattr(scheduler, "submit"):
+            self.client = scheduler
+        else:
+            try:
+                self.client = Client(scheduler, timeout="20s")
+            except (OSError, TimeoutError) as e:
+                raise ConnectionError(f"cannot reach the Dask scheduler {scheduler!r}: {e}") from None
         self.own = not hasattr(scheduler, "submit")
         self.timeout = timeout
         self.futures = set()
