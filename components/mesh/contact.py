@@ -9,6 +9,10 @@ HUNT_CROSSLEY  F = k p (1 + 3/2 gamma p_dot)              seed 004 eq. (4)
 JOHNSON        F = k p (1 + chi p_dot / v_minus)          seed 001 eq. (1), (6): Johnson's explicit
                force with Lankarani-Nikravesh dissipation, v_minus the approach speed at the
                start of this contact, chi = 3 (1 - ce^2) / 4 for a restitution coefficient ce.
+ELASTO_BACKLASH F = k p + min(k p, c p_dot)               Modelica's Rotational.Components.ElastoBacklash:
+               the damping force is limited by the elastic one while it pushes, so the force
+               starts from 0 at the first touch instead of jumping to c v (VISCOUS with the
+               clip is Modelica's ElastoBacklash2).
 
 Seed 001's eq. (1) and (6) are garbled in the copy ("1+43(1-ce2) x(-) x", "4x(-)3(1-ce2)");
 the Lankarani-Nikravesh form above is what they read as.  Its stiffness part (K_i from the
@@ -28,8 +32,16 @@ as they close.  We use the penetration rate, as Hunt & Crossley (1975) do.
 For small gamma v the restitution of an impact at approach speed v is
 e = 1 - gamma v (Hunt & Crossley); so gamma = (1 - e)/v.
 
-All laws are clipped at F >= 0: on separation the damping term may not
-make the contact pull the teeth together.
+clip (default on): F >= 0, so that on separation the damping term may not make the contact pull
+the teeth together (Modelica's ElastoBacklash/ElastoBacklash2 set the torque to 0 when
+tau_c + tau_d <= 0).  With clip off the law is the linear spring-damper of seed 001 eq. (6),
+F_m = K_i x + c_i x_dot on the flank in contact, which pulls at the end of a damped contact.
+
+Where the viscous damping acts (the mesh's `damping` option):
+CONTACT  per flank, inside the contact laws above (seed 001 eq. (6): i = k tooth surface, d back)
+ALWAYS   the lumped gear pair of Kahraman & Singh (J. Sound Vib. 142 (1990) 49-75) and most
+         SDOF gear-pair studies: F = k f(x) + c x_dot, f the backlash dead zone, so the damper
+         acts also in the gap (lumped_forces below).
 """
 from __future__ import annotations
 
@@ -37,21 +49,49 @@ import math
 
 from ..kernel import kernel
 
-VISCOUS, HUNT_CROSSLEY, JOHNSON = 0, 1, 2
-LAWS = {"viscous": VISCOUS, "hunt_crossley": HUNT_CROSSLEY, "johnson": JOHNSON}
+VISCOUS, HUNT_CROSSLEY, JOHNSON, ELASTO_BACKLASH = 0, 1, 2, 3
+LAWS = {"viscous": VISCOUS, "hunt_crossley": HUNT_CROSSLEY, "johnson": JOHNSON, "elasto_backlash": ELASTO_BACKLASH}
+CONTACT, ALWAYS = 0, 1
+PLACES = {"contact": CONTACT, "always": ALWAYS}
+CLIPS = {"off": 0, "on": 1}
 CE_FORMS = {"lankarani": 0, "exact": 1}
 
 
 @kernel
-def contact_force(model, k, p, p_dot, c, gamma):
+def contact_force(model, k, p, p_dot, c, gamma, clip):
     """gamma is the Hunt-Crossley coefficient, or chi / v_minus for the Johnson law."""
     if model == VISCOUS:
         F = k * p + c * p_dot
     elif model == HUNT_CROSSLEY:
         F = k * p * (1.0 + 1.5 * gamma * p_dot)
+    elif model == ELASTO_BACKLASH:
+        F_e = k * p
+        F_v = c * p_dot
+        F = F_e + (F_v if F_v < F_e else F_e)  # |damping| <= elastic while pushing
     else:
         F = k * p * (1.0 + gamma * p_dot)
-    return F if F > 0.0 else 0.0
+    if clip:
+        return F if F > 0.0 else 0.0
+    return F
+
+
+@kernel
+def lumped_forces(k, p_d, k_b, p_b, F_c):
+    """(F_drive, F_back, F) of the lumped law F = k f(x) + c x_dot, F_c = c x_dot (no clip): the
+    damper goes with the flank in contact, half to each when both touch (wedging), and acts
+    alone in the gap, where it is no flank's normal force."""
+    F_d = k * p_d if p_d > 0.0 else 0.0
+    F_bk = k_b * p_b if p_b > 0.0 else 0.0
+    if p_d > 0.0 and p_b > 0.0:
+        F_d += 0.5 * F_c
+        F_bk -= 0.5 * F_c
+    elif p_d > 0.0:
+        F_d += F_c
+    elif p_b > 0.0:
+        F_bk -= F_c
+    else:
+        return 0.0, 0.0, F_c
+    return F_d, F_bk, F_d - F_bk
 
 
 @kernel

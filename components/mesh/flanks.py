@@ -1,6 +1,7 @@
 """Flanks and gap: where the teeth are relative to each other.
 
-    e     = e0 + e1 sin(z_a phi_a + e_phase)              static transmission error
+    e     = e0 + sum_{n=1..6} e_n sin(n z_a phi_a + phase_n)   static transmission error, harmonics of
+                                                            the mesh order (phase_1 is e_phase)
     x     = rb_a phi_a - rb_b phi_b - e                   dynamic transmission error (line of action)
     s     = frac(z_a phi_a / 2 pi + s0)                   mesh position, in mesh periods
     b(da) = b + 2 rb_sum (inv alpha' - inv alpha) b_sign  seed 003 eq. (2)-(3), cos alpha' = rb_sum / (a + da)
@@ -18,6 +19,7 @@ from ..kernel import kernel
 from .geometry import inv
 
 TWO_PI = 2.0 * math.pi
+N_STE = 6  # harmonics of the static transmission error; 2..N_STE live in kin[7] as (e_n, phase_n) pairs
 GAP, DRIVE, BACK, WEDGED = 0, 1, -1, 2  # contact side
 
 
@@ -29,11 +31,20 @@ def mesh_position(z_a, s0, phi_a):
 
 @kernel
 def kinematics(kin, phi_a, w_a, phi_b, w_b):
-    """(x, x_dot, s) from the flange states; kin = (z_a, rb_a, rb_b, s0, e0, e1, e_phase)."""
-    z_a, rb_a, rb_b, s0, e0, e1, e_phase = kin
+    """(x, x_dot, s) from the flange states; kin = (z_a, rb_a, rb_b, s0, e0, e1, e_phase, higher),
+    higher = (e_2, phase_2, ..., e_6, phase_6).  The STE follows the pinion angle, so its rate is
+    e_dot = z_a w_a sum_n n e_n cos(n z_a phi_a + phase_n): every harmonic reaches the damping."""
+    z_a, rb_a, rb_b, s0, e0, e1, e_phase, higher = kin
     arg = z_a * phi_a + e_phase
     e = e0 + e1 * math.sin(arg)
     e_dot = e1 * math.cos(arg) * z_a * w_a
+    for i in range(N_STE - 1):
+        e_n = higher[2 * i]
+        if e_n != 0.0:  # an absent harmonic adds nothing, not even a rounding (harmonic 1 alone is bit for bit)
+            n = i + 2
+            arg_n = n * z_a * phi_a + higher[2 * i + 1]
+            e += e_n * math.sin(arg_n)
+            e_dot += n * e_n * math.cos(arg_n) * z_a * w_a
     x = rb_a * phi_a - rb_b * phi_b - e
     x_dot = rb_a * w_a - rb_b * w_b - e_dot
     return x, x_dot, mesh_position(z_a, s0, phi_a)

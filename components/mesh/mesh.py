@@ -5,7 +5,8 @@ flanks' phase), the stiffness law (stiffness), flank and gap kinematics (flanks)
 law (contact) and tooth friction (friction).  This module prepares their constants once,
 grouped by the part that uses them, and composes them in evaluate(); the options have names
 (stiffness "constant"/"rectangular"/"cai"/"fourier"/"table", contact "viscous"/"hunt_crossley"/
-"johnson", friction "off"/"constant"/"dowson"), and the integer codes stay accepted.
+"johnson"/"elasto_backlash", damping "contact"/"always", clip "on"/"off", friction "off"/"constant"/
+"dowson"), and the integer codes stay accepted.
 
 Sign convention (docs/conventions.md): each gear's angle is positive in its
 own direction of rotation when driven, so a rigid, error-free mesh has
@@ -13,11 +14,13 @@ rb_a phi_a = rb_b phi_b for external and internal pairs alike (the pair type
 changes the geometry, not the torsional equations).  Flange a is the pinion.
 
     x     = rb_a phi_a - rb_b phi_b - e(phi_a)      dynamic transmission error
-    e     = e0 + e1 sin(z_a phi_a + e_phase)          static transmission error
+    e     = e0 + sum_{n=1..6} e_n sin(n z_a phi_a + phase_n)   static transmission error (phase_1 = e_phase)
     s     = frac(z_a phi_a / 2 pi + s0)               mesh position, stiffness k(s)
     drive flank  (x >  b/2):  p = x - b/2,  F = +F_n(k, p, p_dot)
     gap          (|x| <= b/2): F = 0
     back flank   (x < -b/2):  p = -x - b/2, F = -F_n(k, p, p_dot)
+    F_n: the contact law (components.mesh.contact), clipped at F_n >= 0 unless clip = 'off';
+    damping = 'always' instead: F = k f(x) + c x_dot everywhere, the gap included (Kahraman & Singh)
     wedging: when the backlash turns negative (the centre distance closes by more than
     b / (2 sin alpha), seed 002 Fig. 8) both flanks touch at once and F = F_drive - F_back.
     tau_a = -rb_a F,  tau_b = +rb_b F
@@ -93,7 +96,8 @@ def prepare(p):
     rb_a, rb_b = radii(p)
     internal = bool(p["internal"])
     K = prepare_stiffness(p)
-    kin = (p["z_a"], rb_a, rb_b, p["s0"], p["e0"], p["e1"], p["e_phase"])
+    higher = tuple(p[f"{v}{n}"] for n in range(2, fl.N_STE + 1) for v in ("e", "e_phase"))
+    kin = (p["z_a"], rb_a, rb_b, p["s0"], p["e0"], p["e1"], p["e_phase"], higher)
     rb_sum = rb_a + rb_b if not internal else rb_b - rb_a
     gap = (0.5 * p["b"], rb_sum, -1.0 if internal else 1.0, rb_sum / math.cos(p["alpha"]), inv(p["alpha"]))
     if p["c"] > 0.0:
@@ -106,7 +110,7 @@ def prepare(p):
     chi = 0.0
     if law == ct.JOHNSON:
         chi = ct.lankarani_chi(p["ce"]) if p["ce_form"] == 0 else ct.chi_for_restitution(p["ce"])
-    contact = (law, c, p["gamma"], chi, p["v_floor"])
+    contact = (law, c, p["gamma"], chi, p["v_floor"], p["damping"] == ct.ALWAYS, bool(p["clip"]))
     mirror = bool(p["k_back"])
     back = (mirror or bool(p["mu_model"]), mirror, 0.0)
     if back[0]:
@@ -158,15 +162,18 @@ def evaluate(P, S, t, u):
         if back[1]:
             k_b = st.stiffness(K, sb)
     side = fl.side_of(p_d, p_b)
-    law, c, gamma, chi, v_floor = con
+    law, c, gamma, chi, v_floor, always, clip = con
     vd, vb = ct.approach_speeds(side_c, vd_c, vb_c, p_d, p_b, x_dot, v_floor)
     v_minus = vd if (side == fl.DRIVE or side == fl.WEDGED) else vb
     johnson = law == ct.JOHNSON
     g_d = chi / vd if johnson else gamma
     g_b = chi / vb if johnson else gamma
-    F_d = ct.contact_force(law, k, p_d, x_dot, c, g_d) if p_d > 0.0 else 0.0
-    F_bk = ct.contact_force(law, k_b, p_b, -x_dot, c, g_b) if p_b > 0.0 else 0.0
-    F = F_d - F_bk
+    if always:
+        F_d, F_bk, F = ct.lumped_forces(k, p_d, k_b, p_b, c * x_dot)
+    else:
+        F_d = ct.contact_force(law, k, p_d, x_dot, c, g_d, clip) if p_d > 0.0 else 0.0
+        F_bk = ct.contact_force(law, k_b, p_b, -x_dot, c, g_b, clip) if p_b > 0.0 else 0.0
+        F = F_d - F_bk
     elastic = (k * p_d if p_d > 0.0 else 0.0) - (k_b * p_b if p_b > 0.0 else 0.0)
     if side == fl.BACK:
         k = k_b
@@ -268,6 +275,12 @@ CROSS_CHECKS = (
          "0 for an internal pair (the friction arms follow an external path of contact)"),
     rule(("k_back", "internal"), lambda p: not (p["k_back"] and p["internal"]),
          "0 for an internal pair (seed 002's mirror is external)"),
+    rule(("damping", "contact"), lambda p: p["damping"] == ct.CONTACT or p["contact"] == ct.VISCOUS,
+         "'contact' (0) unless contact = 'viscous': the lumped damper c x_dot of 'always' replaces the "
+         "viscous law's own damping, the other laws have theirs"),
+    rule(("clip", "damping"), lambda p: p["damping"] == ct.CONTACT or not p["clip"],
+         "'off' (0) when damping = 'always': F = k f(x) + c x_dot acts in the gap too, where no flank "
+         "pushes, so there is nothing to clip"),
     _stiffness_rules,
     _tip_rules,
 )
@@ -306,7 +319,13 @@ SPEC = BlockSpec(
         param("s0", "1", "Mesh position at phi_a = 0, in mesh periods (0: a pair enters contact)", 0.0, min=0.0,
               max=1.0, exclusive_max=True),
         param("contact", "1", "Contact law: 0 viscous, 1 Hunt-Crossley (seed 004 eq. 4), 2 Johnson/Lankarani-Nikravesh "
-              "with restitution ce (seed 001 eq. 1, 6)", 0, options=ct.LAWS),
+              "with restitution ce (seed 001 eq. 1, 6), 3 viscous with the damping force limited by the elastic "
+              "one (Modelica's ElastoBacklash; 0 is its ElastoBacklash2)", 0, options=ct.LAWS),
+        param("damping", "1", "Where the viscous damping c acts: 'contact' (0) in contact only, per flank "
+              "(seed 001 eq. 6); 'always' (1) on the line of action also in the gap, F = k f(x) + c x_dot "
+              "(Kahraman & Singh 1990; needs contact 'viscous' and clip 'off')", 0, options=ct.PLACES),
+        param("clip", "1", "Contact force clipped at F >= 0 ('on', 1: a contact never pulls) or not ('off', 0: "
+              "the linear law of seed 001 eq. 6 pulls at the end of a damped contact)", 1, options=ct.CLIPS),
         param("ce", "1", "Restitution coefficient of the Johnson law (seed 001: 0.8)", 0.8, min=0.0, max=1.0,
               exclusive_min=True),
         param("ce_form", "1", "0: chi = 3(1 - ce^2)/4 (Lankarani-Nikravesh, seed 001); 1: chi that delivers ce exactly",
@@ -315,14 +334,18 @@ SPEC = BlockSpec(
               "10 keeps a drop test's restitution within 0.5 %)", 10, min=1, type="Integer"),
         param("v_floor", "m/s", "Smallest approach speed the Johnson law divides by (grazing contacts)", 1e-3,
               min=0.0, exclusive_min=True),
-        param("c", "N.s/m", "Viscous mesh damping; 0: from zeta", 0.0, min=0.0),
+        param("c", "N.s/m", "Viscous mesh damping (contact 0 and 3, damping 'always'); 0: from zeta", 0.0, min=0.0),
         param("zeta", "1", "Mesh damping ratio, c = 2 zeta sqrt(k_mean m_e) (needs J_a, J_b)", 0.0, min=0.0),
         param("J_a", "kg.m2", "Inertia of gear a, for the damping ratio", 0.0, min=0.0),
         param("J_b", "kg.m2", "Inertia of gear b, for the damping ratio", 0.0, min=0.0),
         param("gamma", "s/m", "Hunt-Crossley coefficient; restitution e = 1 - gamma v", 0.0, min=0.0),
         param("e0", "m", "Static transmission error, mean", 0.0),
         param("e1", "m", "Static transmission error, amplitude at the mesh frequency", 0.0),
-        param("e_phase", "rad", "Static transmission error, phase", 0.0),
+        param("e_phase", "rad", "Static transmission error, phase of harmonic 1", 0.0),
+        *[v for n in range(2, fl.N_STE + 1) for v in (
+            param(f"e{n}", "m", f"Static transmission error, amplitude of harmonic {n} of the mesh order, "
+                  f"e{n} sin({n} z_a phi_a + e_phase{n})", 0.0),
+            param(f"e_phase{n}", "rad", f"Static transmission error, phase of harmonic {n}", 0.0))],
         param("k_back", "1", "Back-flank stiffness: 0 same k(s) as the drive flank (seed 004), 1 mirrored phase "
               "from involute geometry (seed 002 eq. 5-9)", 0, options={"same": 0, "mirror": 1}),
         param("ra_a", "m", "Tip radius of gear a (k_back = 1 and friction geometry); 0: r + m", 0.0, min=0.0),
