@@ -50,6 +50,17 @@ def test_memory_laws_equal_too(fmu_dir):
     _same(run_compiled(s), run_cosim(s, fmu_dir))
 
 
+def test_mesh_laws_equal_too(fmu_dir):
+    """The optional mesh laws: six-harmonic STE with damping on the line of action always
+    (unclipped), and Modelica's ElastoBacklash law without the clip."""
+    s = antibacklash.build(stop=0.004)
+    s.blocks["mesh12"].params.update(contact="viscous", damping="always", clip="off", e1=2e-6, e2=1e-6,
+                                     e_phase2=0.4, e5=5e-7, e_phase5=-1.3, e6=3e-7)
+    s.blocks["mesh13"].params.update(contact="elasto_backlash", clip="off", e3=1e-6)
+    s.record += ["mesh12.E_diss", "mesh13.E_diss", "mesh12.x_dot", "mesh13.F"]
+    _same(run_compiled(s), run_cosim(s, fmu_dir))
+
+
 def test_a_foreign_block_is_refused_in_one_line(tmp_path):
     s = driveline.build(stop=0.01)
     s.blocks["input_shaft"].fmu = str(tmp_path / "Other.fmu")
