@@ -7,8 +7,8 @@ are scipy ODEs of the relative motion, which call nothing of the library.
 
 The rattling case: the pinion is driven at constant speed (SpeedSource), so its static error e
 excites the free gear through the mesh, e'' acting as a base excitation; with a light load the
-gear flies across the gap and hits both flanks (near the mesh resonance, 5 and more impacts a
-flank in 3 ms).  Its DTE obeys, with m_b = J_b / rb_b^2,
+gear flies across the gap and hits both flanks (near the mesh resonance: 3 to 5 impacts a flank
+in 3 ms).  Its DTE obeys, with m_b = J_b / rb_b^2,
 
     x = rb_a Omega t - rb_b phi_b - e(Omega t),   m_b x'' = -F(x, x') + T_load / rb_b - m_b e''
 
@@ -158,7 +158,7 @@ def test_lumped_damping_acts_in_the_gap_too(fmu_dir):
     x, x_ref, r = rattle(fmu_dir, 2.5e-7, {"damping": "always", "clip": "off", "c": C_5}, force)
     drive, back = flank_counts(x_ref)
     assert drive >= 4 and back >= 3, (drive, back)
-    assert np.max(np.abs(x - x_ref)) < 1e-4 * np.max(np.abs(x_ref))
+    assert np.max(np.abs(x - x_ref)) < 5e-5 * np.max(np.abs(x_ref))  # 1.5e-5 measured
     gap = r["mesh.side"] == 0
     assert np.all(r["mesh.F"][gap] == C_5 * r["mesh.x_dot"][gap]) and np.any(r["mesh.F"][gap] != 0.0)
     assert r["mesh.F"][r["mesh.side"] == 1].min() < 0.0  # unclipped: the damper pulls as the teeth part
@@ -224,7 +224,7 @@ def test_elasto_backlash_follows_modelica_s_equations(fmu_dir):
     x, x_ref, r = rattle(fmu_dir, 2.5e-7, {"contact": "elasto_backlash", "c": c}, force)
     drive, back = flank_counts(x_ref)
     assert drive >= 3 and back >= 1, (drive, back)
-    assert np.max(np.abs(x - x_ref)) < 1e-5 * np.max(np.abs(x_ref))
+    assert np.max(np.abs(x - x_ref)) < 1e-5 * np.max(np.abs(x_ref))  # 1.3e-6 measured
     F, side = r["mesh.F"], r["mesh.side"]
     elastic = np.where(side == 1, K * (x - B / 2), np.where(side == -1, K * (x + B / 2), 0.0))
     assert np.all(np.abs(F - elastic) <= np.abs(elastic) * (1 + 1e-12))
