@@ -181,7 +181,7 @@ def test_linear_contact_without_clip_is_the_damped_oscillator(fmu_dir):
                                                                 "clip": "off"}}},
                ["p.phi -> mesh.phi_a", "p.w -> mesh.w_a", "g.phi -> mesh.phi_b", "g.w -> mesh.w_b",
                 "mesh.tau_a -> p.tau_a", "mesh.tau_b -> g.tau_a"],
-               record=["mesh.side", "mesh.F", "mesh.x_dot"], step=h, stop=1.2 * T_c, output_interval=h)
+               record=["mesh.side", "mesh.F", "mesh.x_dot", "mesh.E_diss"], step=h, stop=1.2 * T_c, output_interval=h)
     r = run_fmu_compiled(s, fmu_dir)
     e = math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))
     in_contact = r["mesh.side"] == 1
@@ -189,6 +189,8 @@ def test_linear_contact_without_clip_is_the_damped_oscillator(fmu_dir):
     assert -r["mesh.x_dot"][-1] / v == pytest.approx(e, rel=2e-3)
     last = np.nonzero(in_contact)[0][-1]
     assert r["mesh.F"][last] == pytest.approx(-c * e * v, rel=1e-2)  # pulling, as the linear law does
+    v_out = -r["mesh.x_dot"][-1]
+    assert r["mesh.E_diss"][-1] == pytest.approx(0.5 * m_e * (v * v - v_out * v_out), rel=2e-3)  # the pull included
 
     # and scipy on the same law (contact from p = 0 at v until p returns to 0)
     def rhs(t, y):
