@@ -65,22 +65,53 @@ def cai_reference(s, eps, eps_alpha, C_a, k_p):
     return total
 
 
+# Seed 004 Table 1 (eps, width mm, helix deg, X_z mm) and the transverse contact ratio typed from a
+# hand calculation: eps_beta = w tan(beta_b) / X_z with the base helix angle tan(beta_b) = tan(beta)
+# cos(alpha_t), tan(alpha_t) = tan(20 deg) / cos(beta) (normal pressure angle 20 deg, assumed as the
+# docs say); eps_alpha = eps - eps_beta.  Pair 1: alpha_t = 23.0 deg, beta_b = 29.9 deg,
+# eps_beta = 17.5 * 0.5747 / 18.1732 = 0.5530, eps_alpha = 2.2384.
+EPS_ALPHA_BY_HAND = {1: 2.2384, 2: 2.3192, 3: 2.3044, 4: 2.3322, 5: 2.2669}
+
+
 @pytest.mark.parametrize("gear", sorted(SEED004_TABLE1))
-def test_cai_helical_stiffness_matches_table_1(load, gear):
-    z_a, C_a = 19, -20.0
-    mesh = load("GearMesh", z_a=z_a, k_model=2, cai_pair=gear)  # default C_a
+def test_cai_helical_stiffness_against_hand_values(load, gear):
+    """Seed 004 eq. (5)-(7) with the hand-typed eps_alpha (not the library's helper) and a given
+    peak k_p (not calibrated): the mean over a period is k_p times the integral of eq. (5) over the
+    contact length (scipy quad); the shape figures the docs quote hold: a pair enters and leaves at
+    3-5 % of its peak, the total varies by 6-9 % peak to peak with a 2-3 % step at s = eps - 2."""
+    from scipy.integrate import quad
+
+    z_a, C_a, k_p = 19, -20.0, 1.0e8
+    eps = SEED004_TABLE1[gear][5]
+    eps_alpha = EPS_ALPHA_BY_HAND[gear]
+    assert seed004_pair(gear)["eps_alpha"] == pytest.approx(eps_alpha, abs=1e-4)
+    mesh = load("GearMesh", z_a=z_a, k_model=2, cai_pair=gear, k_p=k_p)  # default C_a = -20
     s, k = _sweep_period(mesh, z_a)
-    pair = seed004_pair(gear)
-    k_mean_table = SEED004_TABLE1[gear][4]
-    assert k.mean() == pytest.approx(k_mean_table, rel=2e-3)  # seed 004 Table 1 mean mesh stiffness
-    # shape: the reference formula scaled to the same mean
-    ref = cai_reference(s, pair["eps"], pair["eps_alpha"], C_a, 1.0)
-    ref *= k_mean_table / ref.mean()
-    np.testing.assert_allclose(k, ref, rtol=3e-3)
-    assert k.max() == pytest.approx(ref.max(), rel=3e-3) and k.min() == pytest.approx(ref.min(), rel=3e-3)
+    ref = cai_reference(s, eps, eps_alpha, C_a, k_p)
+    np.testing.assert_allclose(k, ref, rtol=1e-3)
+    single = lambda v: math.exp(C_a * abs((v - eps / 2) / (1.125 * eps_alpha)) ** 3)  # noqa: E731
+    integral = quad(single, 0.0, eps, points=[eps / 2], epsabs=0, epsrel=1e-12)[0]
+    assert k.mean() == pytest.approx(k_p * integral, rel=1e-4)
     # the third pair leaves contact at s = eps - 2: the one discontinuity of the total
-    jump_at = s[np.argmax(np.abs(np.diff(k))) + 1]
-    assert jump_at == pytest.approx(pair["eps"] - 2, abs=1.5e-3)
+    i = np.argmax(np.abs(np.diff(k)))
+    assert s[i + 1] == pytest.approx(eps - 2, abs=1.5e-3)
+    k_side = []
+    for ds in (-1e-9, 1e-9):  # either side of the jump
+        mesh.set(phi_a=(eps - 2 + ds) * 2 * math.pi / z_a)
+        k_side.append(mesh.get("k_mesh"))
+    step = k_side[0] - k_side[1]
+    assert step == pytest.approx(k_p * single(eps), rel=1e-3)  # eps_alpha typed to 4 digits
+    assert 0.03 < step / k_p < 0.05  # the pair leaving carries 3-5 % of its peak
+    assert 0.02 < step / k.mean() < 0.03
+    assert 0.06 < (k.max() - k.min()) / k.mean() < 0.09
+
+
+def test_cai_mean_is_calibrated_to_table_1(load):
+    """Without k_p the block calibrates the peak so that the mean is the Table 1 stiffness (a
+    definition, not a check of eq. 5-7: that is the test above)."""
+    mesh = load("GearMesh", z_a=19, k_model=2, cai_pair=3)
+    s, k = _sweep_period(mesh, 19)
+    assert k.mean() == pytest.approx(SEED004_TABLE1[3][4], rel=2e-3)
 
 
 def _drop(load, contact, h=2e-8, **params):
