@@ -82,12 +82,14 @@ def test_hysteresis_does_not_chatter_at_speed_reversal(load):
     """A tiny oscillation around a reversal point: the hysteresis torque moves continuously
     inside its bounds (a literal sign(speed) would jump by H1 at every sign change)."""
     c = load("Clutch", k1=K1, k2=K2, theta12=TH12, H1=H1, H2=H2, k_h=KH)
-    Hs = []
+    Hs, ds = [], []
     for i in range(2000):
         d = 1e-6 * math.sin(2 * math.pi * i / 50)  # well inside the pre-slip range H1/k_h = 1e-5 rad
         c.set(phi_a=d, w_a=0.0)
         Hs.append(c.get("H"))
+        ds.append(d)
         c.do_step(i * 1e-4, 1e-4)
     Hs = np.array(Hs)
     assert np.max(np.abs(np.diff(Hs))) < 2 * KH * 1e-6 * 2 * math.pi / 50 + 1e-12
-    assert np.max(np.abs(Hs)) <= KH * 2e-6
+    # and it is there: the pre-slip spring H = k_h dtheta (H = 0 without hysteresis fails this)
+    np.testing.assert_allclose(Hs, KH * np.array(ds), rtol=0, atol=1e-13)
