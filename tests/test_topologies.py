@@ -8,6 +8,7 @@ import pytest
 
 from components.units import DEG
 from systems.engines.cosim import run_cosim
+from systems.engines.fmu_master import run_fmu_compiled
 from systems.topologies import antibacklash, base_radii, driveline, powersplit
 
 
@@ -41,18 +42,64 @@ def test_antibacklash_static_balance_both_directions(fmu_dir, reverse):
     assert np.sign(r["g1.w"].mean()) == (-1 if reverse else 1)
 
 
-def test_powersplit_load_sharing(fmu_dir):
-    """Equal power from HP and LP: each of the four II-stage meshes carries T_load / (4 rb6) and each
-    I-stage mesh that torque through its linkage shaft, F1 = F2 rb4 / rb2."""
-    s = powersplit.build(stop=0.02)
-    r = run_cosim(s, fmu_dir).after(0.005)
+@pytest.mark.parametrize("reverse", [0, 1])
+def test_antibacklash_preload_balance_by_hand(fmu_dir, reverse):
+    """The spring torque the scissor settles at, from the teeth at rest in their gaps (no initial
+    phase imposed), against the balance solved by hand: g3: T23 = rb2 F13; g2: L2 + rb2 F12 + T23 = 0
+    (L2 the signed load torque on g2); spring: T23 = Tpre + ktor (theta3 - theta2) with
+    theta3 - theta2 = (x12 - x13)/rb2 = -(b + (F13 - F12)/k)/rb2 (mesh g1-g2 on its back flank,
+    g1-g3 on its drive flank, constant k), so
+
+        T23 = (Tpre - ktor b / rb2 - ktor L2 / (rb2^2 k)) / (1 + 2 ktor / (rb2^2 k))   (0.7304 N.m)
+
+    The backlash costs the preload ktor b / rb2 = 0.266 N.m of its 1 N.m."""
+    s = antibacklash.build(reverse=reverse, stop=0.008, output_interval=1e-6)
+    k = 1.0e8
+    for m in ("mesh12", "mesh13"):
+        s.blocks[m].params.update(k_model="constant", k=k)
+    r = run_fmu_compiled(s, fmu_dir).after(0.004)
+    p = {name: v[0] for name, v in antibacklash.DEFAULTS.items()}
+    m, z2, alpha = p["m"], p["z2"], p["alpha"]
+    rb2 = 0.5 * m * z2 * math.cos(alpha)
+    L2 = p["T2"] if reverse else -p["T2"]
+    ktor, Tpre, b = p["ktor"], p["Tpre"], p["backlash"]
+    T23 = (Tpre - ktor * b / rb2 - ktor * L2 / (rb2**2 * k)) / (1 + 2 * ktor / (rb2**2 * k))
+    assert r["spring.tau"].mean() == pytest.approx(T23, rel=1e-6)
+    assert r["mesh13.F"].mean() == pytest.approx(T23 / rb2, rel=1e-6)
+    assert r["mesh12.F"].mean() == pytest.approx(-(L2 + T23) / rb2, rel=1e-6)
+
+
+def test_powersplit_load_sharing_by_hand(fmu_dir):
+    """Every angle starts at 0 (teeth centred in their gaps, shafts untwisted: no phase imposed),
+    the load closes the gaps.  By hand, per branch of set s (deviations from the rigid motion,
+    u = -rb6 phi6 the output's lag on the line of action): the II-stage force is
+        F2_s = (u - d_s) / C_s,   d_s = (b/2)(1 + rb4/rb2_s),  C_s = 1/k2 + (rb4/rb2_s)^2/k1 + rb4^2/k_s
+    (the lost motion and the compliance referred to the output mesh), and 2 (F2_H + F2_L) rb6 = T_load.
+    The I-stage gears differ (z2 138 / 130), so the lost motion differs and the HP branches carry
+    12.8 % more than the LP ones with b0 = 1.3 mm and stiff shafts, not the equal share T_load/(4 rb6)."""
+    k_s, b0 = 1e7, 1.3e-3
+    # no transmission error (it would keep the output mode swinging) and damping that settles the
+    # slow output mode (J6 against the four branches, ~90 Hz) within the run: neither moves the balance
+    s = powersplit.build(stop=0.08, k_s=k_s, b0=b0, e1=0.0, e2=0.0, zeta=0.2, zeta_s=2.0, output_interval=1e-4)
+    for blk in s.blocks.values():
+        if blk.type == "Inertia":
+            blk.params["phi_start"] = 0.0
+        elif blk.type == "SpeedSource":
+            blk.params["phi0"] = 0.0
+    r = run_fmu_compiled(s, fmu_dir).after(0.06)
+    T_load = powersplit.DEFAULTS["T_load"][0]
     rb6, rb4 = s.param("m46H", "rb_b"), s.param("m46H", "rb_a")
-    F2 = powersplit.DEFAULTS["T_load"][0] / (4 * rb6)
-    for m in ("m46H", "m56H", "m46L", "m56L"):
-        assert r[f"{m}.F"].mean() == pytest.approx(F2, rel=5e-3), m
-    for sset in ("H", "L"):
-        F1 = F2 * rb4 / s.param(f"m12{sset}", "rb_b")
-        assert r[f"m12{sset}.F"].mean() == pytest.approx(F1, rel=5e-3)
+    k1, k2, b = s.param("m12H", "k"), s.param("m46H", "k"), 2 * b0
+    C = {st: 1 / k2 + (rb4 / s.param(f"m12{st}", "rb_b")) ** 2 / k1 + rb4**2 / k_s for st in "HL"}
+    d = {st: b / 2 * (1 + rb4 / s.param(f"m12{st}", "rb_b")) for st in "HL"}
+    u = (T_load / (2 * rb6) + d["H"] / C["H"] + d["L"] / C["L"]) / (1 / C["H"] + 1 / C["L"])
+    F2 = {st: (u - d[st]) / C[st] for st in "HL"}
+    assert F2["H"] / F2["L"] == pytest.approx(1.128, abs=1e-3)
+    for st in "HL":
+        for mesh in (f"m46{st}", f"m56{st}"):
+            assert r[f"{mesh}.F"].mean() == pytest.approx(F2[st], rel=1e-4), mesh
+        F1 = F2[st] * rb4 / s.param(f"m12{st}", "rb_b")
+        assert r[f"m12{st}.F"].mean() == pytest.approx(F1, rel=1e-4)
     # the output turns at the speed the HP input imposes through both stages
     w1 = powersplit.DEFAULTS["speed_rpm"][0] * 2 * math.pi / 60
     rb1H, rb2H = s.param("m12H", "rb_a"), s.param("m12H", "rb_b")
