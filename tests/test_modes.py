@@ -142,7 +142,7 @@ def test_antibacklash_modes(fmu_dir):
 def test_powersplit_modes(fmu_dir):
     """Nine inertias between two inputs held at rest (speed sources) and the loaded output; eight
     meshes (k cos(beta), seed 003 eq. 6) and four linkage shafts, no damping or transmission error,
-    about the build's equal-share equilibrium.  Frequencies 19.2, 470.6 (x2), 499.5 (x2),
+    about the build's equal-share equilibrium.  Frequencies 19.23, 470.6 (x2), 499.5 (x2),
     1353.7 (x3), 1384.6 Hz."""
     s = powersplit.build(speed_rpm=0.0, zeta=0.0, zeta_s=0.0, e1=0.0, e2=0.0)
     p = {name: v[0] for name, v in powersplit.DEFAULTS.items()}
@@ -165,4 +165,4 @@ def test_powersplit_modes(fmu_dir):
     # shafts, 19 Hz), so that every mode moves through the record
     f = check(fmu_dir, s, dofs, M, K, scale=1e-6, start=start, n_steps=12000, skip_rigid=False,
               n_runs=2)  # the four II-stage mesh modes: three share one frequency
-    assert f == pytest.approx([19.2, 470.6, 470.6, 499.5, 499.5, 1353.7, 1353.7, 1353.7, 1384.6], rel=1e-3)
+    assert f == pytest.approx([19.23, 470.6, 470.6, 499.5, 499.5, 1353.7, 1353.7, 1353.7, 1384.6], rel=1e-3)
