@@ -69,6 +69,20 @@ def test_thinned_teeth_shift_the_back_side_by_b_over_p():
     assert delta == pytest.approx(0.05, abs=1.5 / N) and mismatches <= 4
 
 
+@pytest.mark.parametrize("thin_a, thin_b, shift", [(0.1, 0.0, 0.0), (0.0, 0.1, 0.1), (0.05, 0.05, 0.05)],
+                         ids=["pinion-only", "gear-only", "equal"])
+def test_which_gear_is_thinned_decides_the_back_side_shift(thin_a, thin_b, shift):
+    """The same total backlash 0.1 p (b/p = 0.05), by thinning the pinion, the gear, or both.  Seed 002
+    eq. (7) shifts n_b(t) = n(-t - T/2 + (b/p) T) by 0.05 T in all three cases; the involute geometry
+    shifts it by the driven gear's thinning over p: 0.00 T, 0.10 T, 0.05 T.  Eq. (7) holds for equal
+    thinning only (docs/components.md)."""
+    p = math.pi * M
+    g = pair(thin_a=thin_a * p, thin_b=thin_b * p)
+    assert g.j_t == pytest.approx(0.1 * p, rel=1e-12)
+    delta, mismatches = eq9_shift(g)
+    assert delta == pytest.approx(shift, abs=1.5 / N) and mismatches <= 4
+
+
 def test_centre_distance_reduction_takes_back_part_of_the_shift():
     """dc tan(alpha)/p = 0.025 on top of the thinning.  Seed 002 eq. (8)-(9) put the shift at
     (b - dc tan alpha)/p = 0.025 T.  Exact involute geometry gives delta = 1/2 - sw_b cos(alpha')/p_b
@@ -84,7 +98,9 @@ def test_centre_distance_reduction_takes_back_part_of_the_shift():
     first_order = 0.05 - 2 * g.r_b / g.a0 * 0.025
     assert delta == pytest.approx(exact, abs=1.5 / N) and mismatches <= 6
     assert exact == pytest.approx(first_order, abs=5e-4)
-    assert 0.05 - delta == pytest.approx(0.025, abs=0.004)  # the seed's 0.025 T, to its accuracy
+    # by hand: r_b / a0 = 32 / (41 + 32), so the centre-distance term is 2 * 32/73 * 0.025 = 0.02192 T
+    assert 0.05 - delta == pytest.approx(2 * 32 / 73 * 0.025, abs=5e-4)
+    assert abs((0.05 - delta) - 0.025) > 0.002  # not the seed's 0.025 T
 
 
 def test_gear_mesh_back_flank_stiffness_follows_the_geometry(load):
