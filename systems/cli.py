@@ -20,6 +20,7 @@ from pathlib import Path
 
 from . import topologies
 from .analysis.provenance import provenance
+from .analysis.meshes import impact_summary
 from .analysis.resolution import resolution
 from .engines.cosim import RunFailed, run_cosim
 from .model import System, SystemError_
@@ -69,33 +70,21 @@ def make_system(name, sets, stop=None):
     return system
 
 
-def backlash(system, names) -> list:
-    """The distinct total backlashes b of the GearMesh blocks among the plotted outputs."""
-    blocks = {n.split(".", 1)[0] for n in names}
-    return sorted({system.param(b, "b") for b in blocks if system.blocks[b].type == "GearMesh"})
-
-
-def write_outputs(results, system, out: Path, plots=True):
+def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
     out.mkdir(parents=True, exist_ok=True)
     summary = {"system": system.name, "stop_s": float(results.time[-1]) if len(results.time) else 0.0}
     if system.kind:
         mod = topologies.get(system.kind)
         summary["metrics"] = mod.metrics(results, system)
         if plots and len(results.time) > 8:
-            from .analysis import plots as pl
+            from .analysis.plots import make_plots
 
-            spec = getattr(mod, "PLOTS", {})
-            pl.time_histories(results, spec.get("time", results.names[:6]), out / "time_histories.png", system.name)
-            if spec.get("dte"):
-                pl.dte(results, spec["dte"], out / "dte.png", backlash=backlash(system, spec["dte"]))
-            if spec.get("phase"):
-                pl.phase(results, *spec["phase"], out / "phase.png", backlash=backlash(system, spec["phase"][:1]))
-            if spec.get("spectrum"):
-                pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
+            make_plots(results, system, out, plot_window, getattr(mod, "PLOTS", {}), getattr(mod, "derived", None))
     summary["engine"] = results.meta.get("engine")
     summary["energy_residuals"] = results.meta.get("bonds", [])
     window = steady(results, system) if system.kind else results
     summary["resolution"] = resolution(window, system, summary["energy_residuals"])
+    summary["impacts"] = impact_summary(window, system)
     summary["provenance"] = provenance(results, system, (window.time[0], window.time[-1], len(window.time))
                                        if len(window.time) else (0.0, 0.0, 0))
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
@@ -114,6 +103,9 @@ def print_summary(summary, out):
         print(f"  {'largest bond energy residual':32s} {worst['relative']:.3g} ({worst['bond']})")
     for name, m in summary.get("resolution", {}).get("meshes", {}).items():
         print(f"  {'contacts ' + name + ' (short)':32s} {m['contacts']:.0f} ({m['short_contacts']:.0f})")
+    for name, m in summary.get("impacts", {}).items():
+        print(f"  {'impacts/s ' + name + ' drive, back':32s} {m['drive_impacts_per_s']:.3g}, {m['back_impacts_per_s']:.3g}"
+              f"  (max {1e3 * max(m['drive_v_impact_max_m_s'], m['back_v_impact_max_m_s']):.3g} mm/s)")
     for w in summary.get("resolution", {}).get("warnings", []):
         print(f"warning: {w}")
 
@@ -127,6 +119,8 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, help="run folder (default runs/<topology>-<time>)")
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus", help="folder of the built FMUs")
     ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--plot-window", choices=("steady", "all"), default="steady",
+                    help="plot the metrics' window (default) or the whole run with the window shaded")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--list", action="store_true", help="list the topology's parameters and exit")
     ap.add_argument("--export-ssp", type=Path, metavar="FILE.ssp", help="also write the system as an SSP 1.0 archive")
@@ -207,7 +201,7 @@ def main(argv=None):
             write_outputs(kept, system, out, plots=False)
         print(f"interrupted; the results up to the interruption are in {out}", file=sys.stderr)
         return 130
-    summary = write_outputs(results, system, out, plots=not args.no_plots)
+    summary = write_outputs(results, system, out, plots=not args.no_plots, plot_window=args.plot_window)
     print_summary(summary, out)
     return 0
 

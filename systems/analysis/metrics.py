@@ -57,3 +57,87 @@ def spectrum(t, x):
     X = np.fft.rfft((x - x.mean()) * w)
     amp = 2.0 * np.abs(X) / w.sum()
     return np.fft.rfftfreq(x.size, dt), amp
+
+
+# -- spectra -----------------------------------------------------------------------------------
+def welch_db(t, x, ref=1.0, segments=8):
+    """Averaged power spectrum (Welch: Hann segments, half overlap, mean removed per segment) in
+    dB re ref: (frequencies Hz, levels dB, segment length).  scaling='spectrum' gives each bin the
+    mean square of the component it holds, so a sine of amplitude A on a bin reads
+    10 log10(A^2 / 2 / ref^2) = 20 log10(A_rms / ref): the level of its RMS.  About `segments`
+    segments of a power-of-two length; their average trades frequency resolution (fs / nperseg)
+    for a spread of the estimate about 1 / sqrt(2 segments - 1) of what one FFT gives."""
+    from scipy.signal import welch
+
+    t, x = np.asarray(t, float), np.asarray(x, float)
+    if x.size < 16:
+        return np.zeros(0), np.zeros(0), 0
+    fs = 1.0 / float(np.mean(np.diff(t)))
+    nperseg = int(2 ** np.floor(np.log2(max(16, 2 * x.size // (segments + 1)))))
+    f, p = welch(x, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2, detrend="constant",
+                 scaling="spectrum")
+    return f, 10.0 * np.log10(np.maximum(p, 1e-300) / ref ** 2), nperseg
+
+
+# dB references: 1 of the signal's SI unit, except lengths on the line of action, read in um
+DB_REF = {"m": (1e-6, "1 um")}
+
+
+def db_reference(unit):
+    """(reference value in the signal's SI unit, its text) for a level in dB."""
+    return DB_REF.get(unit, (1.0, f"1 {unit}" if unit and unit != "1" else "1"))
+
+
+# -- impacts and meshing states ----------------------------------------------------------------
+STATE_NAMES = {0: "separated", 1: "drive_single", 2: "drive_double", 3: "drive_triple", -1: "back_single",
+               -2: "back_double", -3: "back_triple", 9: "wedged"}
+
+
+def impacts(t, x, x_dot, b):
+    """The impacts seen in a recorded DTE x(t) of a mesh with total backlash b: every sample
+    pair where x enters a flank (drive: x > b/2; back: x < -b/2) from outside it.  Time: where
+    the straight line between the two samples crosses the flank; impact velocity: the approach
+    speed at the last sample before the flank, x_dot on the drive flank and -x_dot on the back
+    (in free flight the speed barely changes, while the sample inside the flank may already be
+    rebounding).  Returns {'drive': (times, speeds), 'back': (times, speeds)}.  A contact that
+    begins and ends between two samples is not seen: metrics() sets the count against the
+    mesh's own impact counter, which counts at every step."""
+    t, x, v = (np.asarray(a, float) for a in (t, x, x_dot))
+    out = {}
+    for flank, sign in (("drive", 1.0), ("back", -1.0)):
+        p = sign * x - 0.5 * b  # penetration of this flank
+        i = np.nonzero((p[1:] > 0.0) & (p[:-1] <= 0.0))[0]
+        frac = -p[i] / (p[i + 1] - p[i])
+        out[flank] = (t[i] + frac * (t[i + 1] - t[i]), sign * v[i])
+    return out
+
+
+def impact_statistics(t, x, x_dot, b, state=None, counter=None) -> dict:
+    """Impact statistics of one mesh over the recorded window (SI units): impacts per second and
+    mean / max impact velocity on each flank, the fraction of time in each meshing state (from
+    the recorded `state` output where given, else from x: separated, drive, back), and the
+    impacts the mesh counted itself (`counter`, its `impacts` output) against those the samples
+    show."""
+    t = np.asarray(t, float)
+    duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
+    hits = impacts(t, x, x_dot, b)
+    out = {"duration_s": duration}
+    for flank, (times, speeds) in hits.items():
+        out[f"{flank}_impacts"] = int(times.size)
+        out[f"{flank}_impacts_per_s"] = times.size / duration if duration else float("nan")
+        out[f"{flank}_v_impact_mean_m_s"] = float(speeds.mean()) if speeds.size else 0.0
+        out[f"{flank}_v_impact_max_m_s"] = float(speeds.max()) if speeds.size else 0.0
+    if state is not None:
+        s = np.rint(np.asarray(state, float)).astype(int)
+    else:
+        x = np.asarray(x, float)
+        s = np.where(x > 0.5 * b, 1, np.where(x < -0.5 * b, -1, 0))
+    codes, counts = np.unique(s, return_counts=True)
+    names = STATE_NAMES if state is not None else {0: "separated", 1: "drive", -1: "back"}
+    out["time_fraction"] = {names.get(int(c), str(int(c))): float(n) / s.size for c, n in zip(codes, counts)}
+    if counter is not None and len(counter) > 1:
+        counted = float(counter[-1] - counter[0])
+        seen = out["drive_impacts"] + out["back_impacts"]
+        out["impacts_counted_by_mesh"] = int(counted)
+        out["impacts_between_samples"] = int(max(counted - seen, 0))
+    return out

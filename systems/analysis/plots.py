@@ -1,22 +1,39 @@
-"""PNG plots of a run: time histories, DTE, phase plot, spectrum (matplotlib, Agg backend:
-no screen needed)."""
+"""PNG plots of a run, as a rattle engineer reads them (matplotlib, Agg backend: no screen needed).
+
+Every plot function draws from the Results it is given and returns what it drew,
+{"path": file, "data": {label: arrays}}, so that tests check the data, not pixels.
+make_plots() chooses the data: the metrics' steady window by default, or the whole run with the
+window shaded (window="all").
+
+* DTE and phase plot relative to the flanks: x - b/2, so 0 is the drive flank, -b the back flank
+  and the band between them the gap, whatever offset a loaded mesh carries;
+* spectra: Welch-averaged power spectra in dB, the reference on the axis, with an axis of orders
+  of the reference shaft where the system names one;
+* a spectrogram where the reference speed changes over the window (a run-up);
+* impacts: time, impact velocity and flank of each impact the samples show;
+* load sharing, where a topology names the meshes that share a load (power split).
+"""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .metrics import spectrum  # noqa: E402
+from .metrics import db_reference, impacts, welch_db  # noqa: E402
+
+RUN_UP = 0.10  # a reference speed whose range over the window exceeds this fraction of its mean: a run-up
 
 
-def _save(fig, path):
+def _save(fig, path, data):
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
-    return Path(path)
+    return {"path": Path(path), "data": data}
 
 
 def _label(results, name):
@@ -24,54 +41,229 @@ def _label(results, name):
     return f"{name} [{u}]" if u else name
 
 
-def time_histories(results, names, path, title=""):
-    fig, axes = plt.subplots(len(names), 1, figsize=(10, 1.9 * len(names) + 0.6), sharex=True, squeeze=False)
+def _shade(ax, shade):
+    """The metrics' window on a plot of the whole run."""
+    if shade:
+        ax.axvspan(shade[0], shade[1], color="tab:green", alpha=0.08, lw=0)
+
+
+def time_histories(results, names, path, title="", shade=None):
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 1.6 * len(names) + 0.6), sharex=True, squeeze=False)
+    data = {}
     for ax, n in zip(axes[:, 0], names):
         ax.plot(results.time, results[n], lw=0.7)
+        _shade(ax, shade)
         ax.set_ylabel(_label(results, n), fontsize=8)
         ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("time [s]")
+        data[n] = (results.time, results[n])
+    axes[-1, 0].set_xlabel("time [s]" + ("  (shaded: the metrics' window)" if shade else ""))
     fig.suptitle(title)
-    return _save(fig, path)
+    return _save(fig, path, data)
 
 
-def dte(results, names, path, backlash=(), title="Dynamic transmission error"):
-    """backlash: the total backlashes b whose limits +-b/2 are drawn."""
-    fig, ax = plt.subplots(figsize=(10, 4))
-    for n in names:
-        ax.plot(results.time, 1e6 * results[n], lw=0.7, label=n)
-    for b in backlash:
-        for s in (-0.5, 0.5):
-            ax.axhline(1e6 * s * b, color="k", ls="--", lw=0.8)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("DTE [um]")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    ax.set_title(title + ("  (dashed: backlash limits)" if backlash else ""))
-    return _save(fig, path)
+def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmission error from the drive flank"):
+    """meshes: [(DTE output, total backlash b)], drawn as x - b/2 in um: > 0 the drive flank
+    loaded (tooth deflection), < -b the back flank, between them the teeth apart.  others: further
+    outputs in m drawn as they are (e.g. the scissor spring's x_tor)."""
+    rows = list(meshes) + [(n, None) for n in others]
+    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 1.9 * len(rows) + 0.8), sharex=True, squeeze=False)
+    data = {}
+    for ax, (n, b) in zip(axes[:, 0], rows):
+        if b is None:
+            y = 1e6 * results[n]
+            ax.set_ylabel(f"{n} [um]", fontsize=8)
+        else:
+            y = 1e6 * (results[n] - 0.5 * b)
+            ax.axhspan(-1e6 * b, 0.0, color="0.85", alpha=0.6, lw=0)  # the gap
+            ax.axhline(0.0, color="tab:red", lw=0.8)
+            ax.axhline(-1e6 * b, color="tab:blue", lw=0.8)
+            ax.set_ylabel(f"{n} - b/2 [um]", fontsize=8)
+        ax.plot(results.time, y, lw=0.7, color="k")
+        _shade(ax, shade)
+        ax.grid(alpha=0.3)
+        data[n] = (results.time, y)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title + "\n(red: drive flank, blue: back flank at -b, grey: the gap)", fontsize=10)
+    return _save(fig, path, data)
 
 
-def phase(results, x, v, path, backlash=(), title="Phase plot"):
+def phase(results, x, v, path, b=None, title="Phase plot"):
+    """x_dot against the DTE from the drive flank, x - b/2 (b None: x as it is)."""
     fig, ax = plt.subplots(figsize=(6, 5))
-    ax.plot(1e6 * results[x], results[v], lw=0.4)
-    for b in backlash:
-        for s in (-0.5, 0.5):
-            ax.axvline(1e6 * s * b, color="k", ls="--", lw=0.8)
-    ax.set_xlabel(f"{x} [um]")
+    xs = 1e6 * (results[x] - (0.5 * b if b is not None else 0.0))
+    ax.plot(xs, results[v], lw=0.4)
+    if b is not None:
+        ax.axvspan(-1e6 * b, 0.0, color="0.85", alpha=0.6, lw=0)
+        ax.axvline(0.0, color="tab:red", lw=0.8)
+        ax.axvline(-1e6 * b, color="tab:blue", lw=0.8)
+    ax.set_xlabel(f"{x}{' - b/2' if b is not None else ''} [um]")
     ax.set_ylabel(_label(results, v))
     ax.grid(alpha=0.3)
-    ax.set_title(title)
-    return _save(fig, path)
+    ax.set_title(title + ("  (red: drive flank, blue: back flank)" if b is not None else ""), fontsize=10)
+    return _save(fig, path, {x: (xs, results[v])})
 
 
-def spectra(results, names, path, fmax=None, title="Amplitude spectrum"):
-    fig, axes = plt.subplots(len(names), 1, figsize=(10, 2.2 * len(names) + 0.6), squeeze=False)
-    for ax, n in zip(axes[:, 0], names):
-        f, a = spectrum(results.time, results[n])
-        keep = f <= fmax if fmax else slice(None)
-        ax.semilogy(f[keep], a[keep] + 1e-30, lw=0.7)
-        ax.set_ylabel(_label(results, n), fontsize=8)
-        ax.grid(alpha=0.3, which="both")
-    axes[-1, 0].set_xlabel("frequency [Hz]")
-    fig.suptitle(title)
-    return _save(fig, path)
+def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power spectrum (Welch, Hann, half overlap)"):
+    """Each output's averaged power spectrum in dB re its unit's reference (metrics.db_reference);
+    f_ref [Hz]: the reference shaft's rotation frequency, for a top axis in orders; log: a
+    logarithmic frequency axis (impacts spread over every frequency; the engine orders and the
+    modes sit low)."""
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.1 * len(names) + 0.9), squeeze=False)
+    data, resolution = {}, ""
+    for i, (ax, n) in enumerate(zip(axes[:, 0], names)):
+        ref, ref_text = db_reference(results.units.get(n, ""))
+        f, level, nperseg = welch_db(results.time, results[n], ref)
+        if f.size > 1:
+            resolution = f"   (resolution {f[1] - f[0]:.3g} Hz, segments of {nperseg} samples)"
+        keep = (f <= fmax if fmax else np.ones(f.size, bool)) & ((f > 0.0) if log else True)
+        ax.plot(f[keep], level[keep], lw=0.7)
+        if log:
+            ax.set_xscale("log")
+        ax.set_ylabel(f"{n}\n[dB re {ref_text}]", fontsize=8)
+        ax.grid(alpha=0.3, which="both" if log else "major")
+        if f_ref and i == 0:
+            top = ax.secondary_xaxis("top", functions=(lambda x: x / f_ref, lambda o: o * f_ref))
+            top.set_xlabel(f"order of the reference shaft ({f_ref:.4g} Hz = {60 * f_ref:.4g} rpm)", fontsize=8)
+        data[n] = (f[keep], level[keep])
+    axes[-1, 0].set_xlabel("frequency [Hz]" + resolution)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path, data)
+
+
+def spectrogram(results, name, path, speed=None, orders=(), fmax=None, title="Spectrogram"):
+    """Power spectrogram of one output in dB re its unit's reference; speed: a recorded shaft
+    speed [rad/s] whose orders (e.g. the mesh order) are drawn over it, where the speed changes."""
+    from scipy.signal import spectrogram as stft
+
+    t, x = results.time, results[name]
+    fs = 1.0 / float(np.mean(np.diff(t)))
+    nperseg = int(2 ** np.floor(np.log2(max(16, x.size // 24))))
+    f, tt, S = stft(x, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2, detrend="constant",
+                    scaling="spectrum")
+    ref, ref_text = db_reference(results.units.get(name, ""))
+    level = 10.0 * np.log10(np.maximum(S, 1e-300) / ref ** 2)
+    keep = f <= fmax if fmax else np.ones(f.size, bool)
+    tt = tt + t[0]
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    mesh = ax.pcolormesh(tt, f[keep], level[keep], shading="auto", cmap="magma")
+    fig.colorbar(mesh, ax=ax, label=f"{name} [dB re {ref_text}]")
+    data = {name: (tt, f[keep], level[keep])}
+    if speed is not None:
+        f_rot = np.abs(results[speed]) / (2 * math.pi)
+        for k in orders:
+            ax.plot(t, k * f_rot, lw=0.8, ls="--", color="c")
+            data[f"order {k:g}"] = (t, k * f_rot)
+    ax.set_ylim(f[keep][0], f[keep][-1])
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("frequency [Hz]")
+    ax.set_title(title + (f" (dashed: orders {', '.join(f'{k:g}' for k in orders)} of {speed})" if orders else ""),
+                 fontsize=10)
+    return _save(fig, path, data)
+
+
+def impact_plot(results, meshes, path, title="Impacts: when, how hard, on which flank"):
+    """meshes: [(mesh name, total backlash b)] with its x and x_dot recorded; one marker per impact
+    the samples show (metrics.impacts), at its time and impact velocity."""
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    data = {}
+    markers = iter("o^sDv<>p*h" * 4)
+    for name, b in meshes:
+        hits = impacts(results.time, results[f"{name}.x"], results[f"{name}.x_dot"], b)
+        m = next(markers)
+        for flank, color in (("drive", "tab:red"), ("back", "tab:blue")):
+            times, speeds = hits[flank]
+            ax.plot(times, 1e3 * speeds, m, ls="none", ms=4, color=color, label=f"{name} {flank} flank ({times.size})")
+            data[f"{name}.{flank}"] = (times, speeds)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("impact velocity [mm/s]")
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.set_title(title, fontsize=10)
+    return _save(fig, path, data)
+
+
+def load_sharing(results, groups, path, title="Load sharing between the branches"):
+    """groups: {stage label: [mesh force outputs sharing one load]}; each force over the group's
+    sum, so equal sharing reads 1 / n."""
+    fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.4 * len(groups) + 0.6), sharex=True, squeeze=False)
+    data = {}
+    for ax, (label, names) in zip(axes[:, 0], groups.items()):
+        total = sum(results[n] for n in names)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for n in names:
+                share = np.where(total != 0.0, results[n] / total, np.nan)
+                ax.plot(results.time, share, lw=0.7, label=n)
+                data[n] = (results.time, share)
+        ax.axhline(1.0 / len(names), color="k", ls="--", lw=0.8)
+        ax.set_ylabel(f"{label}\nshare of the load", fontsize=8)
+        ax.legend(fontsize=7, ncol=len(names))
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]   (dashed: equal sharing)")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path, data)
+
+
+# -- what a run folder gets ------------------------------------------------------------------------
+def gear_meshes(system, names):
+    """[(output, total backlash b)] of the GearMesh DTE outputs among names."""
+    out = []
+    for n in names:
+        block, port = n.split(".", 1)
+        if system.blocks[block].type == "GearMesh" and port == "x":
+            out.append((n, system.param(block, "b")))
+    return out
+
+
+def reference_frequency(results, system, spec):
+    """(mean rotation frequency of the reference shaft over results [Hz] or None, its speed output or None,
+    whether it is a run-up)."""
+    speed = spec.get("order_speed")
+    if speed and speed in results:
+        w = np.abs(results[speed])
+        mean = float(w.mean()) if w.size else 0.0
+        run_up = mean > 0.0 and float(w.max() - w.min()) > RUN_UP * mean
+        return mean / (2 * math.pi) or None, speed, run_up
+    return system.info.get("f_ref"), None, False
+
+
+def make_plots(results, system, out: Path, window="steady", spec=None, derived=None) -> dict:
+    """The run folder's PNGs from the steady window (window="steady") or from the whole run with the
+    window shaded ("all").  spec: the topology's PLOTS; derived(results, system) -> Results with
+    the columns a topology plots beside its outputs (e.g. the power split's output acceleration on
+    the line of action).  Returns {plot: what it drew}."""
+    from ..topologies import steady
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    spec = spec or {}
+    if derived is not None:
+        results = derived(results, system)
+    win = steady(results, system)
+    shown, shade = (win, None) if window == "steady" else (results, (float(win.time[0]), float(win.time[-1])))
+    drawn = {}
+    title = f"{system.name}: {'the metrics window' if shade is None else 'the whole run'}"
+    drawn["time_histories"] = time_histories(shown, spec.get("time", shown.names[:6]), out / "time_histories.png",
+                                             title, shade)
+    if spec.get("dte"):
+        meshes = gear_meshes(system, spec["dte"])
+        others = [n for n in spec["dte"] if n not in dict(meshes)]
+        drawn["dte"] = dte(shown, meshes, out / "dte.png", others, shade)
+    if spec.get("phase"):
+        x, v = spec["phase"]
+        b = dict(gear_meshes(system, [x])).get(x)
+        drawn["phase"] = phase(shown, x, v, out / "phase.png", b)
+    f_ref, speed, run_up = reference_frequency(win, system, spec)
+    if spec.get("spectrum"):
+        drawn["spectrum"] = spectra(win, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"),
+                                    f_ref=None if run_up else f_ref, log=spec.get("log_frequency", False))
+        if run_up:
+            drawn["spectrogram"] = spectrogram(win, spec["spectrum"][0], out / "spectrogram.png", speed,
+                                               spec.get("orders", ()), fmax=spec.get("fmax"))
+    meshes = [(n[:-2], b) for n, b in gear_meshes(system, [r for r in results.names if r.endswith(".x")])
+              if f"{n[:-2]}.x_dot" in results]
+    if meshes:
+        drawn["impacts"] = impact_plot(shown, meshes, out / "impacts.png")
+    if spec.get("sharing"):
+        drawn["load_sharing"] = load_sharing(shown, spec["sharing"], out / "load_sharing.png")
+    return drawn

@@ -68,7 +68,8 @@ DEFAULTS = {
 
 RECORD = ["g1.w", "g2.w", "g3.w", "g1.a", "mesh12.x", "mesh12.F", "mesh12.x_dot", "mesh13.x", "mesh13.F",
           "mesh13.x_dot", "spring.tau", "spring.x_tor", "mesh12.k_mesh", "mesh13.k_mesh",
-          "mesh12.impacts", "mesh12.short_contacts", "mesh13.impacts", "mesh13.short_contacts"]
+          "mesh12.impacts", "mesh12.short_contacts", "mesh13.impacts", "mesh13.short_contacts", "mesh12.state",
+          "mesh13.state"]
 
 PLOTS = {
     "time": ["g1.w", "g2.w", "mesh12.F", "mesh13.F", "spring.tau", "spring.x_tor"],
@@ -76,6 +77,7 @@ PLOTS = {
     "phase": ("mesh12.x", "mesh12.x_dot"),
     "spectrum": ["mesh12.x", "mesh13.x", "g1.a"],
     "fmax": 20000.0,
+    "order_speed": "g1.w",  # orders of the pinion: the mesh order is z1
 }
 
 

@@ -61,7 +61,7 @@ DEFAULTS = {
 RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "gear.a", "clutch.phi_rel",
           "clutch.tau", "clutch.H", "clutch.E_diss", "mesh.x", "mesh.x_dot", "mesh.F", "mesh.k_mesh",
           "engine.tau", "shaft.phi", "gear.phi",
-          "mesh.impacts", "mesh.short_contacts"]
+          "mesh.impacts", "mesh.short_contacts", "mesh.state"]
 
 
 def geometry(gear, centre_distance, alpha_n):
@@ -110,7 +110,8 @@ def build(**overrides) -> System:
     ]
     return System("driveline", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="driveline",
-                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"]})
+                  # orders of the engine's crankshaft: f_engine is the 2nd order of a four-cylinder engine
+                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"], "f_ref": 0.5 * p["f_engine"]})
 
 
 def metrics(results, system) -> dict:
@@ -141,4 +142,5 @@ PLOTS = {
     "phase": ("mesh.x", "mesh.x_dot"),
     "spectrum": ["gear.a", "flywheel.a", "mesh.F"],
     "fmax": 5000.0,
+    "log_frequency": True,  # the engine orders and the 478 Hz mode sit low; impacts fill every frequency
 }

@@ -61,6 +61,8 @@ DEFAULTS = {
     "e1": (5e-6, "m", "chosen: I-stage static TE amplitude at the mesh frequency (ISO 1328 grade 5-6)"),
     "e2": (8e-6, "m", "chosen: II-stage static TE amplitude"),
     "speed_rpm": (3000.0, "rpm", "HP input speed (seed 003 sweeps 1000..6000 rpm; peaks near 2100, 2600, 4300)"),
+    "ramp_rpm_s": (0.0, "rpm/s", "chosen: HP input speed ramp (a run-up; the LP input follows at the speed ratio); "
+                                 "0: constant speed"),
     "T_load": (639.4e3, "N.m", "chosen: 5 MW per turbine at 6000 rpm, equal power, held over the sweep"),
     "step": (5e-6, "s", "chosen: below 1/40 of the fastest mesh period at 6000 rpm"),
     "stop": (0.2, "s", "chosen"),
@@ -69,12 +71,28 @@ DEFAULTS = {
 }
 
 PLOTS = {
-    "time": ["out.w", "out.a", "m46H.F", "m12H.F", "m12L.F", "shaft24H.tau"],
+    "time": ["out.w", "out.a_t", "m46H.F", "m12H.F", "m12L.F", "shaft24H.tau"],
     "dte": ["m12H.x", "m46H.x", "m12L.x", "m46L.x"],
     "phase": ("m46H.x", "m46H.x_dot"),
-    "spectrum": ["out.a", "m12H.x", "m46H.x"],
+    "spectrum": ["out.a_t", "m12H.x", "m46H.x"],
     "fmax": 6000.0,
+    "order_speed": "inH.w",  # orders of the HP input pinion: the I-stage HP mesh order is z1H
+    "orders": (32.0,),
+    # the load each stage shares: the two I-stage gears of each input, the four II-stage pinions on the output
+    "sharing": {"I stage, HP": ["m12H.F", "m13H.F"], "I stage, LP": ["m12L.F", "m13L.F"],
+                "II stage": ["m46H.F", "m56H.F", "m46L.F", "m56L.F"]},
 }
+
+
+def derived(results, system):
+    """The output gear's acceleration on the line of action, rb6 theta6'' [m/s2] (out.a_t): the
+    quantity the metrics report, so that the plots and the metrics read the same."""
+    from ..analysis.results import Results
+
+    rb6 = system.param("m46H", "rb_b")
+    data = dict(results.data)
+    data["out.a_t"] = rb6 * results["out.a"]
+    return Results(results.time, data, {**results.units, "out.a_t": "m/s2"}, results.meta)
 
 
 def geometry(p):
@@ -101,7 +119,7 @@ def build(**overrides) -> System:
     w4 = w2H
     w6 = w4 * rb4 / rb6
     F2 = p["T_load"] / (4 * rb6)  # equal share of the four II-stage meshes
-    blocks, conns, record = {}, [], ["out.w", "out.a", "out.phi"]
+    blocks, conns, record = {}, [], ["out.w", "out.a", "out.phi", "inH.w"]
     blocks["out"] = {"type": "Inertia", "params": {"J": p["J6"], "w_start": w6}}
     blocks["load"] = {"type": "TorqueSource", "params": {"tau0": -p["T_load"], "A1": 0.0}}
     conns.append("load.tau -> out.tau_e")
@@ -119,6 +137,8 @@ def build(**overrides) -> System:
         w1 = w2H * rb2 / rb1 if s == "L" else w1H
         w2 = w1 * rb1 / rb2
         blocks[f"in{s}"] = {"type": "SpeedSource", "params": {"w0": w1, "phi0": phi1}}
+        if p["ramp_rpm_s"]:
+            blocks[f"in{s}"]["params"]["dwdt"] = p["ramp_rpm_s"] * RPM * w1 / w1H
         c1 = 2 * p["zeta"] * math.sqrt(k1 * J2 / rb2**2)  # pinion speed imposed: m_e = J2 / rb2^2
         me2 = 1.0 / (rb4**2 / p["J4"] + rb6**2 / p["J6"])
         c2 = 2 * p["zeta"] * math.sqrt(k2 * me2)
@@ -144,7 +164,8 @@ def build(**overrides) -> System:
                 f"{n4}.phi -> {mII}.phi_a", f"{n4}.w -> {mII}.w_a", f"out.phi -> {mII}.phi_b", f"out.w -> {mII}.w_b",
                 f"{mII}.tau_a -> {n4}.tau_b", f"{mII}.tau_b -> out.{next(out_inputs)}",
             ]
-            record += [f"{mI}.x", f"{mI}.F", f"{mII}.x", f"{mII}.F", f"{mII}.x_dot", f"{sh}.tau"]
+            record += [f"{mI}.x", f"{mI}.F", f"{mII}.x", f"{mII}.F", f"{mII}.x_dot", f"{sh}.tau", f"{mI}.x_dot"]
+            record += [f"{mI}.state", f"{mII}.state"]
             record += [f"{m}.{c}" for m in (mI, mII) for c in ("impacts", "short_contacts")]  # resolution
         record += [f"in{s}.tau"]
     return System("powersplit", blocks, conns, record=record, step=p["step"], stop=p["stop"],
@@ -167,6 +188,14 @@ def metrics(results, system) -> dict:
     for name in r.names:
         if name.endswith(".x"):
             x, b = r[name], system.param(name[:-2], "b")
-            out[f"rms_dte_{name[:-2]}_m"] = rms(x)
+            # the DTE from the drive flank, x - b/2: the teeth's deflection (< 0 apart), without the gap's offset
+            out[f"rms_dte_flank_{name[:-2]}_m"] = rms(x - b / 2)
+            out[f"odte_{name[:-2]}_m"] = rms(x - x.mean())  # its oscillating part, about the mean
             out[f"fraction_out_of_contact_{name[:-2]}"] = float((x < b / 2).mean())
+    for label, names in PLOTS["sharing"].items():
+        # load sharing coefficient: the largest share of a branch over equal sharing (1: equal)
+        total = sum(r[n] for n in names)
+        ok = total != 0.0
+        share = max(float(np.max(r[n][ok] / total[ok])) for n in names) if ok.any() else float("nan")
+        out[f"load_sharing_coefficient_{label.replace(' ', '_').replace(',', '')}"] = share * len(names)
     return out
