@@ -4,8 +4,10 @@
     run antibacklash | powersplit ...
     run --system my_system.toml          a system written (or edited) as TOML
 
---set NAME=VALUE sets a topology parameter (listed by --list); --set
-BLOCK.PARAM=VALUE sets a block parameter directly.  The run folder gets
+--set NAME=VALUE sets a topology parameter (listed by --list, in SI and in the paper's units);
+--set BLOCK.PARAM=VALUE sets a block parameter directly.  A value may carry a unit, converted to the
+parameter's SI unit (pint): --set k1="0.1 N*m/deg", --set speed_rpm="50 rps", --set backlash="80 um";
+a unit of the wrong dimension is an error that names the parameter.  The run folder gets
 system.toml (what ran, re-runnable with --system), results.csv (with units),
 metrics.json, PNG plots, and on failure error.txt beside the results
 recorded up to the failure.
@@ -38,6 +40,35 @@ def _value(text):
     return text
 
 
+def _quantity(value, unit, name):
+    """A --set value with a unit ("0.1 N*m/deg") in the parameter's own unit; others as given."""
+    from .units import UnitError, convert
+
+    try:
+        return convert(value, unit, f"--set {name}")
+    except UnitError as e:
+        raise SystemExit(f"error: {e}")
+
+
+def _block_unit(system, block, param):
+    from components.catalog import SPECS
+
+    try:
+        return SPECS[system.blocks[block].type].var(param).unit
+    except KeyError:
+        return ""  # a foreign FMU's parameter, or none: the block's own check says so
+
+
+def list_parameters(mod):
+    """run --list: each topology parameter in SI, in the paper's unit beside it, and its source."""
+    from .units import display
+
+    paper = getattr(mod, "PAPER_UNITS", {})
+    print(f"{'name':18s} {'value (SI)':>14} {'unit':10s} {'in the paper':>18}  source")
+    for k, (v, unit, src) in mod.DEFAULTS.items():
+        print(f"{k:18s} {v!r:>14} {unit:10s} {display(v, unit, paper.get(k)):>18}  {src}")
+
+
 def ensure_fmus(fmu_dir: Path, system: System):
     missing = sorted({b.type for b in system.blocks.values() if b.fmu is None
                       and not (fmu_dir / f"{b.type}.fmu").exists()})
@@ -56,6 +87,7 @@ def make_system(name, sets, stop=None):
         key, val = item.split("=", 1)
         (block_over if "." in key else top_over)[key.strip()] = _value(val.strip())
     mod = topologies.get(name)
+    top_over = {k: _quantity(v, mod.DEFAULTS[k][1] if k in mod.DEFAULTS else "", k) for k, v in top_over.items()}
     try:
         system = mod.build(**top_over)
     except KeyError as e:
@@ -64,7 +96,7 @@ def make_system(name, sets, stop=None):
         block, param = key.split(".", 1)
         if block not in system.blocks:
             raise SystemExit(f"--set {key}: no block {block!r}; blocks: {', '.join(system.blocks)}")
-        system.blocks[block].params[param] = val
+        system.blocks[block].params[param] = _quantity(val, _block_unit(system, block, param), key)
     if stop is not None:
         system.stop = stop
     return system
@@ -134,9 +166,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     if args.list:
-        mod = topologies.get(args.topology)
-        for k, (v, unit, src) in mod.DEFAULTS.items():
-            print(f"{k:18s} {v!r:>14} {unit:10s} {src}")
+        list_parameters(topologies.get(args.topology))
         return 0
     try:
         if args.system:

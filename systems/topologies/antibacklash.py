@@ -66,6 +66,14 @@ DEFAULTS = {
     "t_settle": (0.01, "s", "metrics use t >= t_settle"),
 }
 
+
+# the units the papers quote these parameters in (run --list shows them beside SI; --set takes any unit)
+PAPER_UNITS = {
+    "m": "mm", "alpha": "deg", "backlash": "um", "ktor": "N*mm/rad", "Tpre": "N*mm", "T1": "N*mm",
+    "T2": "N*mm", "k_s": "N/um", "k_d": "N/um", "step": "us", "stop": "ms", "output_interval": "us",
+    "t_settle": "ms",
+}
+
 RECORD = ["g1.w", "g2.w", "g3.w", "g1.a", "mesh12.x", "mesh12.F", "mesh12.x_dot", "mesh13.x", "mesh13.F",
           "mesh13.x_dot", "spring.tau", "spring.x_tor", "mesh12.k_mesh", "mesh13.k_mesh",
           "mesh12.impacts", "mesh12.short_contacts", "mesh13.impacts", "mesh13.short_contacts", "mesh12.state",

@@ -58,6 +58,13 @@ DEFAULTS = {
     "t_settle": (1.0, "s", "metrics use t >= t_settle"),
 }
 
+
+# the units the papers quote these parameters in (run --list shows them beside SI; --set takes any unit)
+PAPER_UNITS = {
+    "k1": "N*m/deg", "k2": "N*m/deg", "theta12": "deg", "alpha_n": "deg", "backlash": "mm",
+    "centre_distance": "mm",
+}
+
 RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "gear.a", "clutch.phi_rel",
           "clutch.tau", "clutch.H", "clutch.E_diss", "mesh.x", "mesh.x_dot", "mesh.F", "mesh.k_mesh",
           "engine.tau", "shaft.phi", "gear.phi",

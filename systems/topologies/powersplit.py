@@ -70,6 +70,13 @@ DEFAULTS = {
     "t_settle": (0.05, "s", "metrics use t >= t_settle"),
 }
 
+
+# the units the papers quote these parameters in (run --list shows them beside SI; --set takes any unit)
+PAPER_UNITS = {
+    "m1": "mm", "m2": "mm", "alpha_n": "deg", "beta": "deg", "b0": "mm", "e1": "um", "e2": "um", "k1": "N/um",
+    "k2": "N/um", "T_load": "kN*m", "step": "us", "output_interval": "us",
+}
+
 PLOTS = {
     "time": ["out.w", "out.a_t", "m46H.F", "m12H.F", "m12L.F", "shaft24H.tau"],
     "dte": ["m12H.x", "m46H.x", "m12L.x", "m46L.x"],
