@@ -105,6 +105,7 @@ def make_system(name, sets, stop=None):
 def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
     out.mkdir(parents=True, exist_ok=True)
     summary = {"system": system.name, "stop_s": float(results.time[-1]) if len(results.time) else 0.0}
+    results.write_parquet(out / "results.parquet")  # beside the CSV: the same columns, read back fast
     if system.kind:
         mod = topologies.get(system.kind)
         summary["metrics"] = mod.metrics(results, system)

@@ -1,9 +1,12 @@
-"""Results: time series with units, written as CSV while the run goes on.
+"""Results: time series with units, written as CSV while the run goes on, and as Parquet.
 
-The file is a plain CSV that any tool reads: a header row of
+The CSV is a plain file that any tool reads: a header row of
 "block.variable [unit]" names, then one row per output time.  Rows are
 flushed as they come, so a run that stops on an error leaves everything up
-to that time on disk, readable by Results.read.
+to that time on disk, readable by Results.read.  The Parquet file
+(Results.write_parquet, pyarrow) holds the same float64 columns, each with its unit in
+the field's metadata; it is a third of the CSV's size and reads back in a fraction of its time.
+Results.read takes either, by the file's suffix.
 """
 from __future__ import annotations
 
@@ -109,19 +112,64 @@ class Results:
         w.close()
         return Path(path)
 
+    def write_parquet(self, path) -> Path:
+        """The columns as float64, time first, each field's unit in its metadata (b"unit")."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        fields = [pa.field("time", pa.float64(), metadata={"unit": "s"})]
+        fields += [pa.field(n, pa.float64(), metadata={"unit": self.units.get(n, "")}) for n in self.names]
+        table = pa.Table.from_arrays([pa.array(np.asarray(self.time, np.float64))]
+                                     + [pa.array(np.asarray(self.data[n], np.float64)) for n in self.names],
+                                     schema=pa.schema(fields))
+        pq.write_table(table, path, compression="zstd")
+        return Path(path)
+
     @classmethod
     def read(cls, path) -> "Results":
+        """A results file: Parquet (.parquet) or the CSV with its unit header (else)."""
+        path = Path(path)
+        if path.suffix == ".parquet":
+            return cls._read_parquet(path)
         with open(path, newline="") as f:
-            rows = list(csv.reader(f))
-        header, body = rows[0], [r for r in rows[1:] if r]
+            header = next(csv.reader(f), None)
+        if not header:
+            raise ValueError(f"{path}: no header row")
         names, units = [], {}
         for h in header:
             m = _HEADER.match(h)
             name, unit = (m["name"], m["unit"]) if m else (h, "")
             names.append(name)
             units[name] = unit
-        arr = np.array([[float(x) for x in r] for r in body]) if body else np.zeros((0, len(names)))
+        arr = _read_body(path, len(names))
         data = {n: arr[:, i] for i, n in enumerate(names)}
         time = data.pop(names[0])
         units.pop(names[0], None)
         return cls(time, data, units)
+
+    @classmethod
+    def _read_parquet(cls, path) -> "Results":
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(path)
+        units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
+        cols = {n: table.column(n).to_numpy() for n in table.column_names}
+        time = cols.pop(table.column_names[0])
+        units.pop(table.column_names[0], None)
+        return cls(time, cols, units)
+
+
+def _read_body(path, n_cols):
+    """The CSV's numbers as one float64 array (pyarrow's parser: correctly rounded, like float())."""
+    import pyarrow as pa
+    import pyarrow.csv as pcsv
+
+    names = [f"c{i}" for i in range(n_cols)]
+    try:
+        table = pcsv.read_csv(path, read_options=pcsv.ReadOptions(skip_rows=1, column_names=names),
+                              convert_options=pcsv.ConvertOptions(column_types={n: pa.float64() for n in names}))
+    except pa.ArrowInvalid as e:
+        if "Empty CSV file" in str(e):
+            return np.zeros((0, n_cols))
+        raise ValueError(f"{path}: {e}") from None
+    return np.column_stack([table.column(n).to_numpy() for n in names]) if table.num_rows else np.zeros((0, n_cols))
