@@ -1,12 +1,20 @@
 """Sources and loads.
 
-TorqueSource   tau(t) = tau0 + sum_k A_k sin(2 pi f_k t + p_k); seed 004's idle
-               engine torque Tm = 2 + 0.5 sin(2 pi 25 t) N.m is the default.
-SpeedSource    imposes phi(t), w(t) = w0 + dwdt t on a flange, exactly (a
-               kinematic driver that takes the place of an inertia), and
-               reports the torque it must deliver, -(sum of the torques
-               the connected elements apply to it).  Seed 003 drives its
-               inputs by speed and sweeps 1000..6000 rpm.
+TorqueSource   one of three laws (`mode`):
+               harmonics  tau(t) = tau0 + sum_k A_k sin(2 pi f_k t + p_k); seed 004's idle
+                          engine torque Tm = 2 + 0.5 sin(2 pi 25 t) N.m is the default;
+               orders     an engine-order model, tau = tau0 + sum_k A_k sin(n_k theta + p_k), with
+                          theta = speed t (against time: orders at a given speed) or the driven
+                          flange's angle phi (against angle); seed 004's Tm is order 2 of 750 rpm;
+               table      a measured torque, interpolated linearly in a table against time or
+                          against the angle phi, periodic or held at its ends.
+SpeedSource    imposes phi(t), w(t) on a flange, exactly (a kinematic driver that takes the
+               place of an inertia), and reports the torque it must deliver, -(sum of the
+               torques the connected elements apply to it).  Seed 003 drives its inputs by
+               speed and sweeps 1000..6000 rpm.  `mode` ramp: w = w0 + dwdt t; table: a measured
+               speed, w(t) from a table against time (phi its exact integral), or a speed
+               fluctuation dw(theta) against the mean angle theta = w0 t, w = w0 + dw(theta),
+               phi = phi0 + theta + (1/w0) int_0^theta dw (exact, for dwdt = 0).
 Load           tau = -(T_load + d_load w): a constant resisting torque and a
                viscous drag, applied to the inertia it is connected to; it absorbs the power
                P = -tau w and reports the energy absorbed, E_diss, P held over each step.
@@ -17,7 +25,7 @@ import math
 
 from .interfaces import NODE_TORQUES, node_torque_inputs
 from .kernel import keep_start, keep_update, kernel, never, no_memory
-from .ports import BlockSpec, inp, out, param
+from .ports import BlockSpec, inp, out, param, rule
 
 TWO_PI = 2.0 * math.pi
 TORQUE_INPUTS = NODE_TORQUES
@@ -34,9 +42,137 @@ def _stateless():
     return {"initial": no_memory, "has_memory": never, "start": keep_start, "update": keep_update}
 
 
+# -- tables: x strictly increasing, linear between the points -----------------------------------------
+HARMONIC, ORDERS, TABLE = 0, 1, 2  # TorqueSource modes
+RAMP = 0  # SpeedSource mode (TABLE = 1 there: see SPEED_MODES)
+AGAINST = {"time": 0, "angle": 1}
+PERIODIC = {"no": 0, "yes": 1}
+NO_TABLE = ((0.0, 1.0), (0.0, 0.0), (0.0, 0.0), 0, 0.0, 1.0)  # a placeholder of the same type (numba)
+
+
+def parse_pairs(text):
+    """'x0 v0; x1 v1; ...' (pairs split by ';' or new lines, x and v by a comma or spaces) ->
+    (xs, vs) as tuples of floats; ValueError if it is not pairs of numbers."""
+    xs, vs = [], []
+    for row in text.replace("\n", ";").split(";"):
+        parts = row.replace(",", " ").split()
+        if not parts:
+            continue
+        if len(parts) != 2:
+            raise ValueError(f"{row.strip()!r} is not a pair 'x v'")
+        xs.append(float(parts[0]))
+        vs.append(float(parts[1]))
+    return tuple(xs), tuple(vs)
+
+
+def table_problem(text):
+    """Why a table string is unusable, or None."""
+    try:
+        xs, vs = parse_pairs(text)
+    except ValueError as e:
+        return f"pairs 'x v; x v; ...' of numbers ({e})"
+    if len(xs) < 2:
+        return "at least two pairs 'x v; x v; ...'"
+    if not all(math.isfinite(v) for v in xs + vs):
+        return "finite numbers"
+    if any(b <= a for a, b in zip(xs, xs[1:])):
+        return "x strictly increasing"
+    return None
+
+
+def prepare_table(text, periodic):
+    """T = (xs, vs, cumulative integral at the points, periodic, x0, period)."""
+    xs, vs = parse_pairs(text)
+    cum = [0.0]
+    for i in range(len(xs) - 1):
+        cum.append(cum[-1] + 0.5 * (vs[i] + vs[i + 1]) * (xs[i + 1] - xs[i]))  # exact for the linear interpolant
+    return (xs, vs, tuple(cum), int(periodic), xs[0], xs[-1] - xs[0])
+
+
+@kernel
+def table_segment(T, x):
+    """(i, x in the table's range) with xs[i] <= x <= xs[i+1]: periodic tables wrap x into
+    [x0, x0 + period), others clamp to the first or last segment; binary search."""
+    xs, periodic, x0, period = T[0], T[3], T[4], T[5]
+    n = len(xs)
+    if periodic:
+        x = x - period * math.floor((x - x0) / period)
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo, x
+
+
+@kernel
+def table_value(T, x):
+    """The linear interpolant at x; held at the end values outside a non-periodic table."""
+    xs, vs = T[0], T[1]
+    if not T[3]:
+        if x <= xs[0]:
+            return vs[0]
+        if x >= xs[len(xs) - 1]:
+            return vs[len(vs) - 1]
+    i, x = table_segment(T, x)
+    return vs[i] + (x - xs[i]) * (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+
+
+@kernel
+def table_slope(T, x):
+    """d value / dx of the interpolant (0 beyond a non-periodic table's ends)."""
+    xs, vs = T[0], T[1]
+    if not T[3] and (x < xs[0] or x > xs[len(xs) - 1]):
+        return 0.0
+    i, x = table_segment(T, x)
+    return (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+
+
+@kernel
+def table_integral(T, x):
+    """int_{x0}^{x} of the interpolant (whole periods of a periodic table, the held end values of
+    another), exact for the piecewise-linear function."""
+    xs, vs, cum, periodic, x0, period = T
+    n = len(xs)
+    whole = 0.0
+    if periodic:
+        k = math.floor((x - x0) / period)
+        whole = k * cum[n - 1]
+        x = x - k * period
+    else:
+        if x <= x0:
+            return vs[0] * (x - x0)
+        if x >= xs[n - 1]:
+            return cum[n - 1] + vs[n - 1] * (x - xs[n - 1])
+    i, x = table_segment(T, x)
+    d = x - xs[i]
+    slope = (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+    return whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
+
+
+def parse_orders(text):
+    """'n A p; n A p; ...' (order, amplitude N.m, phase rad) -> flat tuple (n1, A1, p1, ...)."""
+    out = []
+    for row in text.replace("\n", ";").split(";"):
+        parts = row.replace(",", " ").split()
+        if not parts:
+            continue
+        if len(parts) not in (2, 3):
+            raise ValueError(f"{row.strip()!r} is not 'order amplitude [phase]'")
+        out += [float(parts[0]), float(parts[1]), float(parts[2]) if len(parts) == 3 else 0.0]
+    return tuple(out)
+
+
 # -- TorqueSource -----------------------------------------------------------------------------
 def torque_prepare(p):
-    return (p["tau0"],) + tuple(x for k in (1, 2, 3) for x in (p[f"A{k}"], TWO_PI * p[f"f{k}"], p[f"p{k}"]))
+    """P = (harmonics, mode, against, theta rate, orders (n, A, p, ...), table)."""
+    harmonics = (p["tau0"],) + tuple(x for k in (1, 2, 3) for x in (p[f"A{k}"], TWO_PI * p[f"f{k}"], p[f"p{k}"]))
+    mode = int(p["mode"])
+    orders = parse_orders(p["orders"]) if mode == ORDERS else (0.0, 0.0, 0.0)
+    table = prepare_table(p["table"], p["periodic"]) if mode == TABLE else NO_TABLE
+    return (harmonics, mode, int(p["against"]), p["speed"], orders, table)
 
 
 @kernel
@@ -53,20 +189,49 @@ def harmonic_torque(P, t):
 
 
 @kernel
+def order_torque(tau0, orders, theta):
+    """tau0 + sum_k A_k sin(n_k theta + p_k): orders = (n1, A1, p1, n2, A2, p2, ...)."""
+    tau = tau0
+    for k in range(len(orders) // 3):
+        tau += orders[3 * k + 1] * math.sin(orders[3 * k] * theta + orders[3 * k + 2])
+    return tau
+
+
+@kernel
 def torque_evaluate(P, S, t, u):
-    return (harmonic_torque(P, t),), ()
+    mode = P[1]
+    if mode == HARMONIC:
+        return (harmonic_torque(P[0], t),), ()
+    x = t if P[2] == 0 else u[0]  # against time, or against the angle phi of the driven flange
+    if mode == ORDERS:
+        theta = P[3] * t if P[2] == 0 else x
+        return (order_torque(P[0][0], P[4], theta),), ()
+    return (table_value(P[5], x),), ()
 
 
 # -- SpeedSource ------------------------------------------------------------------------------
 def speed_prepare(p):
-    return (p["w0"], p["dwdt"], p["phi0"])
+    """P = ((w0, dwdt, phi0), mode, against, table, the table's integral at the start)."""
+    ramp = (p["w0"], p["dwdt"], p["phi0"])
+    if int(p["mode"]) == RAMP:
+        return (ramp, RAMP, 0, NO_TABLE, 0.0)
+    table = prepare_table(p["table"], p["periodic"])
+    return (ramp, int(p["mode"]), int(p["against"]), table, table_integral(table, 0.0))
 
 
 @kernel
 def speed_evaluate(P, S, t, u):
-    w0, dwdt, phi0 = P
-    phi = phi0 + w0 * t + 0.5 * dwdt * t * t
-    return (phi, w0 + dwdt * t, dwdt, -(u[0] + u[1] + u[2] + u[3] + u[4] + u[5])), ()
+    tau = -(u[0] + u[1] + u[2] + u[3] + u[4] + u[5])
+    if P[1] == RAMP:
+        w0, dwdt, phi0 = P[0]
+        phi = phi0 + w0 * t + 0.5 * dwdt * t * t
+        return (phi, w0 + dwdt * t, dwdt, tau), ()
+    w0, phi0, T, I0 = P[0][0], P[0][2], P[3], P[4]
+    if P[2] == 0:  # w(t) measured against time; phi its integral
+        return (phi0 + table_integral(T, t) - I0, table_value(T, t), table_slope(T, t), tau), ()
+    theta = w0 * t  # a fluctuation dw(theta) about the mean angle (dwdt = 0: a cross-check)
+    phi = phi0 + theta + (table_integral(T, theta) - I0) / w0
+    return (phi, w0 + table_value(T, theta), table_slope(T, theta) * w0, tau), ()
 
 
 # -- Load -------------------------------------------------------------------------------------
@@ -100,26 +265,77 @@ for _k, (_A, _f) in enumerate(((0.5, 25.0), (0.0, 50.0), (0.0, 75.0)), start=1):
         param(f"p{_k}", "rad", f"Phase of harmonic {_k}", 0.0),
     ]
 
+TABLE_PARAMS = [
+    param("table", "", "mode table: pairs 'x v; x v; ...' in SI (x: s against time, rad against angle), linear "
+          "between them; x strictly increasing", "", type="String"),
+    param("against", "1", "x of the table (and of the orders): 'time' (0) or 'angle' (1)", 0, options=AGAINST),
+    param("periodic", "1", "'no' (0): the end values hold outside the table; 'yes' (1): it repeats with period "
+          "x_last - x_first", 0, options=PERIODIC),
+]
+
+
+def _table_rule(modes):
+    def check(p):
+        if int(p["mode"]) == modes:
+            why = table_problem(p["table"])
+            if why:
+                return ("table",), why
+        return None
+    check.names, check.text = ("table",), "a table of pairs"
+    return check
+
+
+def _orders_rule(p):
+    if int(p["mode"]) != ORDERS:
+        return None
+    try:
+        orders = parse_orders(p["orders"])
+    except ValueError as e:
+        return ("orders",), f"triples 'order amplitude phase; ...' ({e})"
+    if not orders or not all(math.isfinite(v) for v in orders):
+        return ("orders",), "at least one 'order amplitude [phase]' of finite numbers"
+    return None
+
+
+_orders_rule.names, _orders_rule.text = ("orders",), "orders"
+
+TORQUE_MODES = {"harmonics": HARMONIC, "orders": ORDERS, "table": TABLE}
+SPEED_MODES = {"ramp": RAMP, "table": 1}
+
 TORQUE_SOURCE = BlockSpec(
     name="TorqueSource",
-    description="Torque with a mean and up to three harmonics (default: seed 004 idle engine, 2 + 0.5 sin(2 pi 25 t) N.m)",
+    description="Torque with a mean and up to three harmonics (default: seed 004 idle engine, 2 + 0.5 sin(2 pi 25 t) N.m), "
+                "an engine-order model, or a measured table against time or angle",
     variables=[
-        param("tau0", "N.m", "Mean torque", 2.0),
+        param("tau0", "N.m", "Mean torque (modes harmonics and orders)", 2.0),
         *HARMONICS,
-        out("tau", "N.m", "Torque applied to the connected inertia"),
+        param("mode", "1", "'harmonics' (0), 'orders' (1): tau0 + sum A sin(n theta + p), theta = speed t or phi; "
+              "'table' (2): the table's torque", 0, options=TORQUE_MODES),
+        param("speed", "rad/s", "mode orders against time: the engine speed the orders are of", 78.53981633974483,
+              min=0.0),
+        param("orders", "", "mode orders: 'n A p; n A p; ...' order n (per revolution), amplitude A N.m, phase p rad "
+              "(seed 004: '2 0.5 0' at 750 rpm)", "2 0.5 0", type="String"),
+        *TABLE_PARAMS,
+        inp("phi", "rad", "Angle of the driven flange (modes orders and table against angle)"),
+        out("tau", "N.m", "Torque applied to the connected inertia", depends=("phi",)),
     ],
     kernel=TORQUE_KERNEL,
     stop_time=1.0,
     step_size=1e-4,
+    cross_checks=(_table_rule(TABLE), _orders_rule),
 )
 
 SPEED_SOURCE = BlockSpec(
     name="SpeedSource",
-    description="Imposed rotation w = w0 + dwdt t (kinematic driver); reports the torque it delivers",
+    description="Imposed rotation w = w0 + dwdt t, or a measured speed from a table (kinematic driver); reports "
+                "the torque it delivers",
     variables=[
-        param("w0", "rad/s", "Speed at t = 0", 100.0),
-        param("dwdt", "rad/s2", "Speed ramp rate", 0.0),
+        param("w0", "rad/s", "Speed at t = 0 (mode ramp); mean speed (mode table against angle)", 100.0),
+        param("dwdt", "rad/s2", "Speed ramp rate (mode ramp)", 0.0),
         param("phi0", "rad", "Angle at t = 0", 0.0),
+        param("mode", "1", "'ramp' (0): w0 + dwdt t; 'table' (1): w(t) against time, or w0 + dw(theta) against the "
+              "mean angle theta = w0 t", 0, options=SPEED_MODES),
+        *TABLE_PARAMS,
         *node_torque_inputs("driven flange"),
         out("phi", "rad", "Imposed angle", depends=()),
         out("w", "rad/s", "Imposed speed", depends=()),
@@ -128,6 +344,10 @@ SPEED_SOURCE = BlockSpec(
     ],
     kernel=SPEED_KERNEL,
     node=("phi", "w", TORQUE_INPUTS),
+    cross_checks=(_table_rule(1), rule(("dwdt", "w0", "mode", "against"),
+                                       lambda p: not (p["mode"] == 1 and p["against"] == 1)
+                                       or (p["dwdt"] == 0.0 and p["w0"] != 0.0),
+                                       "dwdt = 0 and w0 != 0 for a table against the mean angle w0 t")),
 )
 
 LOAD = BlockSpec(

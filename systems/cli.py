@@ -99,7 +99,12 @@ def make_system(name, sets, stop=None):
         system.blocks[block].params[param] = _quantity(val, _block_unit(system, block, param), key)
     if stop is not None:
         system.stop = stop
-    return system
+    from .tables import resolve_tables
+
+    try:
+        return resolve_tables(system)  # --set engine.table=@trace.csv: the file's table, in SI
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"error: {e}")
 
 
 def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
