@@ -30,3 +30,11 @@ UNITS = {
 
 DEG = 3.141592653589793 / 180.0  # rad per degree: the papers quote angles in degrees
 NMM = 1e-3  # N.m per N.mm: seed 000 quotes ktor and Tpre in N.mm
+
+# how FMI tools should show a unit: display = factor * SI value (FMI 2.0 DisplayUnit, offset 0);
+# the papers and the workshop read angles in degrees, speeds in rpm, stiffness per angle per degree
+DISPLAY = {
+    "rad": ("deg", 180.0 / 3.141592653589793),
+    "rad/s": ("rpm", 60.0 / (2.0 * 3.141592653589793)),
+    "N.m/rad": ("N.m/deg", 3.141592653589793 / 180.0),
+}

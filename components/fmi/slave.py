@@ -22,7 +22,7 @@ from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, 
 from pythonfmu.enums import Fmi2Status
 
 from ..ports import INPUT, PARAMETER, BlockSpec
-from ..units import BASE_ORDER, UNITS
+from ..units import BASE_ORDER, DISPLAY, UNITS
 
 
 class BlockSlave(Fmi2Slave):
@@ -192,7 +192,10 @@ class BlockSlave(Fmi2Slave):
         unit_defs = Element("UnitDefinitions")
         for u in units_used:
             base = {k: str(e) for k, e in sorted(UNITS[u].items(), key=lambda kv: BASE_ORDER.index(kv[0]))}
-            SubElement(SubElement(unit_defs, "Unit", {"name": u}), "BaseUnit", base)
+            unit = SubElement(unit_defs, "Unit", {"name": u})
+            SubElement(unit, "BaseUnit", base)
+            if u in DISPLAY:  # values stay SI; tools show them in this unit
+                SubElement(unit, "DisplayUnit", {"name": DISPLAY[u][0], "factor": repr(DISPLAY[u][1])})
         # FMI 2.0 schema order: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, ...
         root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_defs)
 
@@ -204,6 +207,8 @@ class BlockSlave(Fmi2Slave):
             typed = sv[0]
             if decl.type == "Real":
                 typed.set("unit", decl.unit)
+                if decl.unit in DISPLAY:
+                    typed.set("displayUnit", DISPLAY[decl.unit][0])
             for key in ("min", "max"):
                 value = getattr(decl, key)
                 if value is not None:
