@@ -56,6 +56,8 @@ def test_set_takes_units_for_topology_and_block_parameters():
     assert s.blocks["mesh"].params["b"] == pytest.approx(80e-6, rel=1e-15)
     assert s.blocks["clutch"].params["H1"] == pytest.approx(0.15, rel=1e-15)
     assert s.blocks["mesh"].params["alpha"] == pytest.approx(25 * math.pi / 180, rel=1e-15)
+    s = make_system("driveline", ["engine.mode=orders", "engine.speed=3000 rpm"])  # the engine-order model's speed
+    assert s.blocks["engine"].params["speed"] == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-15)
     s = make_system("powersplit", ["speed_rpm=50 rps"])
     assert s.blocks["inH"].params["w0"] == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-15)
     with pytest.raises(SystemExit, match=r"--set clutch.k1 = '0.1 N\*m': wrong dimension"):

@@ -78,6 +78,12 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
             ax.axhline(0.0, color="tab:red", lw=0.8)
             ax.axhline(-1e6 * b, color="tab:blue", lw=0.8)
             ax.set_ylabel(f"{n} - b/2 [um]", fontsize=8)
+            if y.size and y.min() > -0.5e6 * b:  # never near the back flank: zoom to the drive flank
+                lo, hi = min(float(y.min()), 0.0), max(float(y.max()), 0.0)
+                pad = 0.1 * (hi - lo) or 1e-3
+                ax.set_ylim(lo - pad, hi + pad)
+                ax.text(0.99, 0.04, f"back flank at {-1e6 * b:.4g} um, out of view", transform=ax.transAxes,
+                        ha="right", fontsize=7, color="tab:blue")
         ax.plot(results.time, y, lw=0.7, color="k")
         _shade(ax, shade)
         ax.grid(alpha=0.3)

@@ -86,20 +86,24 @@ PLOTS = {
     "order_speed": "inH.w",  # orders of the HP input pinion: the I-stage HP mesh order is z1H
     "orders": (32.0,),
     # the load each stage shares: the two I-stage gears of each input, the four II-stage pinions on the output
-    "sharing": {"I stage, HP": ["m12H.F", "m13H.F"], "I stage, LP": ["m12L.F", "m13L.F"],
+    "sharing": {"inputs (power)": ["inH.P", "inL.P"], "I stage, HP": ["m12H.F", "m13H.F"], "I stage, LP": ["m12L.F", "m13L.F"],
                 "II stage": ["m46H.F", "m56H.F", "m46L.F", "m56L.F"]},
 }
 
 
 def derived(results, system):
     """The output gear's acceleration on the line of action, rb6 theta6'' [m/s2] (out.a_t): the
-    quantity the metrics report, so that the plots and the metrics read the same."""
+    quantity the metrics report, so that the plots and the metrics read the same; the power each
+    input delivers, tau w [W] (in<s>.P), for the HP/LP sharing."""
     from ..analysis.results import Results
 
     rb6 = system.param("m46H", "rb_b")
-    data = dict(results.data)
+    data, units = dict(results.data), {**results.units, "out.a_t": "m/s2"}
     data["out.a_t"] = rb6 * results["out.a"]
-    return Results(results.time, data, {**results.units, "out.a_t": "m/s2"}, results.meta)
+    for s in SETS:
+        if f"in{s}.tau" in results and f"in{s}.w" in results:
+            data[f"in{s}.P"], units[f"in{s}.P"] = results[f"in{s}.tau"] * results[f"in{s}.w"], "W"
+    return Results(results.time, data, units, results.meta)
 
 
 def geometry(p):
@@ -126,7 +130,7 @@ def build(**overrides) -> System:
     w4 = w2H
     w6 = w4 * rb4 / rb6
     F2 = p["T_load"] / (4 * rb6)  # equal share of the four II-stage meshes
-    blocks, conns, record = {}, [], ["out.w", "out.a", "out.phi", "inH.w"]
+    blocks, conns, record = {}, [], ["out.w", "out.a", "out.phi", "inH.w", "inL.w"]
     blocks["out"] = {"type": "Inertia", "params": {"J": p["J6"], "w_start": w6}}
     blocks["load"] = {"type": "TorqueSource", "params": {"tau0": -p["T_load"], "A1": 0.0}}
     conns.append("load.tau -> out.tau_e")
@@ -199,10 +203,14 @@ def metrics(results, system) -> dict:
             out[f"rms_dte_flank_{name[:-2]}_m"] = rms(x - b / 2)
             out[f"odte_{name[:-2]}_m"] = rms(x - x.mean())  # its oscillating part, about the mean
             out[f"fraction_out_of_contact_{name[:-2]}"] = float((x < b / 2).mean())
+    r = derived(r, system)
     for label, names in PLOTS["sharing"].items():
         # load sharing coefficient: the largest share of a branch over equal sharing (1: equal)
+        if not all(n in r for n in names):
+            continue
         total = sum(r[n] for n in names)
         ok = total != 0.0
         share = max(float(np.max(r[n][ok] / total[ok])) for n in names) if ok.any() else float("nan")
-        out[f"load_sharing_coefficient_{label.replace(' ', '_').replace(',', '')}"] = share * len(names)
+        key = label.replace(" (power)", "").replace(",", "").replace(" ", "_")
+        out[f"load_sharing_coefficient_{key}"] = share * len(names)
     return out
