@@ -91,14 +91,15 @@ def test_impact_times_are_where_the_flanks_are_crossed():
 # -- plots from the steady window ---------------------------------------------------------------------
 def synthetic(system):
     """Results with every recorded output of the system: a slow sine plus a tone, over the run."""
-    t = np.arange(0.0, system.stop + 0.5 * system.output_interval, system.output_interval)
+    dt = max(system.output_interval, system.stop / 4000)  # few points: the plots draw fast
+    t = np.arange(0.0, system.stop + 0.5 * dt, dt)
     data, units = {}, {}
     from components.catalog import SPECS
 
     for i, ref in enumerate(system.record):
         block, port = ref.split(".", 1)
         units[ref] = SPECS[system.blocks[block].type].var(port).unit
-        data[ref] = (1 + 0.1 * i) * 1e-4 * np.sin(2 * math.pi * (200.0 + 10 * i) * t) + 1e-5 * t
+        data[ref] = (1 + 0.1 * i) * 1e-4 * np.sin(2 * math.pi * (20.0 + i) / system.stop * t) + 1e-5 * t
         if port == "w":
             data[ref] = 100.0 + 0.0 * t
         if port in ("state", "impacts", "short_contacts"):
