@@ -185,18 +185,12 @@ def test_cli_reports_an_invalid_system_before_anything_runs(tmp_path):
     assert not fmus.exists() and not out.exists()
 
 
-def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp_path, fmu_dir, monkeypatch):
+def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp_path, fmu_dir):
     """run driveline --set mesh.b=2e-4: the mesh block owns b, so fraction_separated counts the
-    2e-4 gap and the DTE and phase plots draw their limits at +-1e-4 m."""
-    from systems import cli
-    from systems.analysis import plots
+    2e-4 gap and the DTE and phase plots draw x from the drive flank at b/2 = 1e-4 m."""
+    from systems import cli, topologies
+    from systems.analysis.plots import make_plots
 
-    drawn = {}
-    for kind in ("dte", "phase"):
-        def spy(*args, _real=getattr(plots, kind), _kind=kind, backlash=(), **kw):
-            drawn[_kind] = list(backlash)
-            return _real(*args, backlash=backlash, **kw)
-        monkeypatch.setattr(plots, kind, spy)
     out = tmp_path / "run"
     assert cli.main(["driveline", "--set", "mesh.b=2e-4", "--stop", "0.05", "--no-progress", "--out", str(out),
                      "--fmus", str(fmu_dir)]) == 0
@@ -208,7 +202,11 @@ def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp
     assert by_hand != float(((x > -0.5e-4) & (x < 0.5e-4)).mean())  # the default 1e-4 gap would count otherwise
     summary = json.loads((out / "metrics.json").read_text())
     assert summary["metrics"]["fraction_separated"] == by_hand
-    assert drawn == {"dte": [2e-4], "phase": [2e-4]}
+    ran = System.from_toml(out / "system.toml")
+    mod = topologies.get("driveline")
+    drawn = make_plots(res, ran, tmp_path / "again", "steady", mod.PLOTS)
+    np.testing.assert_array_equal(drawn["dte"]["data"]["mesh.x"][1], 1e6 * (x - 1e-4))
+    np.testing.assert_array_equal(drawn["phase"]["data"]["mesh.x"][0], 1e6 * (x - 1e-4))
 
 
 def test_rattle_index_of_signals_with_a_known_rms_ratio():
