@@ -44,10 +44,12 @@ class Modes:
     zeta: np.ndarray          # modal damping ratio per mode (nan for a rigid mode)
     damped: list = field(default_factory=list)  # (f_damped [Hz], zeta) of the damped eigenvalues, by frequency
     notes: list = field(default_factory=list)
+    held_state: dict = field(default_factory=dict)  # {held node: (phi, w)} from its own kernel at t = 0
 
     def as_dict(self) -> dict:
         return {
             "system": self.system, "dofs": self.dofs, "held": self.held,
+            "held_state": {n: {"phi_rad": float(p), "w_rad_s": float(v)} for n, (p, v) in self.held_state.items()},
             "operating_point": {d: {"phi_rad": float(p), "w_rad_s": float(v)} for d, p, v in zip(self.dofs, self.q, self.w)},
             "modes": [{
                 "n": i + 1, "f_Hz": float(f),
@@ -139,7 +141,7 @@ def modes(system, at=None, speeds=None, load=True, closed=True) -> Modes:
         for s in sorted((s for s in ev if s.imag > 0), key=lambda s: s.imag):
             damped.append((s.imag / TWO_PI, -s.real / abs(s)))
     return Modes(system.name, list(lin.dofs), list(lin.held), q, w, lin.M, K, C, blocks, omega / TWO_PI, shapes,
-                 kinetic, strain, zeta, damped, notes)
+                 kinetic, strain, zeta, damped, notes, dict(lin.held_state))
 
 
 def _dof(lin, name):
