@@ -142,7 +142,7 @@ def plot(c: Campbell, path=None, ax=None, kinds=("mesh", "shaft")):
 
     own = ax is None
     if own:
-        fig, ax = plt.subplots(figsize=(9, 6))
+        fig, ax = plt.subplots(figsize=(12, 6))
     drawn = {"orders": {}, "modes": [], "crossings": None}
     fmax = max([f for _, f in c.frequencies] + [1.0]) * 1.15
     for o in c.orders:
@@ -163,7 +163,7 @@ def plot(c: Campbell, path=None, ax=None, kinds=("mesh", "shaft")):
     ax.set_xlabel(f"input speed {c.input} [rpm]")
     ax.set_ylabel("frequency [Hz]")
     ax.set_title(f"Campbell diagram, {c.system} (dashed: natural frequencies)")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.grid(alpha=0.3)
     if own and path is not None:
         fig.tight_layout()

@@ -209,23 +209,48 @@ class Linearizer:
 
     # -- tangents ----------------------------------------------------------------------------
     def _shifted(self, el, q, w, closed):
-        """(P, why) to evaluate a mesh's tangent with: closed on the flank it leans on when it is open
-        or closed by less than the finite differences reach (closed=True), else its own P."""
+        """([P, ...], why): the prepared parameters to evaluate a tangent with.  A mesh that is open, or
+        closed by less than the finite differences reach, is evaluated closed on the flank it leans on
+        (closed=True) at the penetrations reach and 2 reach, and the tangent extrapolated to a contact
+        just closed (2 X(reach) - X(2 reach)): exact for a law linear in the penetration, so a
+        Hunt-Crossley damping k gamma p vanishes there as it does at zero load."""
         if not closed or self.types[el.name] != "GearMesh":
-            return el.P, None
+            return [el.P], None
         y = self.outputs(el, q, w)
         x, F, b_eff = y[el.out_idx["x"]], y[el.out_idx["F"]], y[el.out_idx["b_eff"]]
         kin = el.P[0]
         reach = 100.0 * D_PHI * max(kin[1], kin[2])
         pen = abs(x) - 0.5 * b_eff
         if pen > reach:
-            return el.P, None
+            return [el.P], None
         side = math.copysign(1.0, F) if F != 0.0 else 1.0  # an unloaded mesh: the drive flank
-        target = side * (0.5 * b_eff + reach)
-        p = dict(el.params, e0=el.params["e0"] + x - target)
+        Ps = [el.kernel.prepare(dict(el.params, e0=el.params["e0"] + x - side * (0.5 * b_eff + r)))
+              for r in (reach, 2 * reach)]
         why = (f"{el.name}: {'open' if pen <= 0 else 'closed by only ' + format(pen, '.3g') + ' m'} at the operating "
-               f"point (DTE {x:.4g} m, backlash {b_eff:.4g} m); linearised on its {'drive' if side > 0 else 'back'} flank")
-        return el.kernel.prepare(p), why
+               f"point (DTE {x:.4g} m, backlash {b_eff:.4g} m); linearised on its {'drive' if side > 0 else 'back'} "
+               f"flank, just closed")
+        return Ps, why
+
+    def _tangent(self, el, q, w, P, notes):
+        n = len(self.dofs)
+        K, C = np.zeros((n, n)), np.zeros((n, n))
+        for j in sorted(el.dofs):
+            for M_, x, d in ((K, q, D_PHI), (C, w, D_W)):
+                xp, xm = x.copy(), x.copy()
+                xp[j] += d
+                xm[j] -= d
+                args = (lambda xx: (xx, w)) if x is q else (lambda xx: (q, xx))
+                fp = self.force(el, *args(xp), P=P)
+                fm = self.force(el, *args(xm), P=P)
+                f0 = self.force(el, *args(x), P=P)
+                M_[:, j] = -(fp - fm) / (2 * d)
+                fwd, bwd = (fp - f0) / d, (f0 - fm) / d
+                scale = max(np.abs(fwd).max(), np.abs(bwd).max())
+                if scale > 0 and np.abs(fwd - bwd).max() > 1e-3 * scale:
+                    notes.append(f"{el.name}: its torque kinks at the operating point ({'angle' if x is q else 'speed'}"
+                                 f" of {self.dofs[j]}: one-sided slopes {(-fwd).round(6).tolist()} and "
+                                 f"{(-bwd).round(6).tolist()}); the tangent is their mean")
+        return K, C
 
     def tangents(self, q, w, closed=None):
         """{block: (K_e, C_e)} about (q, w), and notes on meshes closed for the tangent and on kinks.
@@ -235,26 +260,14 @@ class Linearizer:
         self.start(q, w)
         out, notes = {}, []
         for el in self.elements:
-            P, why = self._shifted(el, q, w, closed)
+            Ps, why = self._shifted(el, q, w, closed)
             if why:
                 notes.append(why)
-            K, C = np.zeros((n, n)), np.zeros((n, n))
-            for j in sorted(el.dofs):
-                for M_, x, d in ((K, q, D_PHI), (C, w, D_W)):
-                    xp, xm = x.copy(), x.copy()
-                    xp[j] += d
-                    xm[j] -= d
-                    args = (lambda xx: (xx, w)) if x is q else (lambda xx: (q, xx))
-                    fp = self.force(el, *args(xp), P=P)
-                    fm = self.force(el, *args(xm), P=P)
-                    f0 = self.force(el, *args(x), P=P)
-                    M_[:, j] = -(fp - fm) / (2 * d)
-                    fwd, bwd = (fp - f0) / d, (f0 - fm) / d
-                    scale = max(np.abs(fwd).max(), np.abs(bwd).max())
-                    if scale > 0 and np.abs(fwd - bwd).max() > 1e-3 * scale:
-                        notes.append(f"{el.name}: its torque kinks at the operating point ({'angle' if x is q else 'speed'}"
-                                     f" of {self.dofs[j]}: one-sided slopes {(-fwd).round(6).tolist()} and "
-                                     f"{(-bwd).round(6).tolist()}); the tangent is their mean")
+            if len(Ps) == 1:
+                K, C = self._tangent(el, q, w, Ps[0], notes)
+            else:
+                (K1, C1), (K2, C2) = (self._tangent(el, q, w, P, notes) for P in Ps)
+                K, C = 2 * K1 - K2, 2 * C1 - C2
             out[el.name] = (K, C)
         return out, notes
 
