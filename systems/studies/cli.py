@@ -6,6 +6,8 @@
     study studies/example.toml --out runs/mine   the study folder (default runs/studies/<name>)
     study studies/example.toml --retry-failed    run the failed and timed-out points again
     study studies/example.toml --list            the points and their keys, nothing run
+    study plot runs/studies/example metric --x k1 --y RI --group gear     plots of the table
+                                                 (systems.studies.plots: metric, speed, spectra, states)
 
 Exit status: 0 when every point has a result (failed points are results: see the status
 column), 2 for a study file that cannot run (or a scheduler that cannot be reached), 130 when stopped by SIGINT/SIGTERM.
@@ -23,6 +25,11 @@ from .study import run_study
 
 
 def main(argv=None):
+    argv = list(argv if argv is not None else sys.argv[1:])
+    if argv[:1] == ["plot"]:
+        from .plots import main as plot_main
+
+        return plot_main(argv[1:])
     ap = argparse.ArgumentParser(prog="study", description=__doc__.split("\n\n")[0])
     ap.add_argument("file", type=Path, help="the study file (TOML; docs/studies.md)")
     ap.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
@@ -32,7 +39,7 @@ def main(argv=None):
     ap.add_argument("--retry-failed", action="store_true", help="run failed and timed-out points again")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--list", action="store_true", help="list the points and their keys and exit")
-    args = ap.parse_args(argv if argv is not None else sys.argv[1:])
+    args = ap.parse_args(argv)
     try:
         study = load(args.file)
         if args.list:

@@ -80,6 +80,34 @@ def _warnings(results, system) -> list:
     return resolution(steady(results, system), system, results.meta.get("bonds", []))["warnings"]
 
 
+def artefacts(results, system, spec) -> dict:
+    """The per-point artefacts a study asked for ([artefacts], systems.studies.spec) over the settle
+    window: binned amplitude spectra (each bin's largest amplitude, so a resonance peak survives)
+    and the share of time in each value of integer signals (seed 001's meshing states)."""
+    import numpy as np
+
+    from ..analysis.metrics import spectrum
+    from ..topologies import steady
+
+    r = steady(results, system)
+    out = {"spectra": {}, "states": {}}
+    for name in spec.get("spectra", []):
+        f, a = spectrum(r.time, r[name])
+        fmax = min(spec.get("fmax") or f[-1], f[-1])
+        edges = np.linspace(0.0, fmax, spec.get("bins", 256) + 1)
+        idx = np.searchsorted(edges, f[f <= fmax], side="right") - 1
+        amp = np.zeros(len(edges) - 1)
+        np.maximum.at(amp, np.clip(idx, 0, len(amp) - 1), a[f <= fmax])
+        out["spectra"][name] = {"f_Hz": (0.5 * (edges[1:] + edges[:-1])).tolist(), "amp": amp.tolist(),
+                                "df_Hz": float(f[1] - f[0]) if len(f) > 1 else 0.0}
+    for name in spec.get("states", []):
+        v = np.asarray(r[name])
+        values, counts = np.unique(v, return_counts=True)
+        out["states"][name] = {str(int(x) if float(x).is_integer() else x): float(c) / len(v)
+                               for x, c in zip(values, counts)}
+    return out
+
+
 def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tuple:
     """point: {"system": System dict, "base_dir", "engine"}; state: carried from the previous
     point of a continuation line (or None).  Returns (outcome, end state or None)."""
@@ -91,12 +119,17 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
         base = point.get("base_dir")
         system = System.from_dict(point["system"], base_dir=Path(base) if base else None)
         carry.apply(system, state)
+        wanted = point.get("artefacts") or {}
+        extra = [n for n in wanted.get("spectra", []) + wanted.get("states", []) if n not in system.record]
+        system.record = list(system.record) + list(dict.fromkeys(extra))
         if want_state:
             system.record = list(system.record) + carry.record_for(system)
         results = run_engine(system, point["engine"], fmu_dir)
         m = metrics(results, system)
         outcome["metrics"] = m
         outcome["warnings"] = _warnings(results, system)
+        if wanted:
+            outcome["artefacts"] = artefacts(results, system, wanted)
         bad = [k for k, v in m.items() if isinstance(v, float) and not math.isfinite(v)]
         if bad:
             outcome["warnings"].append(f"non-finite metrics: {', '.join(bad)}")

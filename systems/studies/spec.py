@@ -32,6 +32,12 @@
     parameter = "src.f1"
     branches = ["up", "down"]           # default: up, then down from where up ended
 
+    [artefacts]                         # optional, kept per point in its points/<key>.json
+    spectra = ["out.a"]                 # amplitude spectrum of these signals over the settle window,
+    fmax = 6000.0                       # up to fmax [Hz] (default: Nyquist), in `bins` bins (default 256),
+    bins = 256                          # each bin's largest amplitude (peaks survive the binning)
+    states = ["mesh.state"]             # share of the settle window in each value of these integer signals
+
 Values are SI (the blocks' units, docs/ports.md) unless an axis names a `unit` from UNITS, which
 is converted here, at the edge; the table then has both the SI column and the given one.
 """
@@ -48,7 +54,8 @@ from components.units import DEG, NMM
 ENGINES = ("auto", "compiled", "fmu", "fmpy", "libcosim")
 RUN_KEYS = ("stop", "settle", "step", "output_interval", "timeout")
 TOP_KEYS = {"name", "topology", "system", "engine", "fixed", "sweep", "points", "run", "metrics", "continuation",
-            "description"}
+            "description", "artefacts"}
+ARTEFACT_KEYS = ("spectra", "fmax", "bins", "states")
 BRANCHES = ("up", "down")
 
 # unit a study may give a value in -> factor to the SI unit the blocks take (docs/conventions.md)
@@ -89,6 +96,7 @@ class Study:
     run: dict = field(default_factory=dict)
     keep: list | None = None                       # metric names; None: every scalar
     continuation: dict | None = None               # {"parameter": name, "branches": [...]}
+    artefacts: dict | None = None                  # {"spectra": [...], "fmax", "bins", "states": [...]}
     path: Path | None = None
     text: str = ""                                  # the file as read, kept beside the table
 
@@ -236,10 +244,32 @@ def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
     clash = [k for p in points for k in p if k in names]
     if clash:
         problems.append(f"points: {', '.join(sorted(set(clash)))} also swept in [sweep]")
+    artefacts = d.get("artefacts")
+    if artefacts is not None:
+        artefacts = _artefacts(artefacts, problems)
     if problems:
         raise StudyError(name, problems)
-    return Study(name=name, source=source, engine=engine, fixed=dict(d.get("fixed", {})), axes=axes, zipped=zipped,
+    return Study(artefacts=artefacts, name=name, source=source, engine=engine, fixed=dict(d.get("fixed", {})), axes=axes, zipped=zipped,
                  points=points, run=run, keep=keep, continuation=cont, path=path, text=text)
+
+
+def _artefacts(a, problems):
+    if not isinstance(a, dict):
+        problems.append("artefacts: a table (spectra, fmax, bins, states)")
+        return None
+    extra = set(a) - set(ARTEFACT_KEYS)
+    if extra:
+        problems.append(f"artefacts: unknown key(s) {', '.join(sorted(extra))}; known: {', '.join(ARTEFACT_KEYS)}")
+    out = {"spectra": a.get("spectra", []), "states": a.get("states", []), "fmax": a.get("fmax"),
+           "bins": a.get("bins", 256)}
+    for k in ("spectra", "states"):
+        if not isinstance(out[k], list) or not all(isinstance(x, str) and "." in x for x in out[k]):
+            problems.append(f"artefacts.{k}: a list of recorded signals BLOCK.OUTPUT, got {out[k]!r}")
+    if out["fmax"] is not None and (not isinstance(out["fmax"], (int, float)) or out["fmax"] <= 0):
+        problems.append(f"artefacts.fmax must be a positive frequency [Hz], got {out['fmax']!r}")
+    if not isinstance(out["bins"], int) or not 2 <= out["bins"] <= 4096:
+        problems.append(f"artefacts.bins must be an integer in [2, 4096], got {out['bins']!r}")
+    return out
 
 
 def load(path) -> Study:

@@ -43,8 +43,11 @@ def default_out(study: Study) -> Path:
     return REPO / "runs" / "studies" / study.name
 
 
-def _payload(p: Point) -> dict:
-    return {"key": p.key, "system": p.system, "base_dir": p.base_dir, "engine": p.engine}
+def _payload(p: Point, artefacts=None) -> dict:
+    out = {"key": p.key, "system": p.system, "base_dir": p.base_dir, "engine": p.engine}
+    if artefacts:
+        out["artefacts"] = artefacts
+    return out
 
 
 def plan(points: list, done: dict, retry_failed=False) -> tuple:
@@ -171,7 +174,7 @@ def _drive(study, pool, tasks, states, carry, fmu_dir, store, done, not_run, bar
         while queue and not caught["n"] and pool.idle():
             t = queue.pop(0)
             reported[t] = 0
-            pool.submit({"id": t, "points": [_payload(p) for p in tasks[t]], "state": states.get(t), "carry": carry,
+            pool.submit({"id": t, "points": [_payload(p, study.artefacts) for p in tasks[t]], "state": states.get(t), "carry": carry,
                          "fmu_dir": str(fmu_dir)})
         if caught["n"] and not pool.busy():
             return True
