@@ -79,7 +79,7 @@ class Modes:
                             if e >= share)
             strain = ", ".join(f"{b} {e[i]:.2f}" for b, e in sorted(self.strain.items(), key=lambda t: -t[1][i])
                                if e[i] >= share)
-            z = f"{self.zeta[i]:8.4f}" if math.isfinite(self.zeta[i]) else f"{'-':>8}"
+            z = f"{abs(self.zeta[i]) if abs(self.zeta[i]) < 5e-13 else self.zeta[i]:8.4f}" if math.isfinite(self.zeta[i]) else f"{'-':>8}"
             lines.append(f"{i + 1:4d} {f:12.4f} {z}  {kin} | {strain or '(rigid)'}")
         for n in self.notes:
             lines.append(f"note: {n}")
@@ -103,6 +103,8 @@ def modes(system, at=None, speeds=None, load=True, closed=True) -> Modes:
             w[_dof(lin, d)] = float(v)
     notes = list(lin.notes)
     if at is None:
+        if not load:
+            notes.append("equilibrium without the torque sources' torques (unloaded)")
         q, w, more = lin.equilibrium(q, w, load=load)
         notes += more
     else:
