@@ -152,3 +152,29 @@ def test_campbell_crossings_by_hand():
     # the crossings issue #11 lists near seed 003's peaks: 2030-2150, 2540-2760, 4060-4310 rpm
     for lo, hi in ((2025, 2160), (2535, 2760), (4055, 4312)):
         assert any(lo <= r <= hi for r in got)
+
+
+def test_system_file_and_the_modes_command(tmp_path):
+    """A system file (studies/systems/sdof_backlash.toml): two free gears on one mesh, whose mode is
+    sqrt(k / m_e) / 2 pi, 1/m_e = rb_a^2/J_a + rb_b^2/J_b (the file's header); through the real
+    command, which writes modes.json."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    k, rb, J = 2e8, 0.05, 1e-3
+    want = math.sqrt(k * 2 * rb**2 / J) / (2 * math.pi)
+    env = dict(os.environ, PYTHONPATH=str(root))
+    p = subprocess.run([sys.executable, "-m", "systems.analysis.modes_cli", "--system",
+                        str(root / "studies" / "systems" / "sdof_backlash.toml"), "--out", str(tmp_path)],
+                       capture_output=True, text=True, env=env, cwd=root)
+    assert p.returncode == 0, p.stderr
+    d = json.loads((tmp_path / "modes.json").read_text())
+    assert [m["f_Hz"] for m in d["modes"]] == pytest.approx([0.0, want], rel=1e-6, abs=1e-3)
+    assert d["modes"][1]["strain_energy"] == pytest.approx({"mesh": 1.0}, rel=1e-9)
+    bad = subprocess.run([sys.executable, "-m", "systems.analysis.modes_cli", "powersplit", "--at", "nope=1"],
+                         capture_output=True, text=True, env=env, cwd=root)
+    assert bad.returncode == 2 and "'nope' is not an inertia" in bad.stderr
