@@ -40,7 +40,7 @@ Deviations from the printed eq. (6)-(7), both physical corrections:
     I = int_0^eps exp(C_a |(v - eps/2)/(1.125 eps_alpha)|^3) dv.
   * C_a: the seed says it depends on helix angle, width and tooth height
     but prints no formula; it is a parameter.  The default -20 lets a pair
-    enter and leave contact at 3-4 % of its peak stiffness, which gives the
+    enter and leave contact at 3.3-5.0 % of its peak stiffness (pairs 1-5 of seed 004 Table 1), which gives the
     near-sinusoidal total of seed 004 Fig. 2b (Table 1 pairs: 6-9 % peak to
     peak, a 2-3 % step where a pair leaves).  C_a = -1 would leave a 31 %
     step.  Set Cai's value for your pair if you have it.

@@ -33,7 +33,7 @@ DEFAULTS = {
     "J_flywheel": (0.1, "kg.m2", "seed 004 §5.3: a passenger-car flywheel is about 0.1 kg m2"),
     "J_hub": (0.005, "kg.m2", "seed 004 §5.3: lower end of its hub sweep 0.005..0.5 (chosen)"),
     "J_shaft": (2e-3, "kg.m2", "chosen: primary shaft with its gear"),
-    "k_in": (1.29e4, "N.m/rad", "chosen so the hub/shaft mode is 478 Hz, mode 3 of seed 004 Table 2"),
+    "k_in": (1.29e4, "N.m/rad", "meant to put the hub/shaft mode at 478 Hz (seed 004 Table 2, mode 3); it gives 447.5 Hz in the gear-5 model and 404.9 Hz in the detailed one (docs/modes.md), 1.48e4 would give 478 Hz; left for the seed 004 report to settle, since it moves every driveline reference"),
     "k1": (0.1 / DEG, "N.m/rad", "seed 004 §5.1: commercial idle-stage stiffness 0.1 N.m/deg"),
     "k2": (10.0 / DEG, "N.m/rad", "chosen 10 N.m/deg: gives the 4.16 deg operating point of Fig. 7"),
     "theta12": (4.0 * DEG, "rad", "chosen 4 deg: inside the paper's sweep 1..4.2 deg, near Fig. 7's point"),
