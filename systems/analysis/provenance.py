@@ -47,6 +47,8 @@ def provenance(results, system, window) -> dict:
         "step_s": system.step,
         "stop_s": system.stop,
         "sampling_s": {name: interval for name in results.names},
+        # signals whose mean square the compiled engine also took over every step (RI_every_step)
+        "every_step_sampling_s": {name: system.step for name in results.meta.get("every_step_ms", {})},
         "metrics_window_s": [float(window[0]), float(window[1])],
         "samples_in_window": int(window[2]) if len(window) > 2 else None,
         "software": {"backlash-fmu": package_version(), "git": git_revision(), "python": platform.python_version(),

@@ -111,6 +111,11 @@ class Plan:
             self.bond_taps.append((e, self.outputs[e].index(bond.torque), nd, self.outputs[nd].index(bond.speed),
                                    self.outputs[nd].index(bond.angle)))
         self.real_outputs = [[j for j, v in enumerate(s.outputs) if v.type == "Real"] for s in self.specs]
+        # recorded signals whose mean square over every step is kept per output interval (the
+        # rattle index from all the step's samples beside the one from the recorded ones)
+        self.every_step = [system.record.index(name) for name in system.info.get("every_step", ())
+                           if name in system.record]
+        self.msq = []  # the run's per-chunk blocks of those mean squares
 
     def anchors(self):
         """(Y, Z): one evaluation of every block by its compiled kernel, at its initial memory and
@@ -152,7 +157,7 @@ def _source(plan: Plan) -> str:
     emit("@numba.njit(cache=True)")
     # the inputs live in one float array u (block b's at off[b]...): array elements, unlike
     # locals, cost numba's SSA pass nothing, and that pass is most of the compile time
-    emit(f"def chunk(n0, n1, n_steps, h, every, rec, bonds, prev, u, {args}):")
+    emit(f"def chunk(n0, n1, n_steps, h, every, rec, msq, acc, bonds, prev, u, {args}):")
     ind = "    "
 
     def utuple(b):
@@ -207,11 +212,19 @@ def _source(plan: Plan) -> str:
         emit(I2 + ind + f"bonds[{k}, 0] += pt{k} * pw{k} * h")
         emit(I2 + ind + f"bonds[{k}, 1] += pt{k} * (y{nd}[{jp}] - pp{k})")
         emit(I2 + f"pt{k}, pw{k}, pp{k}, has{k} = y{e}[{jt}], y{nd}[{jw}], y{nd}[{jp}], True")
+    def value(col):
+        b, kind, j = plan.record[col]
+        return f"y{b}[{j}]" if kind == "y" else f"u[{off[b] + j}]"
+    for k, col in enumerate(plan.every_step):
+        emit(I2 + f"acc[{k}] += {value(col)} * {value(col)}")
     emit(I2 + "if n % every == 0:")
     emit(I2 + ind + "row = (n - n0) // every")
-    for col, (b, kind, j) in enumerate(plan.record):
-        value = f"y{b}[{j}]" if kind == "y" else f"u[{off[b] + j}]"
-        emit(I2 + ind + f"rec[row, {col}] = {value}")
+    for col in range(len(plan.record)):
+        emit(I2 + ind + f"rec[row, {col}] = {value(col)}")
+    for k in range(len(plan.every_step)):
+        # row k holds the mean over the steps of (t_{k-1}, t_k]; row 0 the first step alone
+        emit(I2 + ind + f"msq[row, {k}] = acc[{k}] / (1 if n == 0 else every)")
+        emit(I2 + ind + f"acc[{k}] = 0.0")
     emit(I2 + "if n == n_steps:")
     emit(I2 + ind + "n += 1")
     emit(I2 + ind + "break")
@@ -287,7 +300,9 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     bonds = np.zeros((max(nbond, 1), 2))
     prev = np.zeros((max(nbond, 1), 3))
     Y, Z = plan.anchors()
-    chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), bonds, prev, plan.u_array(), *plan.P, *plan.S0, *Y, *Z)  # compile/load
+    nms = len(plan.every_step)
+    chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
+          plan.u_array(), *plan.P, *plan.S0, *Y, *Z)  # compile/load
     compile_s = time.perf_counter() - t0
     chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
     sink = Rows(system.record, plan.units, csv_path)
@@ -318,12 +333,16 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
 
 def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted, anchors):
     S, u = list(plan.S0), plan.u_array()
+    nms = len(plan.every_step)
+    acc = np.zeros(max(nms, 1))
     n = 0
     while n <= n_steps:
         n1 = min(n + chunk_steps, n_steps + 1)
-        rec = np.empty(((n1 - 1 - n) // every + 1, len(plan.record)))
+        rows = (n1 - 1 - n) // every + 1
+        rec, msq = np.empty((rows, len(plan.record))), np.empty((rows, nms))
         try:
-            status, n_end, bad, _, S_t = chunk(n, n1, n_steps, h, every, rec, bonds, prev, u, *plan.P, *S, *anchors)
+            status, n_end, bad, _, S_t = chunk(n, n1, n_steps, h, every, rec, msq, acc, bonds, prev, u, *plan.P, *S,
+                                               *anchors)
         except Exception as e:  # a kernel that raised (numba keeps the type and text, not the block)
             raise StepFailed("(one of the blocks)", "-", n * h,
                              f"the compiled loop raised {type(e).__name__}: {e} between t = {n * h:.9g} s and "
@@ -331,7 +350,9 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, i
                              f"the block") from e
         S = list(S_t)
         # rows of [n, n_end): n_end is the chunk's end, or the step that failed (not recorded)
-        sink.add(rec[:(n_end - 1 - n) // every + 1 if n_end > n else 0], n, every, h)
+        kept = (n_end - 1 - n) // every + 1 if n_end > n else 0
+        sink.add(rec[:kept], n, every, h)
+        plan.msq.append(msq[:kept].copy())
         if status:
             t = n_end * h
             o = plan.input_offsets[bad]
@@ -349,4 +370,9 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, i
 def _meta(plan, bonds, h, compile_s):
     for bond, (d, r) in zip(plan.bonds, bonds):
         bond.delivered, bond.received = float(d), float(r)
-    return {"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE, "compile_s": compile_s}
+    meta = {"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE, "compile_s": compile_s}
+    if plan.every_step:
+        msq = np.concatenate(plan.msq) if plan.msq else np.zeros((0, len(plan.every_step)))
+        # name -> per recorded row, the mean square over the steps since the row before
+        meta["every_step_ms"] = {plan.system.record[c]: msq[:, k] for k, c in enumerate(plan.every_step)}
+    return meta

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from components.mesh.geometry import transverse_pressure_angle
 from components.mesh.stiffness import SEED004_TABLE1
 from components.units import DEG
@@ -62,6 +64,10 @@ RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "
           "clutch.tau", "clutch.H", "clutch.E_diss", "mesh.x", "mesh.x_dot", "mesh.F", "mesh.k_mesh",
           "engine.tau", "shaft.phi", "gear.phi",
           "mesh.impacts", "mesh.short_contacts"]
+
+# the compiled engine keeps these signals' mean square over every step (metrics: RI from every step)
+EVERY_STEP = ["gear.a", "flywheel.a"]
+PAPER_SAMPLING = 1e-4  # s, seed 004 §4: the 0.1 ms sampling its RI is read at
 
 
 def geometry(gear, centre_distance, alpha_n):
@@ -110,7 +116,7 @@ def build(**overrides) -> System:
     ]
     return System("driveline", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="driveline",
-                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"]})
+                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"], "every_step": list(EVERY_STEP)})
 
 
 def metrics(results, system) -> dict:
@@ -123,6 +129,7 @@ def metrics(results, system) -> dict:
         "RI": rattle_index(r["gear.a"], r["flywheel.a"]),
         # batch means over 10 equal parts of the window (0.1 s each by default: 2.5 engine periods)
         "RI_ci95": list(rattle_index_interval(r["gear.a"], r["flywheel.a"])[:2]),
+        **rattle_sources(results, r, system),
         "rms_gear_a_rad_s2": rms(r["gear.a"]),
         "rms_flywheel_a_rad_s2": rms(r["flywheel.a"]),
         # seed 004's Delta-theta = phi_a - phi_b (flywheel ahead of the hub in drive) = -phi_rel
@@ -133,6 +140,38 @@ def metrics(results, system) -> dict:
         "fraction_back_flank": float((x <= -b / 2).mean()),
         "shaft_speed_mean_rad_s": float(r["shaft.w"].mean()),
     }
+
+
+def rattle_sources(results, r, system) -> dict:
+    """RI from the recorded samples at the paper's 0.1 ms and from every step of the run, each
+    with its batch-means interval and the sampling it was made from (issue #10 item 3).  The
+    acceleration peaks of an impact last a few tens of us, so a 0.1 ms sampling sees each impact
+    at a random phase: its RI scatters about the every-step one (docs/convergence.md)."""
+    from ..analysis.metrics import every_step_ms, ms_ratio_interval, on_grid
+
+    out = {}
+    grid = on_grid(r.time, PAPER_SAMPLING)
+    if grid is not None and grid.sum() >= 20:
+        g, f = r["gear.a"][grid], r["flywheel.a"][grid]
+        lo, hi, _ = ms_ratio_interval(g * g, f * f)
+        out["RI_0.1ms"] = float(np.sqrt(np.mean(g * g) / np.mean(f * f)))
+        out["RI_0.1ms_ci95"] = [lo, hi]
+        out["RI_0.1ms_sampling_s"] = PAPER_SAMPLING
+    else:
+        out["RI_0.1ms"], out["RI_0.1ms_ci95"], out["RI_0.1ms_sampling_s"] = None, None, None
+    t0 = float(r.time[0]) if len(r.time) else 0.0
+    g2, f2 = every_step_ms(results, "gear.a", t0), every_step_ms(results, "flywheel.a", t0)
+    if g2 is None or f2 is None:
+        if len(r.time) > 1 and abs((r.time[1] - r.time[0]) - system.step) < 1e-9 * system.step:
+            g2, f2 = r["gear.a"] ** 2, r["flywheel.a"] ** 2  # recorded at every step
+    if g2 is not None and f2 is not None and len(g2) >= 20:
+        lo, hi, _ = ms_ratio_interval(g2, f2)
+        out["RI_every_step"] = float(np.sqrt(np.mean(g2) / np.mean(f2)))
+        out["RI_every_step_ci95"] = [lo, hi]
+        out["RI_every_step_sampling_s"] = system.step
+    else:  # the FMU engines keep the recorded samples only
+        out["RI_every_step"], out["RI_every_step_ci95"], out["RI_every_step_sampling_s"] = None, None, None
+    return out
 
 
 PLOTS = {
