@@ -4,8 +4,10 @@ backlash and hits the flanks).
 
     python scripts/convergence.py [--window 0.03] [--steps 2.5e-5 1.25e-5 6.25e-6 3.125e-6 1.5625e-6]
 
-Prints, per step: the RMS error of the DTE and of the gear speed against a DOP853 solution at
-rtol 1e-12, the bond energy residual, and the observed order log2(e(h)/e(h/2)).
+Prints, per step: the RMS error of the DTE and of the gear speed against the event-located DOP853
+reference at rtol 1e-12, the bond energy residual, and the observed order log(e(h)/e(h'))/log(h/h')
+between neighbouring steps (any ratio; "-" where an error is exactly 0, a single step gives no
+fitted order).  The full study, statistics included, is scripts/convergence_study.py.
 """
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from systems.analysis.convergence import fitted_order, table  # noqa: E402
+from systems.analysis.convergence import fitted_order, local_order, table  # noqa: E402
 
 
 def main(argv=None):
@@ -32,10 +34,15 @@ def main(argv=None):
           f"{'max bond residual [J]':>22s}")
     prev = None
     for h, e_x, e_w, resid in rows:
-        o_x = f"{math.log2(prev[0] / e_x):6.2f}" if prev else "     -"
-        o_w = f"{math.log2(prev[1] / e_w):6.2f}" if prev else "     -"
+        # the local order of neighbouring steps, whatever their ratio; "-" where an error is 0
+        o_x = o_w = math.nan
+        if prev:
+            o_x = local_order(prev[1], e_x, prev[0] / h)
+            o_w = local_order(prev[2], e_w, prev[0] / h)
+        o_x = "     -" if math.isnan(o_x) else f"{o_x:6.2f}"
+        o_w = "     -" if math.isnan(o_w) else f"{o_w:6.2f}"
         print(f"{h:10.4g} {e_x:16.3e} {o_x} {e_w:23.3e} {o_w} {resid:22.3e}")
-        prev = (e_x, e_w)
+        prev = (h, e_x, e_w)
     hs = [r[0] for r in rows]
     print(f"\nfitted order over the range: DTE {fitted_order(hs, [r[1] for r in rows]):.2f}, "
           f"gear speed {fitted_order(hs, [r[2] for r in rows]):.2f}, bond residual "

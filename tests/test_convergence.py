@@ -17,3 +17,15 @@ def test_rattle_case_converges(fmu_dir):
     assert 1.5 < fitted_order(steps, e_w) < 5, e_w
     assert 0.8 < fitted_order(steps, resid) < 1.2, resid  # the bond energy residual is first order
     assert e_x[-1] < 1e-4 * 5e-5  # DTE error at the finest step: below 1e-4 of the half backlash
+
+
+def test_orders_of_degenerate_inputs_are_nan_not_a_crash():
+    import math
+
+    from systems.analysis.convergence import local_order
+
+    assert fitted_order([2e-5, 1e-5, 5e-6], [16.0, 4.0, 1.0]) == 2.0
+    assert math.isnan(fitted_order([1e-5], [1.0]))              # one step: no slope (was 0/0)
+    assert math.isnan(fitted_order([1e-5, 1e-5], [1.0, 2.0]))   # one distinct step
+    assert fitted_order([2e-5, 1e-5, 5e-6], [4.0, 1.0, 0.0]) == 2.0  # an exact 0 left out
+    assert math.isnan(local_order(1.0, 0.0)) and local_order(9.0, 1.0, 3.0) == 2.0

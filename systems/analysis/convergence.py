@@ -12,12 +12,27 @@ from .metrics import rms
 
 
 def fitted_order(steps, errors):
-    """Least-squares slope of log(error) over log(step)."""
-    n = len(steps)
-    lx = [math.log(h) for h in steps]
-    ly = [math.log(e) for e in errors]
+    """Least-squares slope of log(error) over log(step), over the pairs with a positive error
+    (an error of exactly 0, e.g. a bond residual of a run without contact, has no logarithm);
+    nan with fewer than two distinct steps left."""
+    pairs = [(h, e) for h, e in zip(steps, errors) if h > 0 and e > 0 and math.isfinite(e)]
+    lx = [math.log(h) for h, _ in pairs]
+    ly = [math.log(e) for _, e in pairs]
+    n = len(pairs)
+    if n < 2:
+        return math.nan
     mx, my = sum(lx) / n, sum(ly) / n
-    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
+    sxx = sum((a - mx) ** 2 for a in lx)
+    if sxx == 0.0:
+        return math.nan
+    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sxx
+
+
+def local_order(e_coarse, e_fine, ratio=2.0):
+    """log(e(h)/e(h/ratio)) / log(ratio); nan where either error is not positive."""
+    if not (e_coarse > 0 and e_fine > 0):
+        return math.nan
+    return math.log(e_coarse / e_fine) / math.log(ratio)
 
 
 def table(window, steps, fmu_dir, **overrides):
