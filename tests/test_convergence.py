@@ -24,8 +24,8 @@ def test_orders_of_degenerate_inputs_are_nan_not_a_crash():
 
     from systems.analysis.convergence import local_order
 
-    assert fitted_order([2e-5, 1e-5, 5e-6], [16.0, 4.0, 1.0]) == 2.0
+    assert abs(fitted_order([2e-5, 1e-5, 5e-6], [16.0, 4.0, 1.0]) - 2.0) < 1e-12
     assert math.isnan(fitted_order([1e-5], [1.0]))              # one step: no slope (was 0/0)
     assert math.isnan(fitted_order([1e-5, 1e-5], [1.0, 2.0]))   # one distinct step
-    assert fitted_order([2e-5, 1e-5, 5e-6], [4.0, 1.0, 0.0]) == 2.0  # an exact 0 left out
-    assert math.isnan(local_order(1.0, 0.0)) and local_order(9.0, 1.0, 3.0) == 2.0
+    assert abs(fitted_order([2e-5, 1e-5, 5e-6], [4.0, 1.0, 0.0]) - 2.0) < 1e-12  # an exact 0 left out
+    assert math.isnan(local_order(1.0, 0.0)) and abs(local_order(9.0, 1.0, 3.0) - 2.0) < 1e-12
