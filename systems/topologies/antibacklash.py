@@ -60,7 +60,8 @@ DEFAULTS = {
     "T2": (200 * NMM, "N.m", "seed 000 Fig. 11: load torque 200 N.mm on g2"),
     "speed_rpm": (2000.0, "rpm", "seed 000 §5.3: 2000 rpm"),
     "reverse": (0, "1", "0 positive rotation, 1 reversal (seed 000 §4.3)"),
-    "step": (1e-6, "s", "chosen: mesh modes near 20 kHz with these small gears need omega*h < 0.2"),
+    "step": (1e-6, "s", "chosen: mesh modes near 20 kHz with these small gears need omega*h < 0.2; "
+                        "docs/convergence.md: trajectory error against the step, rattling on both flanks"),
     "stop": (0.05, "s", "chosen: 33 mesh periods at 2000 rpm"),
     "output_interval": (1e-5, "s", "seed 000 uses a 1e-5 s step"),
     "t_settle": (0.01, "s", "metrics use t >= t_settle"),

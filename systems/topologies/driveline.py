@@ -54,10 +54,14 @@ DEFAULTS = {
     "alpha_n": (20.0 * DEG, "rad", "assumed normal pressure angle"),
     "step": (5e-6, "s", "communication step: the mesh's contacts last ~100 us; at 1e-5 s 27 % of them last fewer "
                         "than the 10 steps that keep a rebound's restitution within 0.5 %, at 5e-6 s none "
-                        "(closing note of issue #9/#10; the run warns when it is under-resolved)"),
+                        "(closing note of issue #9/#10; the run warns when it is under-resolved); "
+                        "docs/convergence.md: RI's long-window statistics at 5e-6 s lie inside those of "
+                        "steps down to 1e-7 s"),
     "stop": (2.0, "s", "seed 004 §5.1 reads the operating point after 2 s"),
     "output_interval": (1e-4, "s", "seed 004 §4: 0.1 ms sampling"),
-    "t_settle": (1.0, "s", "metrics use t >= t_settle"),
+    "t_settle": (1.0, "s", "metrics use t >= t_settle (seed 004's 1-2 s window; the rattle is chaotic and "
+                           "intermittent, so this window pins RI to tens of per cent only: docs/convergence.md "
+                           "gives the window for +-5 %)"),
 }
 
 RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "gear.a", "clutch.phi_rel",

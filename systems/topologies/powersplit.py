@@ -62,7 +62,8 @@ DEFAULTS = {
     "e2": (8e-6, "m", "chosen: II-stage static TE amplitude"),
     "speed_rpm": (3000.0, "rpm", "HP input speed (seed 003 sweeps 1000..6000 rpm; peaks near 2100, 2600, 4300)"),
     "T_load": (639.4e3, "N.m", "chosen: 5 MW per turbine at 6000 rpm, equal power, held over the sweep"),
-    "step": (5e-6, "s", "chosen: below 1/40 of the fastest mesh period at 6000 rpm"),
+    "step": (5e-6, "s", "chosen: below 1/40 of the fastest mesh period at 6000 rpm; docs/convergence.md: "
+                        "trajectory error against the step without load, every mesh rattling"),
     "stop": (0.2, "s", "chosen"),
     "output_interval": (2e-5, "s", "chosen"),
     "t_settle": (0.05, "s", "metrics use t >= t_settle"),
