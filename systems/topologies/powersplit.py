@@ -64,7 +64,8 @@ DEFAULTS = {
     "ramp_rpm_s": (0.0, "rpm/s", "chosen: HP input speed ramp (a run-up; the LP input follows at the speed ratio); "
                                  "0: constant speed"),
     "T_load": (639.4e3, "N.m", "chosen: 5 MW per turbine at 6000 rpm, equal power, held over the sweep"),
-    "step": (5e-6, "s", "chosen: below 1/40 of the fastest mesh period at 6000 rpm"),
+    "step": (5e-6, "s", "chosen: below 1/40 of the fastest mesh period at 6000 rpm; docs/convergence.md: "
+                        "trajectory error against the step without load, every mesh rattling"),
     "stop": (0.2, "s", "chosen"),
     "output_interval": (2e-5, "s", "chosen"),
     "t_settle": (0.05, "s", "metrics use t >= t_settle"),
