@@ -50,6 +50,13 @@ DEFAULTS = {
     "C_a": (-20.0, "1", "Cai shape coefficient (not in the seed; docs/components.md)"),
     "centre_distance": (0.075, "m", "chosen: 75 mm passenger-car gearbox; sets the base radii with r_p/r_c"),
     "alpha_n": (20.0 * DEG, "rad", "assumed normal pressure angle"),
+    "width_scale": (1.0, "1", "seed 004 Fig. 10b: face width over Table 1's (1, 0.9, 0.8, 0.7); k_p scales with it "
+                              "(seed 004 §2.3: k_p is proportional to w), eps_beta too (chosen: Maitra's eps_beta = "
+                              "w sin(beta)/(pi m_n)); 1 uses the Table 1 pair as it is"),
+    "helix_shift": (0.0, "rad", "seed 004 Fig. 10a: helix angle minus Table 1's (+2 deg, -3 deg); chosen: normal module, "
+                                "teeth and the path of contact kept, so X_z = pi m_n cos(alpha_t)/cos(beta), "
+                                "eps_alpha = L/X_z and eps_beta follow; k_p per unit width kept (seed 004 Fig. 3a: "
+                                "the helix barely moves the mean stiffness; Cai's k_p(beta) is not in the seed)"),
     "step": (5e-6, "s", "communication step: the mesh's contacts last ~100 us; at 1e-5 s 27 % of them last fewer "
                         "than the 10 steps that keep a rebound's restitution within 0.5 %, at 5e-6 s none "
                         "(closing note of issue #9/#10; the run warns when it is under-resolved)"),
@@ -76,6 +83,30 @@ def geometry(gear, centre_distance, alpha_n):
     return {"rb_p": rb_p, "rb_c": rb_c, "z_p": z_p, "z_c": z_c, "J_gear": J_gear, "alpha_t": alpha_t}
 
 
+def modified_pair(gear, width_scale, helix_shift, C_a, alpha_n=20.0 * DEG):
+    """Cai parameters (eps_alpha, eps, k_p) of a Table 1 pair with its face width scaled and its helix
+    angle shifted (seed 004 §5.2, Fig. 10), as DEFAULTS' width_scale and helix_shift describe.
+    The unmodified pair's k_p is its calibration to Table 1's mean stiffness; the modified pair's
+    mean stiffness then follows from eq. (5)-(7) (k_mean = k_p * integral of eq. 5 over X_z)."""
+    from components.mesh.geometry import axial_contact_ratio
+    from components.mesh.stiffness import cai_integral, seed004_pair
+
+    pair = seed004_pair(gear)
+    beta, X_z, eps_a0 = pair["beta"], pair["X_z"], pair["eps_alpha"]
+    k_p0 = pair["k_mean"] / cai_integral(pair["eps"], eps_a0, C_a)
+    m_n = X_z * math.cos(beta) / (math.pi * math.cos(transverse_pressure_angle(alpha_n, beta)))
+    beta2 = beta + helix_shift
+    if not 0.0 < beta2 < 45.0 * DEG:
+        raise ValueError(f"driveline: helix_shift = {helix_shift!r} rad puts gear {gear}'s helix angle at "
+                         f"{beta2 / DEG:.2f} deg; allowed (0, 45) deg")
+    X_z2 = math.pi * m_n * math.cos(transverse_pressure_angle(alpha_n, beta2)) / math.cos(beta2)
+    eps_alpha = eps_a0 * X_z / X_z2
+    eps = eps_alpha + axial_contact_ratio(pair["width"] * width_scale, beta2, X_z2, alpha_n)
+    k_p = k_p0 * width_scale
+    return {"eps_alpha": eps_alpha, "eps": eps, "k_p": k_p, "k_mean": k_p * cai_integral(eps, eps_alpha, C_a),
+            "beta": beta2, "X_z": X_z2}
+
+
 def build(**overrides) -> System:
     p = resolve(DEFAULTS, overrides, "driveline")
     # no block name is a prefix of another: fmpy.ssp matches parameters to components by prefix
@@ -95,6 +126,11 @@ def build(**overrides) -> System:
         "gear": {"type": "Inertia", "params": {"J": g["J_gear"]}},
         "drag_gear": {"type": "Load", "params": {"d_load": p["c_g"]}},
     }
+    if p["width_scale"] != 1.0 or p["helix_shift"] != 0.0:
+        if p["width_scale"] <= 0.0:
+            raise ValueError(f"driveline: width_scale = {p['width_scale']!r}; allowed > 0")
+        mod = modified_pair(int(p["gear"]), p["width_scale"], p["helix_shift"], p["C_a"])
+        blocks["mesh"]["params"].update(cai_pair=0, eps_alpha=mod["eps_alpha"], eps=mod["eps"], k_p=mod["k_p"])
     connections = [
         "engine.tau -> flywheel.tau_a",
         "flywheel.phi -> clutch.phi_a", "flywheel.w -> clutch.w_a",
@@ -119,6 +155,8 @@ def metrics(results, system) -> dict:
     r = steady(results, system)
     b = system.param("mesh", "b")
     x = r["mesh.x"]
+    fa = r["flywheel.a"]
+    theta12 = system.param("clutch", "theta12")
     return {
         "RI": rattle_index(r["gear.a"], r["flywheel.a"]),
         # batch means over 10 equal parts of the window (0.1 s each by default: 2.5 engine periods)
@@ -132,7 +170,36 @@ def metrics(results, system) -> dict:
         "fraction_separated": float(((x > -b / 2) & (x < b / 2)).mean()),
         "fraction_back_flank": float((x <= -b / 2).mean()),
         "shaft_speed_mean_rad_s": float(r["shaft.w"].mean()),
+        # eq. (8) with both accelerations taken about their means over the window.  Without drag
+        # (seed 004's undamped model of Fig. 6, 10, 11) the driveline speeds up at T_mean/J_total,
+        # 18.7 rad/s2 here, which then outweighs the flywheel's 25 Hz part (3.5 rad/s2 rms) in the
+        # printed RI; the seed does not say which it took (docs/studies/seed004.md)
+        "RI_ac": rattle_index(r["gear.a"] - r["gear.a"].mean(), fa - fa.mean()),
+        "RI_ac_ci95": list(rattle_index_interval(r["gear.a"] - r["gear.a"].mean(), fa - fa.mean())[:2]),
+        "gear_a_peak_rad_s2": float(abs(r["gear.a"]).max()),
+        "clutch_fraction_drive": float((-r["clutch.phi_rel"] > theta12).mean()),
+        "clutch_fraction_idle": float((abs(r["clutch.phi_rel"]) <= theta12).mean()),
+        "impacts_per_s": float((r["mesh.impacts"][-1] - r["mesh.impacts"][0]) / max(r.time[-1] - r.time[0], 1e-12)),
+        **clutch_history(results, system),
     }
+
+
+# seed 004 Fig. 7: the clutch's operating point against time, kept as a few samples
+HISTORY_TIMES = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0)
+
+
+def clutch_history(results, system) -> dict:
+    """Mean Delta-theta [deg] over the engine period that ends at each of HISTORY_TIMES (NaN past
+    the run's end): seed 004 Fig. 7 without its 25 Hz ripple."""
+    t = results.time
+    dth = -results["clutch.phi_rel"] / DEG
+    period = 1.0 / system.param("engine", "f1")
+    out = {}
+    for tk in HISTORY_TIMES:
+        sel = (t > tk - period - 1e-12) & (t <= tk + 1e-12)
+        ok = len(t) and t[-1] >= tk - 1e-9 and sel.any()
+        out[f"clutch_dtheta_t{tk:g}s_deg"] = float(dth[sel].mean()) if ok else float("nan")
+    return out
 
 
 PLOTS = {
