@@ -189,16 +189,16 @@ HISTORY_TIMES = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0)
 
 
 def clutch_history(results, system) -> dict:
-    """Mean Delta-theta [deg] over the engine period that ends at each of HISTORY_TIMES (NaN past
-    the run's end): seed 004 Fig. 7 without its 25 Hz ripple."""
+    """Mean Delta-theta [deg] over the engine period that ends at each of HISTORY_TIMES up to the
+    run's end: seed 004 Fig. 7 without its 25 Hz ripple."""
     t = results.time
     dth = -results["clutch.phi_rel"] / DEG
     period = 1.0 / system.param("engine", "f1")
     out = {}
     for tk in HISTORY_TIMES:
         sel = (t > tk - period - 1e-12) & (t <= tk + 1e-12)
-        ok = len(t) and t[-1] >= tk - 1e-9 and sel.any()
-        out[f"clutch_dtheta_t{tk:g}s_deg"] = float(dth[sel].mean()) if ok else float("nan")
+        if len(t) and t[-1] >= tk - 1e-9 and sel.any():
+            out[f"clutch_dtheta_t{tk:g}s_deg"] = float(dth[sel].mean())
     return out
 
 
