@@ -259,7 +259,7 @@ largest is {fmt(worst.get('RI_ac', NAN))} (gear {fmt(worst.get('gear', NAN))}, k
 N.m/deg), not below 40. No reading meets all three claims: the printed RI meets "below 40" and misses "above 80"
 by a factor of about 4, RI about the means the other way round. Both levels together need the 5th gear's RI to
 double from k1 <= 0.1 to k1 >= 0.5; ours changes by a factor {fmt(rise)} (means of the two groups): the idle
-stage's mode (Table 2's mode 2, about 5 Hz at k1 = 0.1 N.m/deg, 16 Hz at 1 N.m/deg) stays below the 25 Hz forcing
+stage's mode (Table 2's mode 2: sqrt(k1 (1/J_fly + 1/J_down))/(2 pi) = 4.6 Hz at k1 = 0.1 N.m/deg, 17.6 Hz at 1.5) stays below the 25 Hz forcing
 over the whole sweep, so k1 changes the forcing of the hub little. Without hysteresis that mode is undamped and
 set ringing by the start; its period is longer than the 0.1 s batches, which widens the intervals. With H1 = 0.1 (the
 brief's reading of Fig. 6a, at the commercial hysteresis) the 5th gear stays near 20 for every k1. At H1 = 0.1 no
