@@ -94,8 +94,12 @@ CHILD_COMPILE = textwrap.dedent("""
     t0 = time.perf_counter()
     from systems.topologies import get
     from systems.engines.compiled import run_compiled
+    c0 = time.process_time()
     r = run_compiled(get(sys.argv[1]).build(stop=1e-4))
-    print(json.dumps({"compile_s": r.meta["compile_s"], "process_s": time.perf_counter() - t0}))
+    # CPU seconds beside wall: numba compiles in this one thread, so its CPU time does not grow
+    # with what else the machine runs
+    print(json.dumps({"compile_s": r.meta["compile_s"], "compile_cpu_s": time.process_time() - c0,
+                      "process_s": time.perf_counter() - t0}))
 """)
 
 CHILD_MEMORY = textwrap.dedent("""
@@ -178,8 +182,8 @@ def main(argv=None):
             for name in args.topologies:
                 first = child(CHILD_COMPILE, name, env=env)
                 again = child(CHILD_COMPILE, name, env=env)
-                print(f"  {name:13s} first {first['compile_s']:6.2f} s   from cache {again['compile_s']:6.3f} s "
-                      f"(whole process {again['process_s']:.2f} s)")
+                print(f"  {name:13s} first {first['compile_s']:6.2f} s ({first['compile_cpu_s']:5.2f} s CPU)   "
+                      f"from cache {again['compile_s']:6.3f} s (whole process {again['process_s']:.2f} s)")
     if not args.no_memory:
         with tempfile.TemporaryDirectory() as tmp:
             m = child(CHILD_MEMORY, str(Path(tmp) / "results.csv"))
