@@ -13,15 +13,16 @@ recorded up to the failure.
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
+import contextlib
 import json
 import sys
 from pathlib import Path
 
-from . import topologies
+from . import guard, runfolder, topologies
 from .analysis.provenance import provenance
 from .analysis.resolution import resolution
 from .engines.cosim import RunFailed, run_cosim
+from .guard import BadInput
 from .model import System, SystemError_
 from .topologies import steady
 
@@ -51,18 +52,18 @@ def make_system(name, sets, stop=None):
     top_over, block_over = {}, {}
     for item in sets:
         if "=" not in item:
-            raise SystemExit(f"--set {item!r}: expected NAME=VALUE")
+            raise BadInput(f"--set {item!r}: expected NAME=VALUE")
         key, val = item.split("=", 1)
         (block_over if "." in key else top_over)[key.strip()] = _value(val.strip())
     mod = topologies.get(name)
     try:
         system = mod.build(**top_over)
-    except KeyError as e:
-        raise SystemExit(str(e.args[0]))
+    except (KeyError, ValueError, TypeError) as e:  # the topology names the parameter and what it takes
+        raise BadInput(f"--set: {e.args[0] if e.args else e}") from None
     for key, val in block_over.items():
         block, param = key.split(".", 1)
         if block not in system.blocks:
-            raise SystemExit(f"--set {key}: no block {block!r}; blocks: {', '.join(system.blocks)}")
+            raise BadInput(f"--set {key}: no block {block!r}; blocks: {', '.join(system.blocks)}")
         system.blocks[block].params[param] = val
     if stop is not None:
         system.stop = stop
@@ -137,25 +138,84 @@ def main(argv=None):
                          "~1000x faster); fmu: the FMUs stepped by our master's loop in C; fmpy: the same master "
                          "in Python (the readable reference); libcosim: the FMUs in libcosim; auto (default): "
                          "compiled when every block is ours, else fmu")
+    ap.add_argument("--force", action="store_true", help="write into an --out folder that holds results")
+    ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
     args = ap.parse_args(argv)
+    return guard.run(lambda: _main(args), debug=args.debug)
 
+
+def _load(args) -> System:
+    """The system to run, checked: any problem is bad input (exit 2) before a folder is made."""
+    if args.system:
+        system = System.from_toml(args.system)
+        if args.stop is not None:  # --stop 0 is refused by validation, not ignored
+            system.stop = args.stop
+    else:
+        system = make_system(args.topology, args.set, args.stop)
+    system.validate(args.fmus)  # before a run folder is made or an FMU built or started
+    return system
+
+
+def _check_target(what, path):
+    """An export target that cannot be written is bad input, found before the run folder is made."""
+    path = Path(path)
+    if path.is_dir():
+        raise BadInput(f"--export-{what} {str(path)!r} is a folder; give a file name")
+    existed = path.exists()
+    try:  # a real probe: permissions alone do not tell (root, read-only mounts, /proc)
+        with open(path, "ab"):
+            pass
+    except OSError as e:
+        raise BadInput(f"--export-{what} {str(path)!r}: cannot write it: {e.strerror or e}") from None
+    if not existed:
+        path.unlink()
+
+
+def _export(what, path, write):
+    try:
+        print(f"wrote {write()}")
+    except OSError as e:
+        raise BadInput(f"--export-{what} {str(path)!r}: cannot write it: {e.strerror or e}") from None
+
+
+def _run_engine(engine, system, args, out):
+    progress = not args.no_progress
+    if engine == "libcosim":
+        from .engines.libcosim import run_libcosim
+
+        results = run_libcosim(system, args.fmus)
+        results.write(out / "results.csv")
+    elif engine == "compiled":
+        from .engines.compiled import run_compiled
+
+        results = run_compiled(system, csv_path=out / "results.csv", progress=progress)
+    elif engine == "fmu":
+        from .engines.fmu_master import run_fmu_compiled
+
+        results = run_fmu_compiled(system, args.fmus, csv_path=out / "results.csv", progress=progress)
+    else:
+        results = run_cosim(system, args.fmus, csv_path=out / "results.csv", progress=progress)
+    return results
+
+
+def _keep(kept, system, out, why):
+    """error.txt and the metrics of the rows that ran (a failure in the metrics of a short run
+    must not hide the run's own error)."""
+    (out / "error.txt").write_text(why + "\n")
+    if kept is not None and len(kept.time):
+        try:
+            write_outputs(kept, system, out, plots=False)
+        except Exception as e:  # noqa: BLE001
+            print(f"warning: no metrics for the rows kept: {guard.first_line(e)}", file=sys.stderr)
+
+
+def _main(args):
     if args.list:
         mod = topologies.get(args.topology)
         for k, (v, unit, src) in mod.DEFAULTS.items():
             print(f"{k:18s} {v!r:>14} {unit:10s} {src}")
         return 0
-    try:
-        if args.system:
-            system = System.from_toml(args.system)
-            if args.stop:
-                system.stop = args.stop
-        else:
-            system = make_system(args.topology, args.set, args.stop)
-        system.validate(args.fmus)  # before a run folder is made or an FMU built or started
-    except SystemError_ as e:
-        for line in e.lines():
-            print(f"error: {line}", file=sys.stderr)
-        return 2
+    system = _load(args)
     engine = args.engine
     if engine in ("auto", "compiled"):
         from .engines.compiled import compilable
@@ -166,47 +226,50 @@ def main(argv=None):
             engine = "fmu"
         else:
             engine = "compiled"
-    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    out = args.out or (REPO / "runs" / f"{system.name}-{stamp}")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out = (runfolder.given_folder(args.out, args.force) if args.out
+               else runfolder.new_folder(REPO / "runs", system.name))
+    except runfolder.FolderError as e:
+        raise BadInput(str(e)) from None
+    try:
+        for what, path in (("ssp", args.export_ssp), ("fmu", args.export_fmu)):
+            if path:
+                _check_target(what, path)
+    except BadInput:
+        with contextlib.suppress(OSError):
+            out.rmdir()  # the folder just made for a run that will not happen (only if empty)
+        raise
     if engine != "compiled" or args.export_ssp or args.export_fmu:
         ensure_fmus(args.fmus, system)
     system.to_toml(out / "system.toml")
     if args.export_ssp:
         from .exchange.ssp import export_ssp
 
-        print(f"wrote {export_ssp(system, args.fmus, args.export_ssp)}")
+        _export("ssp", args.export_ssp, lambda: export_ssp(system, args.fmus, args.export_ssp))
     if args.export_fmu:
         from .exchange.container import export_container
 
-        print(f"wrote {export_container(system, args.fmus, args.export_fmu)}")
+        _export("fmu", args.export_fmu, lambda: export_container(system, args.fmus, args.export_fmu))
     try:
-        if engine == "libcosim":
-            from .engines.libcosim import run_libcosim
-
-            results = run_libcosim(system, args.fmus)
-            results.write(out / "results.csv")
-        elif engine == "compiled":
-            from .engines.compiled import run_compiled
-
-            results = run_compiled(system, csv_path=out / "results.csv", progress=not args.no_progress)
-        elif engine == "fmu":
-            from .engines.fmu_master import run_fmu_compiled
-
-            results = run_fmu_compiled(system, args.fmus, csv_path=out / "results.csv", progress=not args.no_progress)
-        else:
-            results = run_cosim(system, args.fmus, csv_path=out / "results.csv", progress=not args.no_progress)
+        results = _run_engine(engine, system, args, out)
     except RunFailed as e:
-        (out / "error.txt").write_text(str(e) + "\n")
+        _keep(e.results, system, out, str(e))
         print(f"error: {e}", file=sys.stderr)
-        return 1
+        return guard.EXIT_FAILED
     except KeyboardInterrupt as e:
+        guard.shield()
         kept = getattr(e, "results", None)
-        (out / "error.txt").write_text("interrupted\n")
-        if kept is not None and len(kept.time):
-            write_outputs(kept, system, out, plots=False)
-        print(f"interrupted; the results up to the interruption are in {out}", file=sys.stderr)
-        return 130
+        n = len(kept.time) if kept is not None else 0
+        _keep(kept, system, out, f"interrupted at t = {kept.time[-1]:.6g} s" if n else "interrupted before the first step")
+        print(f"interrupted; the results up to the interruption ({n} rows) are in {out}", file=sys.stderr)
+        return guard.EXIT_INTERRUPTED
+    except Exception as e:  # noqa: BLE001 - e.g. an initialization failure: named, error.txt in the run folder
+        if args.debug:
+            raise
+        why = f"run of {system.name!r} failed: {guard.first_line(e)}"
+        _keep(None, system, out, why)
+        print(f"error: {why}; see {out / 'error.txt'}", file=sys.stderr)
+        return guard.EXIT_FAILED
     summary = write_outputs(results, system, out, plots=not args.no_plots)
     print_summary(summary, out)
     return 0

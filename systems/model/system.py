@@ -160,20 +160,60 @@ class System:
 
     @classmethod
     def from_dict(cls, d: dict, base_dir=None) -> "System":
+        """A System from plain data (a TOML file's tables); every malformed entry is one line of
+        the SystemError_ it raises, never a TypeError from a constructor."""
         d = dict(d)
-        blocks = {k: Block(**v) for k, v in d.pop("blocks", {}).items()}
+        name = d.get("name", "?")
+        problems = []
+        blocks = {}
+        raw = d.pop("blocks", {})
+        if not isinstance(raw, dict):
+            raw, problems = {}, [f"'blocks' must be a table of blocks, not {type(raw).__name__}"]
+        keys = {"type", "params", "fmu", "map"}
+        for k, v in raw.items():
+            if not isinstance(v, dict):
+                problems.append(f"block {k!r}: expected a table with type = ..., not {v!r}")
+            elif "type" not in v or set(v) - keys:
+                extra = ", ".join(sorted(set(v) - keys))
+                problems.append(f"block {k!r}: " + (f"unknown key(s) {extra}; known: {', '.join(sorted(keys))}"
+                                                    if extra else "no type = \"...\""))
+            elif not isinstance(v.get("params", {}), dict) or not isinstance(v.get("map", {}), dict):
+                problems.append(f"block {k!r}: params and map must be tables")
+            else:
+                blocks[k] = Block(**v)
         known = {"name", "kind", "step", "stop", "connections", "record", "output_interval", "info"}
-        unknown = set(d) - known
-        if unknown:
-            raise SystemError_(d.get("name", "?"), [f"unknown top-level key {k!r}; known: {', '.join(sorted(known))}"
-                                                    for k in sorted(unknown)])
+        problems += [f"unknown top-level key {k!r}; known: {', '.join(sorted(known))}" for k in sorted(set(d) - known)]
+        for key in ("connections", "record"):
+            if not isinstance(d.get(key, []), list):
+                problems.append(f"{key} must be a list of strings, not {d[key]!r}")
+        if not problems:
+            for c in d.get("connections", []):
+                try:
+                    Connection.parse(c)
+                except (ValueError, TypeError):
+                    problems.append(f"connection {c!r}: expected 'block.output -> block.input'")
+        if problems:
+            raise SystemError_(name, problems)
         return cls(blocks=blocks, base_dir=base_dir, **d)
 
     @classmethod
     def from_toml(cls, path) -> "System":
+        """A system file; an unreadable file or a TOML error (syntax, a table declared twice) is a
+        SystemError_ naming the file, the line and the column."""
         path = Path(path)
-        with open(path, "rb") as f:
-            return cls.from_dict(tomllib.load(f), base_dir=path.parent)
+        try:
+            if not path.is_file():  # a device or a FIFO would block or fill memory
+                why = "does not exist" if not path.exists() else "is not a regular file"
+                raise SystemError_(str(path), [f"system file {why}"])
+            with open(path, "rb") as f:
+                data = tomllib.load(f)
+        except OSError as e:
+            raise SystemError_(str(path), [f"cannot read the system file: {e.strerror or e}"]) from None
+        except UnicodeDecodeError as e:
+            raise SystemError_(str(path), [f"not a TOML file (not UTF-8 text: {e.reason})"]) from None
+        except tomllib.TOMLDecodeError as e:
+            raise SystemError_(str(path), [f"TOML error: {e}"]) from None
+        return cls.from_dict(data, base_dir=path.parent)
 
     def copy(self) -> "System":
         return System.from_dict(self.to_dict(), base_dir=self.base_dir)

@@ -8,8 +8,13 @@ checked against that FMU's modelDescription (System.ports), so its FMU file must
 """
 from __future__ import annotations
 
+import math
+
 from components.catalog import SPECS
 from components.ports import ParameterError
+
+from ..exchange.modeldescription import read
+from .scheduling import order
 
 
 class SystemError_(ValueError):
@@ -33,6 +38,8 @@ def validate(system, fmu_dir=None):
             if p.causality == "input" and (name, p.name) not in fed and not p.has_default:
                 problems.append(f"input {name}.{p.name} is not connected and has no default (start) value")
     problems += _record(system, ports) + _timing(system)
+    if not problems:
+        problems += _loops(system, ports)
     if problems:
         raise SystemError_(system.name, problems)
 
@@ -118,12 +125,40 @@ def _record(system, ports):
     return problems
 
 
+def _seconds(value) -> bool:
+    """A time the engines can count steps with: a finite number > 0 (not a bool, not text)."""
+    return (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            and value > 0)
+
+
 def _timing(system):
-    problems = [f"{key} = {getattr(system, key)!r} must be > 0 s" for key in ("step", "stop")
-                if not (getattr(system, key) > 0)]
-    if system.output_interval is not None and system.output_interval < system.step:
-        problems.append(f"output_interval = {system.output_interval!r} s is shorter than the step {system.step!r} s")
+    problems = [f"{key} = {getattr(system, key)!r} must be a finite number > 0 s" for key in ("step", "stop")
+                if not _seconds(getattr(system, key))]
+    oi = system.output_interval
+    if oi is not None:
+        if not _seconds(oi):
+            problems.append(f"output_interval = {oi!r} must be a finite number > 0 s")
+        elif _seconds(system.step) and oi < system.step:
+            problems.append(f"output_interval = {oi!r} s is shorter than the step {system.step!r} s")
     return problems
+
+
+def _loops(system, ports):
+    """An algebraic loop (a cycle of direct feedthrough) named before any engine starts."""
+    deps = {}
+    for name, b in system.blocks.items():
+        if b.fmu is None:
+            spec = SPECS[b.type]
+            every = {v.name for v in spec.inputs}
+            deps[name] = {b.variable(v.name): (every if v.depends is None else set(v.depends))
+                          for v in spec.outputs}
+        else:
+            deps[name] = dict(read(system.fmu_path(name, None)).dependencies)
+    try:
+        order(system.fmu_connections(), deps)
+    except ValueError as e:
+        return [str(e)]
+    return []
 
 
 def _no_port(system, block, port):

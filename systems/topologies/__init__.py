@@ -7,6 +7,8 @@ the pair of the meshing-state sweep (scripts/meshing_states.py).
 from __future__ import annotations
 
 import importlib
+import math
+import numbers
 
 from components.mesh.geometry import base_radius
 
@@ -25,8 +27,26 @@ def resolve(defaults: dict, overrides: dict, topology: str) -> dict:
     if unknown:
         raise KeyError(f"{topology}: unknown parameter(s) {', '.join(unknown)}; known: {', '.join(defaults)}")
     values = {k: v[0] for k, v in defaults.items()}
-    values.update(overrides)
+    values.update({k: _typed(topology, k, v, defaults[k]) for k, v in overrides.items()})
     return values
+
+
+def _typed(topology, name, value, default):
+    """An override of the default's kind: an integer where the default is one (2.0 is 2, 2.5 and
+    'abc' are errors, never truncated), a number where it is a number (true is not one)."""
+    v, unit, source = default
+    if isinstance(v, bool) or isinstance(v, str):
+        if type(value) is not type(v):
+            raise ValueError(f"{topology}: {name} = {value!r} must be a {type(v).__name__} ({source})")
+        return value
+    number = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if isinstance(v, numbers.Integral):
+        if not number or not math.isfinite(value) or value != int(value):
+            raise ValueError(f"{topology}: {name} = {value!r} must be an integer ({source})")
+        return int(value)
+    if not number:
+        raise ValueError(f"{topology}: {name} = {value!r} must be a number [{unit}] ({source})")
+    return value
 
 
 def steady(results, system):

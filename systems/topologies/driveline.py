@@ -78,6 +78,9 @@ def geometry(gear, centre_distance, alpha_n):
 
 def build(**overrides) -> System:
     p = resolve(DEFAULTS, overrides, "driveline")
+    if p["gear"] not in SEED004_TABLE1:
+        raise ValueError(f"driveline: gear = {p['gear']!r} is not a gear pair of seed 004 Table 1; "
+                         f"allowed: {', '.join(map(str, sorted(SEED004_TABLE1)))}")
     # no block name is a prefix of another: fmpy.ssp matches parameters to components by prefix
     g = geometry(int(p["gear"]), p["centre_distance"], p["alpha_n"])
     blocks = {

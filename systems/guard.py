@@ -1,0 +1,113 @@
+"""How a command ends: one line naming the problem and an exit code, a traceback only with --debug.
+
+    exit 2    bad input (a system file, a --set, an option, a run folder): found before anything ran
+    exit 1    a run that failed (an FMU error, a non-finite value, an initialization failure)
+    exit 130  interrupted (SIGINT or SIGTERM): the run stopped at its current step, kept its rows
+
+SIGTERM is taken like Ctrl-C for the whole command; the engines defer both to a clean point of
+their loop (systems.engines.compiled._deferred_interrupts).  Once a command is being interrupted,
+further signals are ignored, so the cleanup (freeing FMUs, removing their unpacked folders,
+writing error.txt and the metrics) is never cut short.  Every temporary folder of the command
+(the FMUs fmpy unpacks, libcosim's) is made inside one folder of its own, removed at the end
+whatever happened.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import signal
+import sys
+import tempfile
+import threading
+import traceback
+
+EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED = 2, 1, 130
+
+
+class BadInput(ValueError):
+    """Input the command refuses before it runs anything (exit 2); each line is one problem."""
+
+    def lines(self):
+        return str(self).splitlines() or ["bad input"]
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+def _note(signum, frame):
+    print(f"({signal.Signals(signum).name} again: still cleaning up)", file=sys.stderr)
+
+
+def shield():
+    """From now on SIGINT and SIGTERM no longer interrupt: the cleanup runs to its end."""
+    if threading.current_thread() is threading.main_thread():
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, _note)
+
+
+@contextlib.contextmanager
+def signals():
+    """SIGTERM raises KeyboardInterrupt like SIGINT (the previous handlers come back after)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+@contextlib.contextmanager
+def temp_root(prefix="backlash-run-"):
+    """Every temporary folder made in the block (tempfile, and TMPDIR for child processes) goes
+    into one folder, removed at the end."""
+    root = tempfile.mkdtemp(prefix=prefix)
+    old_dir, old_env = tempfile.tempdir, os.environ.get("TMPDIR")
+    tempfile.tempdir, os.environ["TMPDIR"] = root, root
+    try:
+        yield root
+    finally:
+        tempfile.tempdir = old_dir
+        if old_env is None:
+            os.environ.pop("TMPDIR", None)
+        else:
+            os.environ["TMPDIR"] = old_env
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def first_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return f"{type(e).__name__}: {text[0]}" if text else type(e).__name__
+
+
+def run(command, debug=False) -> int:
+    """command() -> exit code, with the classes above; prints one 'error:' line per problem."""
+    from .model import SystemError_
+
+    try:
+        with signals(), temp_root():
+            try:
+                return command()
+            except KeyboardInterrupt:
+                shield()
+                raise
+    except (BadInput, SystemError_) as e:
+        if debug:
+            traceback.print_exc()
+        for line in e.lines():
+            print(f"error: {line}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        if debug:
+            traceback.print_exc()
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as e:  # noqa: BLE001 - the one place every other failure becomes one line
+        if debug:
+            traceback.print_exc()
+        print(f"error: {first_line(e)} (--debug shows the traceback)", file=sys.stderr)
+        return EXIT_FAILED

@@ -1,0 +1,69 @@
+"""The run folder of one `run` command: unique even for two commands started in the same second,
+never an existing folder's results overwritten without --force, and a name taken from the
+system that cannot leave runs/ (a system named '../../x' or '/etc' gets runs/x-<time>)."""
+from __future__ import annotations
+
+import datetime as _dt
+import re
+from pathlib import Path
+
+# what a run writes; --force removes exactly these from a folder it reuses, nothing else
+RESULT_FILES = ("system.toml", "results.csv", "results.npy", "metrics.json", "error.txt")
+
+
+class FolderError(ValueError):
+    """A run folder that cannot be made or would overwrite results (bad input: exit 2)."""
+
+
+def safe_name(name) -> str:
+    """The system's name as one path component: letters, digits, '.', '_', '-' only, no leading
+    dot (so no '..'), at most 80 characters."""
+    text = re.sub(r"[^A-Za-z0-9._-]+", "_", str(name)).strip("._-")
+    return text[:80] or "system"
+
+
+def new_folder(base: Path, name) -> Path:
+    """base/<name>-<YYYYmmdd-HHMMSS>[-k]: mkdir without exist_ok is atomic, so of two processes
+    that pick the same name one gets it and the other takes the next suffix."""
+    base = Path(base)
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise FolderError(f"cannot create the runs folder {str(base)!r}: {e.strerror or e}") from None
+    stem = f"{safe_name(name)}-{_dt.datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    for k in range(1, 10_000):
+        out = base / (stem if k == 1 else f"{stem}-{k}")
+        if out.resolve().parent != base.resolve():  # cannot happen with safe_name; kept as the guarantee
+            raise FolderError(f"run folder {str(out)!r} would be outside {str(base)!r}")
+        try:
+            out.mkdir()
+            return out
+        except FileExistsError:
+            continue
+        except OSError as e:
+            raise FolderError(f"cannot create the run folder {str(out)!r}: {e.strerror or e}") from None
+    raise FolderError(f"no free run folder name {stem}-k in {str(base)!r}")
+
+
+def given_folder(out: Path, force=False) -> Path:
+    """--out: created if missing; an existing folder with anything in it only with --force, which
+    removes the previous run's result files and plots (and nothing else) so none is mistaken for
+    this run's."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise FolderError(f"--out {str(out)!r} exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            raise FolderError(f"--out {str(out)!r} exists and is not empty; pass --force to overwrite "
+                              f"its results, or choose another folder")
+        for f in [out / n for n in RESULT_FILES] + list(out.glob("*.png")):
+            if f.is_file():
+                f.unlink()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise FolderError(f"--out {str(out)!r}: cannot write the run folder: {e.strerror or e}") from None
+    return out
