@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -125,7 +126,7 @@ def main(argv=None):
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     ap.add_argument("--system", type=Path, help="run a system TOML file instead of a topology")
     ap.add_argument("--stop", type=float, help="simulated time [s]")
-    ap.add_argument("--out", type=Path, help="run folder (default runs/<topology>-<time>)")
+    ap.add_argument("--out", type=Path, help="run folder (default runs/<system>-<time>, or under $BACKLASH_RUNS)")
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus", help="folder of the built FMUs")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--no-progress", action="store_true")
@@ -228,7 +229,7 @@ def _main(args):
             engine = "compiled"
     try:
         out = (runfolder.given_folder(args.out, args.force) if args.out
-               else runfolder.new_folder(REPO / "runs", system.name))
+               else runfolder.new_folder(os.environ.get("BACKLASH_RUNS") or REPO / "runs", system.name))
     except runfolder.FolderError as e:
         raise BadInput(str(e)) from None
     try:

@@ -215,7 +215,7 @@ def run_fmu_compiled(system, fmu_dir, csv_path=None, progress=False, stop=None, 
         except StepFailed as e:
             rows.close()
             plan.bond_energies()
-            where = f"; results up to t = {rows.last_t:.6g} s are in {csv_path}" if (csv_path and rows.last_t) else ""
+            where = f"; results up to t = {rows.last_t:.6g} s are in {csv_path}" if (csv_path and rows.last_t is not None) else ""
             raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", rows.results(_meta(plan, h)),
                             csv_path, e) from None
     finally:

@@ -60,6 +60,8 @@ def read(path, validate=False) -> Description:
     from fmpy import read_model_description
 
     path = Path(path)
+    if not (path.is_file() or path.is_dir()):  # a device (/dev/zero), a FIFO: would hang inside zipfile
+        raise ValueError(f"{str(path)!r} is not a regular file" if path.exists() else f"{str(path)!r} does not exist")
     md = read_model_description(str(path), validate=validate)
     variables = {v.name: Variable(v.name, v.causality, v.type, _unit(v), v.start, v.valueReference,
                                   v.variability, v.description or "")

@@ -1,0 +1,69 @@
+"""The robustness suite: each case runs in a process of its own and is judged by its outcome
+class: the exit code, the named error text, the files kept (and nothing left in the temp dir)."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+PAIR = '''name = "pair"
+step = 1e-5
+stop = 0.01
+output_interval = 1e-4
+connections = ["J1.phi -> spring.phi_a", "J1.w -> spring.w_a", "J2.phi -> spring.phi_b", "J2.w -> spring.w_b",
+               "spring.tau_a -> J1.tau_a", "spring.tau_b -> J2.tau_a", "src.tau -> J1.tau_b"]
+record = ["J1.phi", "J2.phi", "J2.w", "spring.tau_a"]
+[blocks.J1]
+type = "Inertia"
+params = { J = 2e-3 }
+[blocks.J2]
+type = "Inertia"
+params = { J = 5e-3, phi_start = 1e-3 }
+[blocks.spring]
+type = "SpringDamper"
+params = { c = 4e4, d = 0.3 }
+[blocks.src]
+type = "TorqueSource"
+params = { tau0 = 1.0, A1 = 0.5, f1 = 30.0 }
+'''
+
+
+def env(tmp, **extra):
+    """The child's environment: this checkout first on the path, its own temp dir and runs/."""
+    e = dict(os.environ, PYTHONPATH=str(REPO), TMPDIR=str(tmp / "tmp"), BACKLASH_RUNS=str(tmp / "runs"))
+    (tmp / "tmp").mkdir(exist_ok=True)
+    e.update(extra)
+    return e
+
+
+@pytest.fixture
+def pair_toml(tmp_path):
+    def make(text=PAIR, name="pair.toml"):
+        p = tmp_path / name
+        p.write_text(text)
+        return p
+    return make
+
+
+@pytest.fixture
+def child_env(tmp_path):
+    return lambda **extra: env(tmp_path, **extra)
+
+
+@pytest.fixture
+def run_cases(tmp_path):
+    """run_cases([(argv, cwd), ...]) -> [{rc, out, err}], every case in its own forked process."""
+    def run(cases):
+        spec = tmp_path / "cases.json"
+        spec.write_text(json.dumps([{"argv": [str(a) for a in argv], "cwd": str(cwd)} for argv, cwd in cases]))
+        proc = subprocess.run([sys.executable, str(Path(__file__).parent / "forkrun.py"), str(spec)],
+                              capture_output=True, text=True, timeout=600, cwd=REPO, env=env(tmp_path))
+        assert proc.returncode == 0, proc.stderr
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+    return run

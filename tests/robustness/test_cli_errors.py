@@ -1,0 +1,110 @@
+"""The `run` command against bad input, each case in its own process: exit 2 and one named
+`error:` line per problem (no traceback unless --debug), nothing written; a run that fails:
+exit 1, error.txt and the rows before the failure kept."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import PAIR
+
+LOOP = PAIR.replace('"J1.phi -> spring.phi_a", ', "").replace(
+    '"src.tau -> J1.tau_b"]', '"src.tau -> J1.tau_b", "spring.phi_rel -> spring.phi_a"]')
+
+# (id, system file text or None for the driveline topology, extra argv, text the error names)
+BAD = [
+    ("toml-syntax", PAIR.replace("stop = 0.01", "stop = "), [], "TOML error: Invalid value (at line 3, column 8)"),
+    ("toml-duplicate-table", PAIR + '[blocks.J1]\ntype = "Inertia"\n', [], "Cannot declare ('blocks', 'J1') twice"),
+    ("toml-not-text", None, ["--system", "binary.toml"], "not UTF-8"),
+    ("block-without-type", PAIR + '[blocks.J3]\nparams = { J = 1.0 }\n', [], "block 'J3': no type"),
+    ("block-unknown-key", PAIR.replace('type = "SpringDamper"', 'type = "SpringDamper"\nstiffness = 3'), [],
+     "block 'spring': unknown key(s) stiffness"),
+    ("algebraic-loop", LOOP, [], "algebraic loop (a cycle of direct feedthrough) among"),
+    ("step-0", PAIR.replace("step = 1e-5", "step = 0"), [], "step = 0 must be a finite number > 0 s"),
+    ("step-text", PAIR.replace("step = 1e-5", 'step = "1e-5"'), [], "step = '1e-5' must be a finite number > 0 s"),
+    ("J-true", PAIR.replace("J = 2e-3", "J = true"), [], "parameter J = True is out of range"),
+    ("stop-0-system", PAIR, ["--stop", "0"], "stop = 0.0 must be a finite number > 0 s"),
+    ("stop-nan", None, ["--stop", "nan"], "stop = nan must be a finite number > 0 s"),
+    ("stop-inf", None, ["--stop", "inf"], "stop = inf must be a finite number > 0 s"),
+    ("gear-6", None, ["--set", "gear=6"], "gear = 6 is not a gear pair of seed 004 Table 1; allowed: 1, 2, 3, 4, 5"),
+    ("gear-abc", None, ["--set", "gear=abc"], "gear = 'abc' must be an integer"),
+    ("gear-2.5", None, ["--set", "gear=2.5"], "gear = 2.5 must be an integer"),
+    ("J-text", None, ["--set", "J_hub=true"], "J_hub = 'true' must be a number [kg.m2]"),
+    ("unknown-topology-parameter", None, ["--set", "nosuch=1"], "unknown parameter(s) nosuch"),
+    ("set-without-value", None, ["--set", "gear"], "--set 'gear': expected NAME=VALUE"),
+    ("set-unknown-block", None, ["--set", "nob.x=1"], "--set nob.x: no block 'nob'"),
+    ("block-parameter-text", None, ["--set", "clutch.k_h=abc"], "parameter k_h = 'abc' is out of range"),
+    ("system-is-a-device", None, ["--system", "/dev/zero"], "is not a regular file"),
+    ("system-missing", None, ["--system", "missing.toml"], "system file does not exist"),
+    ("fmu-is-a-device", PAIR.replace('type = "SpringDamper"', 'type = "SpringDamper"\nfmu = "/dev/zero"'), [],
+     "'/dev/zero' is not a regular file"),
+    ("out-unwritable", None, ["--out", "/proc/x/run"], "--out '/proc/x/run': cannot write the run folder"),
+    ("export-ssp-unwritable", None, ["--export-ssp", "/proc/x.ssp"], "--export-ssp '/proc/x.ssp': cannot write it"),
+    ("export-fmu-is-a-folder", None, ["--export-fmu", "."], "--export-fmu '.' is a folder"),
+    ("out-not-empty", None, ["--out", "full"], "--out 'full' exists and is not empty; pass --force"),
+]
+
+
+def test_bad_input_is_one_named_line_and_exit_2(tmp_path, run_cases):
+    (tmp_path / "binary.toml").write_bytes(b"\xff\xfe\x00name = 1")
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "results.csv").write_text("t\n0\n")
+    cases = []
+    for i, (_, text, argv, _) in enumerate(BAD):
+        head = ["driveline"]
+        if text is not None:
+            (tmp_path / f"case{i}.toml").write_text(text)
+            head = ["--system", f"case{i}.toml"]
+        cases.append((head + ["--stop", "0.001"] * ("--stop" not in argv) + argv + ["--no-progress"], tmp_path))
+    results = run_cases(cases)
+    for (name, _, _, expected), r in zip(BAD, results):
+        assert r["rc"] == 2, (name, r)
+        lines = r["err"].strip().splitlines()
+        assert lines and all(line.startswith("error: ") for line in lines), (name, r["err"])
+        assert expected in r["err"], (name, r["err"])
+        assert "Traceback" not in r["err"], name
+    assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())  # no run folder made
+    assert (tmp_path / "full" / "results.csv").read_text() == "t\n0\n"  # not overwritten
+    assert not (tmp_path / "x.ssp").exists()
+
+
+def test_debug_shows_the_traceback_and_force_reuses_a_folder(tmp_path, run_cases, pair_toml):
+    pair_toml()
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "error.txt").write_text("an old failure\n")
+    (tmp_path / "full" / "notes.txt").write_text("mine\n")
+    debug, forced = run_cases([
+        (["--set", "gear=6", "--debug"], tmp_path),
+        (["--system", "pair.toml", "--out", "full", "--force", "--no-plots", "--no-progress", "--engine", "compiled"],
+         tmp_path)])
+    assert debug["rc"] == 2 and "Traceback" in debug["err"] and "error: --set: driveline: gear = 6" in debug["err"]
+    assert forced["rc"] == 0, forced["err"]
+    assert not (tmp_path / "full" / "error.txt").exists()  # the previous run's results go ...
+    assert (tmp_path / "full" / "notes.txt").read_text() == "mine\n"  # ... and nothing else
+    t = np.loadtxt(tmp_path / "full" / "results.csv", delimiter=",", skiprows=1)[:, 0]
+    assert len(t) == 101 and t[-1] == pytest.approx(0.01)
+
+
+def test_failed_runs_exit_1_with_error_txt(tmp_path, run_cases, fmu_dir):
+    """An initialization failure (our Inertia FMU played as a foreign block, so only the FMU itself
+    checks J) and a run whose spring overflows: exit 1, error.txt, the rows before kept."""
+    init = PAIR.replace('params = { J = 2e-3 }', f'params = {{ J = -1.0 }}\nfmu = "{fmu_dir}/Inertia.fmu"')
+    (tmp_path / "init.toml").write_text(init)
+    (tmp_path / "blowup.toml").write_text(PAIR.replace("c = 4e4", "c = 1e300"))
+    common = ["--no-plots", "--no-progress", "--fmus", fmu_dir]
+    r_init, r_fmpy, r_blow = run_cases([
+        (["--system", "init.toml", "--out", "init", "--engine", "fmu"] + common, tmp_path),
+        (["--system", "init.toml", "--out", "init_fmpy", "--engine", "fmpy"] + common, tmp_path),
+        (["--system", "blowup.toml", "--out", "blow", "--engine", "compiled"] + common, tmp_path)])
+    for r, folder in ((r_init, "init"), (r_fmpy, "init_fmpy")):
+        assert r["rc"] == 1, r
+        assert "exitInitializationMode returned error" in r["err"] and "parameter J = -1.0" in r["err"], r["err"]
+        assert "Traceback (most recent call last):\n" not in r["err"]
+        assert "parameter J = -1.0" in (tmp_path / folder / "error.txt").read_text()
+    assert r_blow["rc"] == 1, r_blow
+    assert "block 'spring', variable 'tau_a/tau_b/tau', t = 1e-05 s: output tau_a = -inf" in r_blow["err"]
+    assert "results up to t = 0 s are in" in r_blow["err"]
+    kept = np.loadtxt(tmp_path / "blow" / "results.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert len(kept) >= 1 and np.isfinite(kept).all()
+    assert (tmp_path / "blow" / "error.txt").read_text().startswith("run of 'pair' stopped: block 'spring'")
+    assert (tmp_path / "blow" / "metrics.json").exists()
