@@ -306,7 +306,8 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
         from .cosim import RunFailed
 
         sink.close()
-        where = f"; results up to t = {sink.last_t:.6g} s are in {csv_path}" if (csv_path and sink.last_t is not None) else ""
+        where = (f"; results up to t = {sink.last_t:.6g} s are in {csv_path}"
+                     if (csv_path and sink.last_t is not None) else "")
         raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", sink.results(_meta(plan, bonds, h, compile_s)),
                         csv_path, e) from None
     finally:

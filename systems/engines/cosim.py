@@ -11,6 +11,7 @@ CSV file; then every FMU steps.  Results.meta holds the bonds' energy residuals 
 from __future__ import annotations
 
 from .algorithms import algorithm
+from .compiled import RunInterrupted, _deferred_interrupts
 from .bonds import BondEnergies
 from .fmu import Fmu
 from .master import Master, StepFailed
@@ -38,6 +39,12 @@ def _instantiate(system, fmu_dir) -> dict:
 
 def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None, order="gauss-seidel",
               initial_transfer=True):
+    # SIGINT/SIGTERM wait for the next point, and a second one cannot cut the FMUs' cleanup short
+    with _deferred_interrupts() as interrupted:
+        return _run(system, fmu_dir, csv_path, progress, stop, order, initial_transfer, interrupted)
+
+
+def _run(system, fmu_dir, csv_path, progress, stop, order, initial_transfer, interrupted):
     stop = system.stop if stop is None else stop
     h = system.step
     every = max(1, int(round((system.output_interval or h) / h)))
@@ -59,6 +66,8 @@ def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None, order="
             observers.append(Progress(n_steps, system.name))
         try:
             for n in range(n_steps + 1):
+                if interrupted["signal"] is not None:  # between two points: every row kept is whole
+                    raise KeyboardInterrupt
                 t = n * h
                 algo.before(master, n, t)
                 for o in observers:
@@ -66,6 +75,11 @@ def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None, order="
                 if n == n_steps:
                     break
                 algo.after(master, t, h)
+        except KeyboardInterrupt:
+            for o in observers:
+                o.close()
+            raise RunInterrupted(series.results(meta={"bonds": bonds.as_dicts(), "step": h,
+                                                      "engine": f"fmpy-{algo.name}"}), csv_path) from None
         except StepFailed as e:
             where = (f"; results up to t = {series.times[-1]:.6g} s are in {csv_path}"
                      if csv_path and series.times else "")

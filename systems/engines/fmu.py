@@ -59,6 +59,16 @@ class Fmu:
         self.name = instance_name or self.description.model_name
         self._own_dir = unzip_dir is None
         self.unzip_dir = extract(str(self.path)) if unzip_dir is None else unzip_dir
+        self._key = None
+        try:
+            self._load()
+        except BaseException:  # a failed instantiation (or Ctrl-C during it) leaves no unpacked folder
+            _INSTANCES.pop(self._key, None)
+            if self._own_dir:
+                shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            raise
+
+    def _load(self):
         self.variables = self.description.variables
         self.messages: list[tuple[str, str]] = []  # (status, message)
         self._key = next(_next_key)

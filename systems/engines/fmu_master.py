@@ -168,6 +168,12 @@ class _Arrays:
 
 
 def run_fmu_compiled(system, fmu_dir, csv_path=None, progress=False, stop=None, chunk_steps=20_000):
+    # SIGINT/SIGTERM wait for the end of a chunk, and a second one cannot cut the FMUs' cleanup short
+    with _deferred_interrupts() as interrupted:
+        return _run(system, fmu_dir, csv_path, progress, stop, chunk_steps, interrupted)
+
+
+def _run(system, fmu_dir, csv_path, progress, stop, chunk_steps, interrupted):
     stop = system.stop if stop is None else stop
     h = system.step
     every = max(1, int(round((system.output_interval or h) / h)))
@@ -190,24 +196,23 @@ def run_fmu_compiled(system, fmu_dir, csv_path=None, progress=False, stop=None, 
             bar = tqdm(total=n_steps, unit="step", desc=system.name, mininterval=0.5)
         err = (_I * 4)()
         try:
-            with _deferred_interrupts() as interrupted:
-                n = 0
-                while n <= n_steps:
-                    n1 = min(n + chunk_steps, n_steps + 1)
-                    rec = np.empty(((n1 - 1 - n) // every + 1, len(system.record)))
-                    n_end = lib.run_chunk(ctypes.byref(plan.plan), n, n1, n_steps, h, every,
-                                          rec.ctypes.data_as(_P(_D)), err)
-                    # rows of [n, n_end); a failed doStep at n_end comes after row n_end was recorded,
-                    # as in the Python master, whose observers read before the FMUs step
-                    last = n_end if (n_end < n1 and err[0] == E_STEP) else n_end - 1
-                    rows.add(rec[:(last - n) // every + 1 if last >= n else 0], n, every, h)
-                    if n_end < n1:
-                        raise plan.failure(tuple(err), n_end * h, samples)
-                    if bar is not None:
-                        bar.update(min(n_end, n_steps) - min(n, n_steps))
-                    n = n_end
-                    if interrupted["signal"] is not None:
-                        raise KeyboardInterrupt
+            n = 0
+            while n <= n_steps:
+                n1 = min(n + chunk_steps, n_steps + 1)
+                rec = np.empty(((n1 - 1 - n) // every + 1, len(system.record)))
+                n_end = lib.run_chunk(ctypes.byref(plan.plan), n, n1, n_steps, h, every,
+                                      rec.ctypes.data_as(_P(_D)), err)
+                # rows of [n, n_end); a failed doStep at n_end comes after row n_end was recorded,
+                # as in the Python master, whose observers read before the FMUs step
+                last = n_end if (n_end < n1 and err[0] == E_STEP) else n_end - 1
+                rows.add(rec[:(last - n) // every + 1 if last >= n else 0], n, every, h)
+                if n_end < n1:
+                    raise plan.failure(tuple(err), n_end * h, samples)
+                if bar is not None:
+                    bar.update(min(n_end, n_steps) - min(n, n_steps))
+                n = n_end
+                if interrupted["signal"] is not None:
+                    raise KeyboardInterrupt
         except KeyboardInterrupt:
             rows.close()
             plan.bond_energies()
@@ -215,7 +220,8 @@ def run_fmu_compiled(system, fmu_dir, csv_path=None, progress=False, stop=None, 
         except StepFailed as e:
             rows.close()
             plan.bond_energies()
-            where = f"; results up to t = {rows.last_t:.6g} s are in {csv_path}" if (csv_path and rows.last_t is not None) else ""
+            where = (f"; results up to t = {rows.last_t:.6g} s are in {csv_path}"
+                     if (csv_path and rows.last_t is not None) else "")
             raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", rows.results(_meta(plan, h)),
                             csv_path, e) from None
     finally:

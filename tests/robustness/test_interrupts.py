@@ -1,0 +1,50 @@
+"""SIGINT and SIGTERM during a run, for every engine that loops in chunks or steps (compiled,
+fmu (the C master), fmpy): exit 130, the rows up to the interruption readable in results.csv,
+error.txt and metrics.json beside them, the message says where, and the temp dir is left empty
+(the FMUs' unpacked folders removed), also after a second signal during the cleanup."""
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import PAIR
+
+
+def _rows(path):
+    try:
+        return path.read_text().count("\n") - 1
+    except FileNotFoundError:
+        return 0
+
+
+@pytest.mark.parametrize("engine, signals", [
+    ("compiled", [signal.SIGINT]), ("compiled", [signal.SIGTERM]), ("fmu", [signal.SIGTERM]),
+    ("fmu", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGTERM])])
+def test_interrupt_keeps_the_rows(tmp_path, child_env, fmu_dir, engine, signals):
+    (tmp_path / "pair.toml").write_text(PAIR.replace("stop = 0.01", "stop = 1000.0"))
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "systems", "--system", "pair.toml", "--engine", engine, "--out",
+                             str(out), "--fmus", str(fmu_dir), "--no-progress", "--no-plots"], cwd=tmp_path,
+                            env=child_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while _rows(out / "results.csv") < 3 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.communicate()
+    for s in signals:
+        proc.send_signal(s)
+        time.sleep(0.02)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert f"the results up to the interruption" in err and str(out) in err and "Traceback" not in err, err
+    data = np.loadtxt(out / "results.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert len(data) >= 2 and np.isfinite(data).all() and np.all(np.diff(data[:, 0]) > 0)
+    assert (out / "error.txt").read_text().startswith("interrupted at t = ")
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["stop_s"] == pytest.approx(data[-1, 0]) and metrics["stop_s"] < 1000.0
+    assert list((tmp_path / "tmp").iterdir()) == []  # no unpacked FMU left behind
