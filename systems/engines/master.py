@@ -94,6 +94,9 @@ class Master:
                 values = src.get_reals(vrs)
             except FmuError as e:
                 raise StepFailed(src.name, "/".join(names), t, str(e)) from None
+            for i, v in enumerate(values):  # as propagate: no NaN or inf reaches another FMU
+                if not math.isfinite(v):
+                    raise StepFailed(src.name, names[i], t, f"output is {v}")
             got.append(values)
         for (src, vrs, names, targets), values in zip(self.plan, got):
             for dst, dvrs, positions in targets:

@@ -15,6 +15,7 @@ Other tools ignore that annotation; libcosim and fmpy.ssp read the rest.
 from __future__ import annotations
 
 import json
+import stat
 import zipfile
 from pathlib import Path
 
@@ -112,22 +113,107 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
     return path
 
 
+# An archive is unpacked only within these bounds: a few FMUs of a few MB each are what a system
+# holds; a zip bomb (2.3 MB that writes 2 GiB) or an archive of a million entries is refused.
+MAX_MEMBERS = 1000
+MAX_BYTES = 1 << 30       # everything unpacked
+MAX_SSD_BYTES = 64 << 20  # SystemStructure.ssd alone, read into memory
+
+
+class SspError(ValueError):
+    """An archive that is refused: named with the archive and the member or component."""
+
+
+def _archive(path) -> zipfile.ZipFile:
+    path = Path(path)
+    if not path.is_file():  # a device (/dev/zero) or a FIFO would hang inside zipfile
+        raise SspError(f"{str(path)!r} " + ("is not a regular file" if path.exists() else "does not exist"))
+    try:
+        z = zipfile.ZipFile(path)
+    except zipfile.BadZipFile as e:
+        raise SspError(f"{str(path)!r} is not an SSP archive (zip): {e}") from None
+    infos = z.infolist()
+    if len(infos) > MAX_MEMBERS:
+        z.close()
+        raise SspError(f"{path}: {len(infos)} members, more than the {MAX_MEMBERS} an archive may hold")
+    for i in infos:
+        mode = i.external_attr >> 16
+        parts = Path(i.filename).parts
+        why = ("an absolute path" if i.filename.startswith(("/", "\\")) or Path(i.filename).is_absolute()
+               else "a path with '..'" if ".." in parts or "\\" in i.filename
+               else "not a regular file" if stat.S_IFMT(mode) not in (0, stat.S_IFREG, stat.S_IFDIR) else None)
+        if why:
+            z.close()
+            raise SspError(f"{path}: member {i.filename!r} is {why}")
+    return z
+
+
+def _ssd(z: zipfile.ZipFile, path) -> bytes:
+    try:
+        info = z.getinfo("SystemStructure.ssd")
+    except KeyError:
+        raise SspError(f"{path}: no SystemStructure.ssd") from None
+    if info.file_size > MAX_SSD_BYTES:
+        raise SspError(f"{path}: SystemStructure.ssd is {info.file_size} bytes, more than {MAX_SSD_BYTES}")
+    with z.open(info) as f:
+        data = f.read(MAX_SSD_BYTES + 1)
+    if len(data) > MAX_SSD_BYTES:  # the header's size can lie
+        raise SspError(f"{path}: SystemStructure.ssd is larger than {MAX_SSD_BYTES} bytes")
+    return data
+
+
+def _unpack(z: zipfile.ZipFile, path, unpack_dir: Path):
+    """Every member below unpack_dir, counting the bytes actually written (not the headers')."""
+    total = 0
+    root = unpack_dir.resolve()
+    for info in z.infolist():
+        target = (unpack_dir / info.filename).resolve()
+        if target != root and root not in target.parents:
+            raise SspError(f"{path}: member {info.filename!r} would be unpacked outside {str(unpack_dir)!r}")
+        if info.is_dir():
+            target.mkdir(parents=True, exist_ok=True)
+            continue
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with z.open(info) as src, open(target, "wb") as dst:
+            while chunk := src.read(1 << 20):
+                total += len(chunk)
+                if total > MAX_BYTES:
+                    raise SspError(f"{path}: unpacks to more than {MAX_BYTES} bytes")
+                dst.write(chunk)
+
+
 def validate_ssp(path):
     """Validate SystemStructure.ssd against the SSP 1.0 schema (the XSDs that ship with fmpy)."""
     from fmpy.ssp.ssd import validate_tree
 
-    with zipfile.ZipFile(path) as z:
-        root = etree.fromstring(z.read("SystemStructure.ssd"))
+    with _archive(path) as z:
+        root = etree.fromstring(_ssd(z, path))
     validate_tree(root, "SystemStructureDescription.xsd")  # raises with the schema's messages
 
 
+def _source(path, unpack_dir: Path, name, source) -> Path:
+    """A component's FMU: a file of the archive, never a path outside it."""
+    if not source:
+        raise SspError(f"{path}: component {name!r} has no source")
+    if "://" in source or source.startswith(("/", "\\")) or Path(source).is_absolute():
+        raise SspError(f"{path}: component {name!r}: source {source!r} is outside the archive (absolute)")
+    src = (unpack_dir / source).resolve()
+    if unpack_dir.resolve() not in src.parents:
+        raise SspError(f"{path}: component {name!r}: source {source!r} is outside the archive")
+    if not src.is_file():
+        raise SspError(f"{path}: component {name!r}: source {source!r} is not a file of the archive")
+    return src
+
+
 def import_ssp(path, unpack_dir) -> System:
-    """An SSP archive as a System; its FMUs are unpacked into unpack_dir and used from there."""
+    """An SSP archive as a System; its FMUs are unpacked into unpack_dir and used from there.
+    Refused (SspError): a non-regular file, too many members or bytes, a member or a component
+    source outside the archive, two components of one name."""
     path, unpack_dir = Path(path), Path(unpack_dir)
     validate_ssp(path)
     unpack_dir.mkdir(parents=True, exist_ok=True)
-    with zipfile.ZipFile(path) as z:
-        z.extractall(unpack_dir)
+    with _archive(path) as z:
+        _unpack(z, path, unpack_dir)
     root = etree.parse(str(unpack_dir / "SystemStructure.ssd")).getroot()
     meta = {}
     for a in root.findall("ssd:Annotations/ssc:Annotation", NS):
@@ -137,7 +223,9 @@ def import_ssp(path, unpack_dir) -> System:
     blocks = {}
     for comp in sysel.findall("ssd:Elements/ssd:Component", NS):
         name = comp.get("name")
-        src = unpack_dir / comp.get("source")
+        if name in blocks:
+            raise SspError(f"{path}: two components named {name!r}")
+        src = _source(path, unpack_dir, name, comp.get("source"))
         swapped = meta.get("swapped", {}).get(name)
         btype = meta.get("types", {}).get(name) or read(src).model_name
         inverse = {v: k for k, v in (swapped or {}).get("map", {}).items()}
