@@ -184,8 +184,7 @@ def _run_engine(engine, system, args, out):
     if engine == "libcosim":
         from .engines.libcosim import run_libcosim
 
-        results = run_libcosim(system, args.fmus)
-        results.write(out / "results.csv")
+        results = run_libcosim(system, args.fmus, csv_path=out / "results.csv")
     elif engine == "compiled":
         from .engines.compiled import run_compiled
 

@@ -1,5 +1,5 @@
 """SIGINT and SIGTERM during a run, for every engine that loops in chunks or steps (compiled,
-fmu (the C master), fmpy): exit 130, the rows up to the interruption readable in results.csv,
+fmu (the C master), fmpy, libcosim in its child process): exit 130, the rows up to the interruption readable in results.csv,
 error.txt and metrics.json beside them, the message says where, and the temp dir is left empty
 (the FMUs' unpacked folders removed), also after a second signal during the cleanup."""
 from __future__ import annotations
@@ -25,7 +25,8 @@ def _rows(path):
 
 @pytest.mark.parametrize("engine, signals", [
     ("compiled", [signal.SIGINT]), ("compiled", [signal.SIGTERM]), ("fmu", [signal.SIGTERM]),
-    ("fmu", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGTERM])])
+    ("fmu", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGTERM]),
+    ("libcosim", [signal.SIGINT])])
 def test_interrupt_keeps_the_rows(tmp_path, child_env, fmu_dir, engine, signals):
     (tmp_path / "pair.toml").write_text(PAIR.replace("stop = 0.01", "stop = 1000.0"))
     out = tmp_path / "run"
