@@ -4,8 +4,10 @@
     run antibacklash | powersplit ...
     run --system my_system.toml          a system written (or edited) as TOML
 
---set NAME=VALUE sets a topology parameter (listed by --list); --set
-BLOCK.PARAM=VALUE sets a block parameter directly.  The run folder gets
+--set NAME=VALUE sets a topology parameter (listed by --list, in SI and in the paper's units);
+--set BLOCK.PARAM=VALUE sets a block parameter directly.  A value may carry a unit, converted to the
+parameter's SI unit (pint): --set k1="0.1 N*m/deg", --set speed_rpm="50 rps", --set backlash="80 um";
+a unit of the wrong dimension is an error that names the parameter.  The run folder gets
 system.toml (what ran, re-runnable with --system), results.csv (with units),
 metrics.json, PNG plots, and on failure error.txt beside the results
 recorded up to the failure.
@@ -21,6 +23,7 @@ from pathlib import Path
 
 from . import guard, runfolder, topologies
 from .analysis.provenance import provenance
+from .analysis.meshes import impact_summary
 from .analysis.resolution import resolution
 from .engines.cosim import RunFailed, run_cosim
 from .guard import BadInput
@@ -37,6 +40,35 @@ def _value(text):
         except ValueError:
             pass
     return text
+
+
+def _quantity(value, unit, name):
+    """A --set value with a unit ("0.1 N*m/deg") in the parameter's own unit; others as given."""
+    from .units import UnitError, convert
+
+    try:
+        return convert(value, unit, f"--set {name}")
+    except UnitError as e:
+        raise BadInput(str(e)) from None
+
+
+def _block_unit(system, block, param):
+    from components.catalog import SPECS
+
+    try:
+        return SPECS[system.blocks[block].type].var(param).unit
+    except KeyError:
+        return ""  # a foreign FMU's parameter, or none: the block's own check says so
+
+
+def list_parameters(mod):
+    """run --list: each topology parameter in SI, in the paper's unit beside it, and its source."""
+    from .units import display
+
+    paper = getattr(mod, "PAPER_UNITS", {})
+    print(f"{'name':18s} {'value (SI)':>14} {'unit':10s} {'in the paper':>18}  source")
+    for k, (v, unit, src) in mod.DEFAULTS.items():
+        print(f"{k:18s} {v!r:>14} {unit:10s} {display(v, unit, paper.get(k)):>18}  {src}")
 
 
 def ensure_fmus(fmu_dir: Path, system: System):
@@ -57,6 +89,7 @@ def make_system(name, sets, stop=None):
         key, val = item.split("=", 1)
         (block_over if "." in key else top_over)[key.strip()] = _value(val.strip())
     mod = topologies.get(name)
+    top_over = {k: _quantity(v, mod.DEFAULTS[k][1] if k in mod.DEFAULTS else "", k) for k, v in top_over.items()}
     try:
         system = mod.build(**top_over)
     except (KeyError, ValueError, TypeError) as e:  # the topology names the parameter and what it takes
@@ -65,39 +98,33 @@ def make_system(name, sets, stop=None):
         block, param = key.split(".", 1)
         if block not in system.blocks:
             raise BadInput(f"--set {key}: no block {block!r}; blocks: {', '.join(system.blocks)}")
-        system.blocks[block].params[param] = val
+        system.blocks[block].params[param] = _quantity(val, _block_unit(system, block, param), key)
     if stop is not None:
         system.stop = stop
-    return system
+    from .tables import resolve_tables
+
+    try:
+        return resolve_tables(system)  # --set engine.table=@trace.csv: the file's table, in SI
+    except (OSError, ValueError) as e:
+        raise BadInput(str(e)) from None
 
 
-def backlash(system, names) -> list:
-    """The distinct total backlashes b of the GearMesh blocks among the plotted outputs."""
-    blocks = {n.split(".", 1)[0] for n in names}
-    return sorted({system.param(b, "b") for b in blocks if system.blocks[b].type == "GearMesh"})
-
-
-def write_outputs(results, system, out: Path, plots=True):
+def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
     out.mkdir(parents=True, exist_ok=True)
     summary = {"system": system.name, "stop_s": float(results.time[-1]) if len(results.time) else 0.0}
+    results.write_parquet(out / "results.parquet")  # beside the CSV: the same columns, read back fast
     if system.kind:
         mod = topologies.get(system.kind)
         summary["metrics"] = mod.metrics(results, system)
         if plots and len(results.time) > 8:
-            from .analysis import plots as pl
+            from .analysis.plots import make_plots
 
-            spec = getattr(mod, "PLOTS", {})
-            pl.time_histories(results, spec.get("time", results.names[:6]), out / "time_histories.png", system.name)
-            if spec.get("dte"):
-                pl.dte(results, spec["dte"], out / "dte.png", backlash=backlash(system, spec["dte"]))
-            if spec.get("phase"):
-                pl.phase(results, *spec["phase"], out / "phase.png", backlash=backlash(system, spec["phase"][:1]))
-            if spec.get("spectrum"):
-                pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
+            make_plots(results, system, out, plot_window, getattr(mod, "PLOTS", {}), getattr(mod, "derived", None))
     summary["engine"] = results.meta.get("engine")
     summary["energy_residuals"] = results.meta.get("bonds", [])
     window = steady(results, system) if system.kind else results
     summary["resolution"] = resolution(window, system, summary["energy_residuals"])
+    summary["impacts"] = impact_summary(window, system)
     summary["provenance"] = provenance(results, system, (window.time[0], window.time[-1], len(window.time))
                                        if len(window.time) else (0.0, 0.0, 0))
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
@@ -116,6 +143,9 @@ def print_summary(summary, out):
         print(f"  {'largest bond energy residual':32s} {worst['relative']:.3g} ({worst['bond']})")
     for name, m in summary.get("resolution", {}).get("meshes", {}).items():
         print(f"  {'contacts ' + name + ' (short)':32s} {m['contacts']:.0f} ({m['short_contacts']:.0f})")
+    for name, m in summary.get("impacts", {}).items():
+        print(f"  {'impacts/s ' + name + ' drive, back':32s} {m['drive_impacts_per_s']:.3g}, {m['back_impacts_per_s']:.3g}"
+              f"  (max {1e3 * max(m['drive_v_impact_max_m_s'], m['back_v_impact_max_m_s']):.3g} mm/s)")
     for w in summary.get("resolution", {}).get("warnings", []):
         print(f"warning: {w}")
 
@@ -129,6 +159,8 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, help="run folder (default runs/<system>-<time>, or under $BACKLASH_RUNS)")
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus", help="folder of the built FMUs")
     ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--plot-window", choices=("steady", "all"), default="steady",
+                    help="plot the metrics' window (default) or the whole run with the window shaded")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--list", action="store_true", help="list the topology's parameters and exit")
     ap.add_argument("--export-ssp", type=Path, metavar="FILE.ssp", help="also write the system as an SSP 1.0 archive")
@@ -211,9 +243,7 @@ def _keep(kept, system, out, why):
 
 def _main(args):
     if args.list:
-        mod = topologies.get(args.topology)
-        for k, (v, unit, src) in mod.DEFAULTS.items():
-            print(f"{k:18s} {v!r:>14} {unit:10s} {src}")
+        list_parameters(topologies.get(args.topology))
         return 0
     system = _load(args)
     engine = args.engine
@@ -270,7 +300,7 @@ def _main(args):
         _keep(None, system, out, why)
         print(f"error: {why}; see {out / 'error.txt'}", file=sys.stderr)
         return guard.EXIT_FAILED
-    summary = write_outputs(results, system, out, plots=not args.no_plots)
+    summary = write_outputs(results, system, out, plots=not args.no_plots, plot_window=args.plot_window)
     print_summary(summary, out)
     return 0
 

@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 # what a run writes; --force removes exactly these from a folder it reuses, nothing else
-RESULT_FILES = ("system.toml", "results.csv", "results.npy", "metrics.json", "error.txt")
+RESULT_FILES = ("system.toml", "results.csv", "results.npy", "results.parquet", "metrics.json", "error.txt")
 
 
 class FolderError(ValueError):

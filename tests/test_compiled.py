@@ -146,7 +146,7 @@ def test_the_cli_keeps_an_interrupted_run(tmp_path):
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
-    assert (out / "error.txt").read_text().strip() == "interrupted"
+    assert (out / "error.txt").read_text().startswith("interrupted at t = ")  # where it stopped
     rows = Results.read(csv)
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["stop_s"] == rows.time[-1] < 5000 and metrics["engine"] == "compiled"

@@ -60,15 +60,25 @@ DEFAULTS = {
     "T2": (200 * NMM, "N.m", "seed 000 Fig. 11: load torque 200 N.mm on g2"),
     "speed_rpm": (2000.0, "rpm", "seed 000 §5.3: 2000 rpm"),
     "reverse": (0, "1", "0 positive rotation, 1 reversal (seed 000 §4.3)"),
-    "step": (1e-6, "s", "chosen: mesh modes near 20 kHz with these small gears need omega*h < 0.2"),
+    "step": (1e-6, "s", "chosen: mesh modes near 20 kHz with these small gears need omega*h < 0.2; "
+                        "docs/convergence.md: trajectory error against the step, rattling on both flanks"),
     "stop": (0.05, "s", "chosen: 33 mesh periods at 2000 rpm"),
     "output_interval": (1e-5, "s", "seed 000 uses a 1e-5 s step"),
     "t_settle": (0.01, "s", "metrics use t >= t_settle"),
 }
 
+
+# the units the papers quote these parameters in (run --list shows them beside SI; --set takes any unit)
+PAPER_UNITS = {
+    "m": "mm", "alpha": "deg", "backlash": "um", "ktor": "N*mm/rad", "Tpre": "N*mm", "T1": "N*mm",
+    "T2": "N*mm", "k_s": "N/um", "k_d": "N/um", "step": "us", "stop": "ms", "output_interval": "us",
+    "t_settle": "ms",
+}
+
 RECORD = ["g1.w", "g2.w", "g3.w", "g1.a", "mesh12.x", "mesh12.F", "mesh12.x_dot", "mesh13.x", "mesh13.F",
           "mesh13.x_dot", "spring.tau", "spring.x_tor", "mesh12.k_mesh", "mesh13.k_mesh",
-          "mesh12.impacts", "mesh12.short_contacts", "mesh13.impacts", "mesh13.short_contacts"]
+          "mesh12.impacts", "mesh12.short_contacts", "mesh13.impacts", "mesh13.short_contacts", "mesh12.state",
+          "mesh13.state"]
 
 PLOTS = {
     "time": ["g1.w", "g2.w", "mesh12.F", "mesh13.F", "spring.tau", "spring.x_tor"],
@@ -76,6 +86,7 @@ PLOTS = {
     "phase": ("mesh12.x", "mesh12.x_dot"),
     "spectrum": ["mesh12.x", "mesh13.x", "g1.a"],
     "fmax": 20000.0,
+    "order_speed": "g1.w",  # orders of the pinion: the mesh order is z1
 }
 
 

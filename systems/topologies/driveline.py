@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from components.mesh.geometry import transverse_pressure_angle
 from components.mesh.stiffness import SEED004_TABLE1
 from components.units import DEG
@@ -33,7 +35,7 @@ DEFAULTS = {
     "J_flywheel": (0.1, "kg.m2", "seed 004 §5.3: a passenger-car flywheel is about 0.1 kg m2"),
     "J_hub": (0.005, "kg.m2", "seed 004 §5.3: lower end of its hub sweep 0.005..0.5 (chosen)"),
     "J_shaft": (2e-3, "kg.m2", "chosen: primary shaft with its gear"),
-    "k_in": (1.29e4, "N.m/rad", "chosen so the hub/shaft mode is 478 Hz, mode 3 of seed 004 Table 2"),
+    "k_in": (1.29e4, "N.m/rad", "meant to put the hub/shaft mode at 478 Hz (seed 004 Table 2, mode 3); it gives 447.5 Hz in the gear-5 model and 404.9 Hz in the detailed one (docs/modes.md), 1.48e4 would give 478 Hz; left for the seed 004 report to settle, since it moves every driveline reference"),
     "k1": (0.1 / DEG, "N.m/rad", "seed 004 §5.1: commercial idle-stage stiffness 0.1 N.m/deg"),
     "k2": (10.0 / DEG, "N.m/rad", "chosen 10 N.m/deg: gives the 4.16 deg operating point of Fig. 7"),
     "theta12": (4.0 * DEG, "rad", "chosen 4 deg: inside the paper's sweep 1..4.2 deg, near Fig. 7's point"),
@@ -50,18 +52,40 @@ DEFAULTS = {
     "C_a": (-20.0, "1", "Cai shape coefficient (not in the seed; docs/components.md)"),
     "centre_distance": (0.075, "m", "chosen: 75 mm passenger-car gearbox; sets the base radii with r_p/r_c"),
     "alpha_n": (20.0 * DEG, "rad", "assumed normal pressure angle"),
+    "width_scale": (1.0, "1", "seed 004 Fig. 10b: face width over Table 1's (1, 0.9, 0.8, 0.7); k_p scales with it "
+                              "(seed 004 §2.3: k_p is proportional to w), eps_beta too (chosen: Maitra's eps_beta = "
+                              "w sin(beta)/(pi m_n)); 1 uses the Table 1 pair as it is"),
+    "helix_shift": (0.0, "rad", "seed 004 Fig. 10a: helix angle minus Table 1's (+2 deg, -3 deg); chosen: normal module, "
+                                "teeth and the path of contact kept, so X_z = pi m_n cos(alpha_t)/cos(beta), "
+                                "eps_alpha = L/X_z and eps_beta follow; k_p per unit width kept (seed 004 Fig. 3a: "
+                                "the helix barely moves the mean stiffness; Cai's k_p(beta) is not in the seed)"),
     "step": (5e-6, "s", "communication step: the mesh's contacts last ~100 us; at 1e-5 s 27 % of them last fewer "
                         "than the 10 steps that keep a rebound's restitution within 0.5 %, at 5e-6 s none "
-                        "(closing note of issue #9/#10; the run warns when it is under-resolved)"),
+                        "(closing note of issue #9/#10; the run warns when it is under-resolved); "
+                        "docs/convergence.md: RI's long-window statistics at 5e-6 s lie inside those of "
+                        "steps down to 1e-7 s"),
     "stop": (2.0, "s", "seed 004 §5.1 reads the operating point after 2 s"),
     "output_interval": (1e-4, "s", "seed 004 §4: 0.1 ms sampling"),
-    "t_settle": (1.0, "s", "metrics use t >= t_settle"),
+    "t_settle": (1.0, "s", "metrics use t >= t_settle (seed 004's 1-2 s window; the rattle is chaotic and "
+                           "intermittent, so this window pins RI to tens of per cent only: docs/convergence.md "
+                           "gives the window for +-5 %)"),
+}
+
+
+# the units the papers quote these parameters in (run --list shows them beside SI; --set takes any unit)
+PAPER_UNITS = {
+    "k1": "N*m/deg", "k2": "N*m/deg", "theta12": "deg", "alpha_n": "deg", "backlash": "mm",
+    "centre_distance": "mm",
 }
 
 RECORD = ["flywheel.w", "flywheel.a", "hub.w", "shaft.w", "shaft.a", "gear.w", "gear.a", "clutch.phi_rel",
           "clutch.tau", "clutch.H", "clutch.E_diss", "mesh.x", "mesh.x_dot", "mesh.F", "mesh.k_mesh",
           "engine.tau", "shaft.phi", "gear.phi",
-          "mesh.impacts", "mesh.short_contacts"]
+          "mesh.impacts", "mesh.short_contacts", "mesh.state"]
+
+# the compiled engine keeps these signals' mean square over every step (metrics: RI from every step)
+EVERY_STEP = ["gear.a", "flywheel.a"]
+PAPER_SAMPLING = 1e-4  # s, seed 004 §4: the 0.1 ms sampling its RI is read at
 
 
 def geometry(gear, centre_distance, alpha_n):
@@ -74,6 +98,30 @@ def geometry(gear, centre_distance, alpha_n):
     z_p = max(3, round(2 * math.pi * rb_p / X_z))
     z_c = max(3, round(z_p / ratio))
     return {"rb_p": rb_p, "rb_c": rb_c, "z_p": z_p, "z_c": z_c, "J_gear": J_gear, "alpha_t": alpha_t}
+
+
+def modified_pair(gear, width_scale, helix_shift, C_a, alpha_n=20.0 * DEG):
+    """Cai parameters (eps_alpha, eps, k_p) of a Table 1 pair with its face width scaled and its helix
+    angle shifted (seed 004 §5.2, Fig. 10), as DEFAULTS' width_scale and helix_shift describe.
+    The unmodified pair's k_p is its calibration to Table 1's mean stiffness; the modified pair's
+    mean stiffness then follows from eq. (5)-(7) (k_mean = k_p * integral of eq. 5 over X_z)."""
+    from components.mesh.geometry import axial_contact_ratio
+    from components.mesh.stiffness import cai_integral, seed004_pair
+
+    pair = seed004_pair(gear)
+    beta, X_z, eps_a0 = pair["beta"], pair["X_z"], pair["eps_alpha"]
+    k_p0 = pair["k_mean"] / cai_integral(pair["eps"], eps_a0, C_a)
+    m_n = X_z * math.cos(beta) / (math.pi * math.cos(transverse_pressure_angle(alpha_n, beta)))
+    beta2 = beta + helix_shift
+    if not 0.0 < beta2 < 45.0 * DEG:
+        raise ValueError(f"driveline: helix_shift = {helix_shift!r} rad puts gear {gear}'s helix angle at "
+                         f"{beta2 / DEG:.2f} deg; allowed (0, 45) deg")
+    X_z2 = math.pi * m_n * math.cos(transverse_pressure_angle(alpha_n, beta2)) / math.cos(beta2)
+    eps_alpha = eps_a0 * X_z / X_z2
+    eps = eps_alpha + axial_contact_ratio(pair["width"] * width_scale, beta2, X_z2, alpha_n)
+    k_p = k_p0 * width_scale
+    return {"eps_alpha": eps_alpha, "eps": eps, "k_p": k_p, "k_mean": k_p * cai_integral(eps, eps_alpha, C_a),
+            "beta": beta2, "X_z": X_z2}
 
 
 def build(**overrides) -> System:
@@ -98,6 +146,11 @@ def build(**overrides) -> System:
         "gear": {"type": "Inertia", "params": {"J": g["J_gear"]}},
         "drag_gear": {"type": "Load", "params": {"d_load": p["c_g"]}},
     }
+    if p["width_scale"] != 1.0 or p["helix_shift"] != 0.0:
+        if p["width_scale"] <= 0.0:
+            raise ValueError(f"driveline: width_scale = {p['width_scale']!r}; allowed > 0")
+        mod = modified_pair(int(p["gear"]), p["width_scale"], p["helix_shift"], p["C_a"])
+        blocks["mesh"]["params"].update(cai_pair=0, eps_alpha=mod["eps_alpha"], eps=mod["eps"], k_p=mod["k_p"])
     connections = [
         "engine.tau -> flywheel.tau_a",
         "flywheel.phi -> clutch.phi_a", "flywheel.w -> clutch.w_a",
@@ -113,7 +166,9 @@ def build(**overrides) -> System:
     ]
     return System("driveline", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="driveline",
-                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"]})
+                  # orders of the engine's crankshaft: f_engine is the 2nd order of a four-cylinder engine
+                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"], "f_ref": 0.5 * p["f_engine"],
+                        "every_step": list(EVERY_STEP)})
 
 
 def metrics(results, system) -> dict:
@@ -122,10 +177,13 @@ def metrics(results, system) -> dict:
     r = steady(results, system)
     b = system.param("mesh", "b")
     x = r["mesh.x"]
+    fa = r["flywheel.a"]
+    theta12 = system.param("clutch", "theta12")
     return {
         "RI": rattle_index(r["gear.a"], r["flywheel.a"]),
         # batch means over 10 equal parts of the window (0.1 s each by default: 2.5 engine periods)
         "RI_ci95": list(rattle_index_interval(r["gear.a"], r["flywheel.a"])[:2]),
+        **rattle_sources(results, r, system),
         "rms_gear_a_rad_s2": rms(r["gear.a"]),
         "rms_flywheel_a_rad_s2": rms(r["flywheel.a"]),
         # seed 004's Delta-theta = phi_a - phi_b (flywheel ahead of the hub in drive) = -phi_rel
@@ -135,7 +193,68 @@ def metrics(results, system) -> dict:
         "fraction_separated": float(((x > -b / 2) & (x < b / 2)).mean()),
         "fraction_back_flank": float((x <= -b / 2).mean()),
         "shaft_speed_mean_rad_s": float(r["shaft.w"].mean()),
+        # eq. (8) with both accelerations taken about their means over the window.  Without drag
+        # (seed 004's undamped model of Fig. 6, 10, 11) the driveline speeds up at T_mean/J_total,
+        # 18.7 rad/s2 here, which then outweighs the flywheel's 25 Hz part (3.5 rad/s2 rms) in the
+        # printed RI; the seed does not say which it took (docs/studies/seed004.md)
+        "RI_ac": rattle_index(r["gear.a"] - r["gear.a"].mean(), fa - fa.mean()),
+        "RI_ac_ci95": list(rattle_index_interval(r["gear.a"] - r["gear.a"].mean(), fa - fa.mean())[:2]),
+        "gear_a_peak_rad_s2": float(abs(r["gear.a"]).max()),
+        "clutch_fraction_drive": float((-r["clutch.phi_rel"] > theta12).mean()),
+        "clutch_fraction_idle": float((abs(r["clutch.phi_rel"]) <= theta12).mean()),
+        "impacts_per_s": float((r["mesh.impacts"][-1] - r["mesh.impacts"][0]) / max(r.time[-1] - r.time[0], 1e-12)),
+        **clutch_history(results, system),
     }
+
+
+def rattle_sources(results, r, system) -> dict:
+    """RI from the recorded samples at the paper's 0.1 ms and from every step of the run, each
+    with its batch-means interval and the sampling it was made from (issue #10 item 3).  The
+    acceleration peaks of an impact last a few tens of us, so a 0.1 ms sampling sees each impact
+    at a random phase: its RI scatters about the every-step one (docs/convergence.md)."""
+    from ..analysis.metrics import every_step_ms, ms_ratio_interval, on_grid
+
+    out = {}
+    grid = on_grid(r.time, PAPER_SAMPLING)
+    if grid is not None and grid.sum() >= 20:
+        g, f = r["gear.a"][grid], r["flywheel.a"][grid]
+        lo, hi, _ = ms_ratio_interval(g * g, f * f)
+        out["RI_0.1ms"] = float(np.sqrt(np.mean(g * g) / np.mean(f * f)))
+        out["RI_0.1ms_ci95"] = [lo, hi]
+        out["RI_0.1ms_sampling_s"] = PAPER_SAMPLING
+    else:
+        out["RI_0.1ms"], out["RI_0.1ms_ci95"], out["RI_0.1ms_sampling_s"] = None, None, None
+    t0 = float(r.time[0]) if len(r.time) else 0.0
+    g2, f2 = every_step_ms(results, "gear.a", t0), every_step_ms(results, "flywheel.a", t0)
+    if g2 is None or f2 is None:
+        if len(r.time) > 1 and abs((r.time[1] - r.time[0]) - system.step) < 1e-9 * system.step:
+            g2, f2 = r["gear.a"] ** 2, r["flywheel.a"] ** 2  # recorded at every step
+    if g2 is not None and f2 is not None and len(g2) >= 20:
+        lo, hi, _ = ms_ratio_interval(g2, f2)
+        out["RI_every_step"] = float(np.sqrt(np.mean(g2) / np.mean(f2)))
+        out["RI_every_step_ci95"] = [lo, hi]
+        out["RI_every_step_sampling_s"] = system.step
+    else:  # the FMU engines keep the recorded samples only
+        out["RI_every_step"], out["RI_every_step_ci95"], out["RI_every_step_sampling_s"] = None, None, None
+    return out
+
+
+# seed 004 Fig. 7: the clutch's operating point against time, kept as a few samples
+HISTORY_TIMES = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0)
+
+
+def clutch_history(results, system) -> dict:
+    """Mean Delta-theta [deg] over the engine period that ends at each of HISTORY_TIMES up to the
+    run's end: seed 004 Fig. 7 without its 25 Hz ripple."""
+    t = results.time
+    dth = -results["clutch.phi_rel"] / DEG
+    period = 1.0 / system.param("engine", "f1")
+    out = {}
+    for tk in HISTORY_TIMES:
+        sel = (t > tk - period - 1e-12) & (t <= tk + 1e-12)
+        if len(t) and t[-1] >= tk - 1e-9 and sel.any():
+            out[f"clutch_dtheta_t{tk:g}s_deg"] = float(dth[sel].mean())
+    return out
 
 
 PLOTS = {
@@ -144,4 +263,5 @@ PLOTS = {
     "phase": ("mesh.x", "mesh.x_dot"),
     "spectrum": ["gear.a", "flywheel.a", "mesh.F"],
     "fmax": 5000.0,
+    "log_frequency": True,  # the engine orders and the 478 Hz mode sit low; impacts fill every frequency
 }
