@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from components.mesh.geometry import GearPair
+from involute_plane import Pair, pairs_at, two_pair_zones  # noqa: E402  (tests/: the plane construction)
+from scipy.optimize import brentq
 
 # seed 002 Table 1: 41 / 32 teeth, diametral pitch 10.34 1/in, 25 deg, outer diameters 0.105 / 0.085 m
 M = 25.4e-3 / 10.34  # module from the diametral pitch, converted at the edge
@@ -103,29 +105,73 @@ def test_centre_distance_reduction_takes_back_part_of_the_shift():
     assert abs((0.05 - delta) - 0.025) > 0.002  # not the seed's 0.025 T
 
 
-def test_gear_mesh_back_flank_stiffness_follows_the_geometry(load):
-    """GearMesh with the single/double-tooth wave and k_back = 1: on the back flank, the stiffness
-    is k_d exactly where the involute geometry puts two pairs in contact on the back line."""
-    thin = 0.05 * math.pi * M
-    g = pair(thin_a=thin)
-    ra_a, ra_b = 0.105 / 2, 0.085 / 2
+def _gear_angle(P, line, theta):
+    """Gear b's angle at which its flanks meet the pinion's (at theta) on `line`: tooth 0's crossing
+    put on the pinion's first contact point."""
+    target = P.pinion_contacts(theta, line)[0][0]
+    p0, d = P.lines[line]
+
+    def g(beta):
+        c = P.B.crossing(0, beta, -line, p0, d)
+        return math.nan if c is None else c[0] - target
+    grid = np.linspace(-math.pi, math.pi, 721)
+    vals = [g(x) for x in grid]
+    for x0, x1, v0, v1 in zip(grid[:-1], grid[1:], vals[:-1], vals[1:]):
+        if v0 * v1 < 0:
+            return brentq(g, x0, x1, xtol=1e-14)
+    raise AssertionError("gear b never meets the pinion")
+
+
+def test_back_flanks_cut_by_the_tip_circles_in_the_plane():
+    """The back flanks of both gears drawn in the plane (tests/involute_plane.py, unequal thinning
+    0.03 p / 0.07 p): they cross the back line at right angles (it is their line of action), gear b
+    turned into back contact puts its flanks on the very points of the pinion's, and the angle between
+    its drive and back contact is the textbook backlash (thin_a + thin_b) cos(alpha) on the line of
+    action.  The pairs in contact on the back line follow the pinion's angle alone: thinning the gear
+    instead changes nothing there (seed 002 eq. 7's b/p shift is a shift in drive-contact time)."""
+    p = math.pi * M
+    P = Pair(M, 41, 32, ALPHA, 0.105 / 2, 0.085 / 2, thin_a=0.03 * p, thin_b=0.07 * p)
+    theta = P.entry_angle() + 0.3 * 2 * math.pi / 41
+    for line in (+1, -1):
+        pin = P.pinion_contacts(theta, line)
+        assert all(abs(c[2] @ P.lines[line][1]) < 1e-8 for c in pin)  # flank normal along the line
+        gear = P.gear_contacts(_gear_angle(P, line, theta), line)
+        assert sorted(c[0] for c in gear) == pytest.approx(sorted(c[0] for c in pin), abs=1e-10)
+        assert all(abs(c[2] @ P.lines[line][1]) < 1e-8 for c in gear)
+        us = sorted(c[0] for c in pin)
+        assert np.diff(us) == pytest.approx(P.pb, rel=1e-9)  # neighbours one base pitch apart
+    dj = (_gear_angle(P, -1, theta) - _gear_angle(P, +1, theta)) % (2 * math.pi / 32)
+    assert P.B.rb * dj == pytest.approx(0.1 * p * math.cos(ALPHA), rel=1e-9)
+    other = Pair(M, 41, 32, ALPHA, 0.105 / 2, 0.085 / 2, thin_a=0.03 * p, thin_b=0.0)
+    for f in np.linspace(0.01, 0.99, 12):
+        th = P.entry_angle() + f * 2 * math.pi / 41
+        assert len(P.pinion_contacts(th, -1)) == len(other.pinion_contacts(th, -1))
+
+
+def test_gear_mesh_back_flank_stiffness_follows_the_plane_geometry(load):
+    """GearMesh with the single/double-tooth wave and k_back = 1 (pinion thinned 0.03 p, the gear
+    0.07 p: GearMesh is told thin_a and the backlash): on each flank the stiffness is k_d exactly
+    where the plane construction puts two pairs on that line of action, at the same pinion angle
+    (phi_a = 0: a pair enters drive contact at the gear's tip circle)."""
+    p = math.pi * M
+    P = Pair(M, 41, 32, ALPHA, 0.105 / 2, 0.085 / 2, thin_a=0.03 * p, thin_b=0.07 * p)
+    zones = {line: two_pair_zones(P, line) for line in (+1, -1)}
+    u_in, u_out = P.tip_cuts(+1)
+    eps = (u_out - u_in) / P.pb  # the contact ratio of the plane construction
     k_s, k_d = 1.0e8, 2.0e8
-    mesh = load("GearMesh", z_a=41, z_b=32, m=M, alpha=ALPHA, k_model=1, eps_alpha=g.contact_ratio, k_s=k_s,
-                k_d=k_d, b=1e-4, k_back=1, ra_a=ra_a, ra_b=ra_b, thin_a=thin)
-    rb_a, rb_b = g.rb_a, g.rb_b
-    # phi_a = 0 is the instant a pair enters drive contact (s = 0); GearPair's theta = 0 is a drive
-    # flank at the pitch point, (u_P - u_A)/rb_a later
-    theta0 = (g.u_P - g.u_A) / rb_a
+    mesh = load("GearMesh", z_a=41, z_b=32, m=M, alpha=ALPHA, k_model=1, eps_alpha=eps, k_s=k_s, k_d=k_d,
+                b=0.1 * p * math.cos(ALPHA), k_back=1, ra_a=0.105 / 2, ra_b=0.085 / 2, thin_a=0.03 * p)
+    rb_a, rb_b, T = P.A.rb, P.B.rb, 2 * math.pi / 41
     mismatches = 0
+    edges = [x for line in zones for x, _ in zones[line]]
     for f in (np.arange(400) + 0.5) / 400:
-        phi_a = f * g.period
-        for side, x in ((1, 2e-4), (-1, -2e-4)):
-            mesh.set(phi_a=phi_a, phi_b=(rb_a * phi_a - x) / rb_b, w_a=0.0, w_b=0.0)
+        if min(abs((f - x + 0.5) % 1.0 - 0.5) for x in edges) < 1e-6:
+            continue  # on a switch
+        for side, x in ((1, 1e-3), (-1, -1e-3)):
+            mesh.set(phi_a=f * T, phi_b=(rb_a * f * T - x) / rb_b, w_a=0.0, w_b=0.0)
             assert mesh.get("side") == side
-            k = mesh.get("k_mesh")
-            pairs = g.drive_pairs(phi_a - theta0) if side == 1 else g.back_pairs(phi_a - theta0)
-            mismatches += k != (k_d if pairs == 2 else k_s)
-    assert mismatches <= 4  # at most the samples that straddle a switch
+            mismatches += mesh.get("k_mesh") != (k_d if pairs_at(zones[side], f) == 2 else k_s)
+    assert mismatches == 0
 
 
 def test_profile_shift_and_zones():
