@@ -36,30 +36,35 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 WORK = Path(os.environ.get("MUTATION_WORK", "/tmp/backlash-mutation"))
 
-# module -> (file, tests: pytest arguments, fastest and most telling first).  The subsets leave
-# out the slow drop tests of test_gear_mesh.py (10 s each) where faster tests see the same code.
-FAST_MESH = "not johnson_restitution and not hunt_crossley_restitution and not never_pulls"
+# module -> (file, tests: pytest arguments).  The subsets are the tests that check that module's
+# equations against independent values, without the slow drop tests of test_gear_mesh.py (10 s each)
+# where faster tests see the same code: a mutant that only these miss is listed as a survivor.
 MODULES = {
     "contact": ("components/mesh/contact.py", [
-        "tests/test_back_flank_impact.py", "tests/test_mesh_laws.py",
-        "tests/test_gear_mesh.py", "-k", "not johnson_restitution"]),
+        "tests/test_back_flank_impact.py", "tests/test_mesh_laws.py", "tests/test_gear_mesh.py", "-k",
+        "back_flank or lumped or linear_contact or elasto or dead_zone or dissipated or wedg"]),
     "stiffness": ("components/mesh/stiffness.py", [
-        "tests/test_gear_mesh.py", "tests/test_back_side.py", "tests/test_block_values.py", "-k", FAST_MESH]),
+        "tests/test_mesh_kernels.py", "tests/test_gear_mesh.py", "tests/test_back_side.py", "tests/test_block_values.py", "-k",
+        "rectangular or cai_ or fourier or table or back_flank_stiffness or wedged or pairs or breakpoints"]),
     "flanks": ("components/mesh/flanks.py", [
-        "tests/test_block_values.py", "tests/test_back_flank_impact.py", "tests/test_back_side.py",
-        "tests/test_mesh_laws.py", "tests/test_gear_mesh.py", "-k", FAST_MESH]),
+        "tests/test_block_values.py", "tests/test_gear_mesh.py", "tests/test_back_side.py", "tests/test_mesh_laws.py",
+        "-k", "dte_rate or s0 or wedged or dead_zone or transmission_error or dynamic_backlash or counted "
+        "or back_flank_stiffness or harmonic"]),
     "friction": ("components/mesh/friction.py", [
         "tests/test_gear_mesh.py", "tests/test_block_values.py", "-k", "friction"]),
     "geometry": ("components/mesh/geometry.py", [
-        "tests/test_back_side.py", "tests/test_gear_mesh.py", "tests/test_block_values.py", "-k", FAST_MESH]),
+        "tests/test_back_side.py", "tests/test_gear_mesh.py", "-k", "not restitution and not pulls and not dissipated"]),
     "mesh": ("components/mesh/mesh.py", [
         "tests/test_block_values.py", "tests/test_back_flank_impact.py", "tests/test_back_side.py",
-        "tests/test_mesh_laws.py", "tests/test_gear_mesh.py", "-k", FAST_MESH]),
-    "clutch": ("components/clutch.py", ["tests/test_block_values.py", "tests/test_clutch.py"]),
+        "tests/test_mesh_laws.py", "tests/test_gear_mesh.py", "-k", "not johnson_restitution and not hunt_crossley_"
+        "restitution and not never_pulls and not dissipated and not elasto"]),
+    "clutch": ("components/clutch.py", ["tests/test_block_values.py", "tests/test_clutch.py", "-k", "clutch"]),
     "inertia": ("components/inertia.py", ["tests/test_inertia.py", "tests/test_two_inertia_spring.py"]),
     "sources": ("components/sources.py", [
-        "tests/test_block_values.py", "tests/test_antibacklash_and_sources.py", "tests/test_measured_excitation.py"]),
-    "antibacklash": ("components/antibacklash.py", ["tests/test_antibacklash_and_sources.py"]),
+        "tests/test_block_values.py", "tests/test_antibacklash_and_sources.py", "tests/test_measured_excitation.py",
+        "-k", "source or harmonic or measured or excitation"]),
+    "antibacklash": ("components/antibacklash.py", ["tests/test_block_values.py", "tests/test_antibacklash_and_sources.py",
+                                                    "-k", "antibacklash"]),
     "spring_damper": ("components/spring_damper.py", ["tests/test_two_inertia_spring.py"]),
 }
 
