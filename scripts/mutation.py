@@ -164,7 +164,7 @@ def main(argv=None):
     ap.add_argument("modules", nargs="*", metavar="MODULE")
     ap.add_argument("--sample", type=int, default=None, help="mutants per module (seeded); default all")
     ap.add_argument("--jobs", type=int, default=2, choices=(1, 2), help="modules at a time (2 cores: at most 2)")
-    ap.add_argument("--timeout", type=float, default=300.0, help="seconds per mutant's test run (then killed)")
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per mutant's test run (then killed)")
     args = ap.parse_args(argv)
     unknown = [m for m in args.modules if m not in MODULES]
     if unknown:
