@@ -80,15 +80,17 @@ def test_all_fmus_in_one_c_host_process(host, fmu_dir, tmp_path, path_env):
     assert got["Inertia"][w_vr] == pytest.approx(3.0 / 2.0 * 10 * 1e-5, rel=1e-12)
 
 
-def test_fmu_reports_a_missing_interpreter(host, fmu_dir, tmp_path):
-    """An FMU moved to a machine without its Python fails cleanly at fmi2Instantiate, with a message."""
+def test_fmu_finds_a_python_when_the_recorded_one_is_gone(host, fmu_dir, tmp_path):
+    """An FMU moved to a machine without the Python that built it looks for another (issue 13:
+    before, it found a libpython3.11 by its soname and failed on the recorded, absent home)."""
     unzipped = tmp_path / "Inertia"
     with zipfile.ZipFile(fmu_dir / "Inertia.fmu") as z:
         z.extractall(unzipped)
-    (unzipped / "resources" / "pyfmu_python.txt").write_text("/nowhere/libpython9.99.so\n/nowhere\nlibpython9.99.so\n")
+    (unzipped / "resources" / "pyfmu_python.txt").write_text("/nowhere/libpython3.11.so.1.0\n/nowhere\n3.11.7\n")
     md, sets, gets, h, n = _plan(fmu_dir / "Inertia.fmu")
     proc = subprocess.run([str(host), *_args(unzipped, md, sets, gets, h, n)], capture_output=True, text=True,
                           env={"PATH": "/usr/bin:/bin"}, timeout=60)
-    assert proc.returncode == 1
-    assert "cannot load the Python library this FMU was built for" in proc.stderr
-    assert "fmi2Instantiate returned NULL" in proc.stderr
+    assert proc.returncode == 0, proc.stderr
+    python = next(line.split()[1:] for line in proc.stderr.splitlines() if line.startswith("host: python "))
+    assert tuple(int(x) for x in python[1].split(".")[:2]) >= (3, 8)
+    assert not python[2].startswith("/nowhere")

@@ -4,20 +4,24 @@
 
 PythonFMU's builder writes the modelDescription (completed by
 components.fmi.slave) and the resources; the binaries are ours, compiled
-here with the system compiler: native/loader.c is the FMU's binary, free
-of any Python dependency so that a C host can load it, and it loads
-native/pyfmu.c (pyfmu_impl.so, built against the running interpreter's
-headers), which runs the Python slave.  PythonFMU's binary turns any
-Python exception into fmi2Fatal and leaves a dangling instance that
-crashes the host on the next call, and it only loads into a process that
-already has libpython.  Each FMU carries the `components` package in its resources
-(without __pycache__), so it runs with the standard library alone: the
-doStep code uses the math module, never numpy.  The FMUs contain a linux64
-binary only.
+here with the system compiler: native/loader.c is the FMU's binary,
+free of any Python dependency so that a C host can load it; it finds a
+CPython (the host's own, or one it looks for: docs/portability.md) and
+loads native/pyfmu.c (pyfmu_impl.so), which runs the Python slave.
+pyfmu_impl.so is built against CPython's limited API of 3.8 (stable ABI,
+abi3), so one FMU runs in every CPython from 3.8 on, whichever built it.
+PythonFMU's binary turns any Python exception into fmi2Fatal and leaves
+a dangling instance that crashes the host on the next call, and it only
+loads into a process that already has libpython.  Each FMU carries the
+`components` package in its resources (without __pycache__), so it runs
+with the standard library alone: the doStep code uses the math module,
+never numpy.  The FMUs carry the binaries of the build machine's
+platform only (linux64) and nothing else claims another.
 """
 from __future__ import annotations
 
 import argparse
+import ctypes
 import hashlib
 import os
 import shutil
@@ -61,35 +65,80 @@ def _cc(source: Path, out: Path, *flags):
     return out
 
 
+def platform_folder() -> str:
+    """The FMI 2.0 binaries/ folder of this machine: the loader is POSIX (dlopen), built here."""
+    if not sys.platform.startswith("linux"):
+        raise SystemExit(f"the FMUs' binaries can only be built on Linux, not {sys.platform} "
+                         "(docs/portability.md: what a Windows or macOS port needs)")
+    return "linux64" if sys.maxsize > 2 ** 32 else "linux32"
+
+
 def compile_binaries(tmp: Path):
     """The loader (the FMU's binary; no Python dependency) and the implementation that hosts the
-    Python slave, compiled against the running interpreter's headers."""
+    Python slave, compiled against the limited API (pyfmu.c defines Py_LIMITED_API, 3.8) with
+    the running interpreter's headers: those of any CPython from 3.8 on give the same ABI."""
+    if sys.version_info < (3, 8):
+        raise SystemExit("building the FMUs needs CPython 3.8 or newer")
     loader = _cc(NATIVE / "loader.c", tmp / "loader.so", "-ldl")
-    impl = _cc(NATIVE / "pyfmu.c", tmp / "pyfmu_impl.so", f"-I{sysconfig.get_paths()['include']}")
+    impl = _cc(NATIVE / "pyfmu.c", tmp / "pyfmu_impl.so", f"-I{sysconfig.get_paths()['include']}", "-ldl")
     return loader, impl
 
 
+def running_libpython() -> str:
+    """The libpython file this interpreter runs from (dladdr of Py_GetVersion), or '' for a
+    Python linked statically into its executable.  sysconfig's LIBDIR would name where the
+    library was installed at configure time, wrong for a moved or copied Python."""
+    class DlInfo(ctypes.Structure):
+        _fields_ = [("dli_fname", ctypes.c_char_p), ("dli_fbase", ctypes.c_void_p),
+                    ("dli_sname", ctypes.c_char_p), ("dli_saddr", ctypes.c_void_p)]
+    try:
+        libc = ctypes.CDLL(None)
+        info = DlInfo()
+        addr = ctypes.cast(ctypes.pythonapi.Py_GetVersion, ctypes.c_void_p)
+        if not libc.dladdr(addr, ctypes.byref(info)) or not info.dli_fname:
+            return ""
+        path = Path(os.fsdecode(info.dli_fname)).resolve()
+    except (AttributeError, OSError):
+        return ""
+    return str(path) if "libpython" in path.name else ""
+
+
 def python_info() -> str:
-    """resources/pyfmu_python.txt: the interpreter the FMU runs in when its host has none.
-    Line 1 the libpython file, line 2 the home (prefix of the standard library), line 3 the
-    library's soname (a fallback on the system's search path)."""
-    libdir = sysconfig.get_config_var("LIBDIR") or ""
-    name = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY") or ""
-    return f"{Path(libdir) / name}\n{sys.base_prefix}\n{name}\n"
+    """resources/pyfmu_python.txt: the interpreter that built the FMU, the one a non-Python host
+    tries after any the user names.  Line 1 its libpython file, line 2 its home (prefix of the
+    standard library), line 3 its version."""
+    lib = running_libpython()
+    if not lib:
+        libdir = sysconfig.get_config_var("LIBDIR") or ""
+        name = sysconfig.get_config_var("INSTSONAME") or ""
+        lib = str(Path(libdir) / name) if name else ""
+    return f"{lib}\n{sys.base_prefix}\n{sys.version.split()[0]}\n"
+
+
+USER_PYTHON = """\
+# The Python this FMU runs in when its host is not itself a Python program.
+# Write on one line (not starting with #) a libpython3.X.so file, a python3.X executable,
+# or an installation's prefix; CPython 3.8 or newer with its shared library.
+# The environment variable BACKLASH_FMU_PYTHON, if set, is tried before this file.
+# Left as it is, the FMU tries the Python that built it, then looks for one
+# (on the library path, in /usr/local, /usr, pyenv, conda, uv): docs/portability.md.
+"""
 
 
 def replace_binary(fmu: Path, binaries, model_identifier: str):
-    """Rewrite the FMU archive with our linux64 binaries in place of PythonFMU's."""
+    """Rewrite the FMU archive with our binaries, for this platform only, in place of PythonFMU's."""
     loader, impl = binaries
+    platform = platform_folder()
     tmp = fmu.with_suffix(".tmp")
     with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
         for item in src.infolist():
             if item.filename.startswith("binaries/"):
                 continue
             dst.writestr(item, src.read(item.filename))
-        dst.write(loader, f"binaries/linux64/{model_identifier}.so")
-        dst.write(impl, "binaries/linux64/pyfmu_impl.so")
+        dst.write(loader, f"binaries/{platform}/{model_identifier}.so")
+        dst.write(impl, f"binaries/{platform}/pyfmu_impl.so")
         dst.writestr("resources/pyfmu_python.txt", python_info())
+        dst.writestr("resources/python.txt", USER_PYTHON)
     tmp.replace(fmu)
 
 

@@ -6,8 +6,10 @@
  *
  *   host  DIR ID NSTEPS H NSET [VR VALUE]...  NGET [VR]...   [DIR ID ...]
  *
- * Prints "ID VR VALUE" per value read; exit code 0 only if every call returned fmi2OK.
+ * Prints "ID VR VALUE" per value read; on stderr "host: python VERSION LIBRARY", the interpreter
+ * the FMUs brought into the process; exit code 0 only if every call returned fmi2OK.
  */
+#define _GNU_SOURCE
 #include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -133,6 +135,10 @@ int main(int argc, char **argv)
         loaded[k].terminate(loaded[k].c);
         loaded[k].free_(loaded[k].c);
     }
+    const char *(*pyver)(void) = (const char *(*)(void))dlsym(RTLD_DEFAULT, "Py_GetVersion");
+    Dl_info where;
+    if (pyver != NULL && dladdr((void *)pyver, &where) && where.dli_fname != NULL)
+        fprintf(stderr, "host: python %.*s %s\n", (int)strcspn(pyver(), " "), pyver(), where.dli_fname);
     printf("done %d\n", n_loaded);
     return 0;
 }

@@ -12,16 +12,42 @@
  * The Python side keeps PythonFMU's method names (get_real, do_step, ...), so
  * the FMU's modelDescription and resources are still produced by PythonFMU's
  * builder; only the binary is replaced.
+ *
+ * Written against CPython's limited API (stable ABI, abi3) of 3.8: one build
+ * runs in every CPython from 3.8 on, whatever headers compiled it, so no
+ * macro that reads an object's layout (PyList_SET_ITEM, PySequence_Fast_*,
+ * PyUnicode_AsUTF8) and no PyConfig.  The pre-initialisation calls that the
+ * limited API still carries but later versions deprecate (Py_SetPythonHome,
+ * the Py_*Flag globals) are looked up at run time, so that a Python without
+ * them is refused with a message instead of failing to load this library.
  */
+#define Py_LIMITED_API 0x03080000
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
+#include <dlfcn.h>
+#include <locale.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi2Functions.h"
 #include "uri.h"
+
+/* Py_XSETREF is not in the limited API */
+#define SETREF(op, value) do { PyObject *old__ = (PyObject *)(op); (op) = (value); Py_XDECREF(old__); } while (0)
+
+/* A str as a malloc'd UTF-8 C string (PyUnicode_AsUTF8 is limited API only from 3.10); NULL with
+   the error cleared if it is not a str. GIL held. */
+static char *utf8_dup(PyObject *s)
+{
+    if (s == NULL || !PyUnicode_Check(s)) return NULL;
+    PyObject *b = PyUnicode_AsUTF8String(s);
+    char *out = b ? strdup(PyBytes_AsString(b)) : NULL;
+    Py_XDECREF(b);
+    if (out == NULL) PyErr_Clear();
+    return out;
+}
 
 typedef struct {
     PyObject *cls;      /* the slave class */
@@ -56,10 +82,10 @@ static void flush_log(Component *c)
         PyObject *cat = PyObject_GetAttrString(m, "category");
         PyObject *txt = PyObject_GetAttrString(m, "msg");
         long status = st ? PyLong_AsLong(st) : (long)fmi2Error;
-        const char *cats = (cat && PyUnicode_Check(cat)) ? PyUnicode_AsUTF8(cat) : "logAll";
-        const char *msgs = (txt && PyUnicode_Check(txt)) ? PyUnicode_AsUTF8(txt) : "(unreadable log message)";
+        char *cats = utf8_dup(cat), *msgs = utf8_dup(txt);
         PyErr_Clear();
-        log_msg(c, (fmi2Status)status, cats ? cats : "logAll", msgs ? msgs : "");
+        log_msg(c, (fmi2Status)status, cats ? cats : "logAll", msgs ? msgs : "(unreadable log message)");
+        free(cats); free(msgs);
         Py_XDECREF(st); Py_XDECREF(cat); Py_XDECREF(txt);
     }
     PyList_SetSlice(queue, 0, n, NULL);
@@ -80,12 +106,9 @@ static fmi2Status py_error(Component *c, const char *where)
                                               value ? value : Py_None, tb ? tb : Py_None);
         if (lines != NULL) {
             PyObject *sep = PyUnicode_FromString("");
-            PyObject *joined = PyUnicode_Join(sep, lines);
-            if (joined != NULL) {
-                const char *s = PyUnicode_AsUTF8(joined);
-                if (s != NULL) text = strdup(s);
-                Py_DECREF(joined);
-            }
+            PyObject *joined = sep ? PyUnicode_Join(sep, lines) : NULL;
+            text = utf8_dup(joined);
+            Py_XDECREF(joined);
             Py_XDECREF(sep);
             Py_DECREF(lines);
         }
@@ -105,35 +128,58 @@ static fmi2Status py_error(Component *c, const char *where)
     return fmi2Error;
 }
 
-/* A host without Python: start one interpreter for the FMUs of this process, isolated from the
- * host's environment (PATH, PYTHONHOME, PYTHONPATH), with the home recorded at build time
- * (line 2 of resources/pyfmu_python.txt) so that it finds its standard library. */
+/* Called by the FMU's loader (loader.c) once it has put a libpython into a host that had none:
+ * start one interpreter for the FMUs of this process, isolated from the host's environment
+ * (PATH, PYTHONHOME, PYTHONPATH, the user's site-packages), whose home is the prefix the loader
+ * found beside that library.  The loader has checked that this Python has the calls used here
+ * and a standard library at home/lib/python3.X, because Py_InitializeEx aborts the process
+ * when it fails (PyConfig, which returns an error instead, is not in the limited API).
+ * 0 on success, else -1 with the reason in err. */
+__attribute__((visibility("default"))) int pyfmu_start_python(const char *home, char *err, size_t errlen)
+{
+    if (Py_IsInitialized()) return 0;
+    typedef void set_home_t(const wchar_t *);
+    set_home_t *set_home = (set_home_t *)dlsym(RTLD_DEFAULT, "Py_SetPythonHome");
+    static const char *const flags[] = {"Py_IsolatedFlag", "Py_IgnoreEnvironmentFlag", "Py_NoUserSiteDirectory"};
+    int *flag[3];
+    for (int i = 0; i < 3; i++) {
+        flag[i] = (int *)dlsym(RTLD_DEFAULT, flags[i]);
+        if (flag[i] == NULL) {
+            snprintf(err, errlen, "this Python lacks %s", flags[i]);
+            return -1;
+        }
+    }
+    if (set_home == NULL) {
+        snprintf(err, errlen, "this Python lacks Py_SetPythonHome");
+        return -1;
+    }
+    static wchar_t *whome = NULL; /* Python keeps the pointer for the life of the interpreter */
+    whome = Py_DecodeLocale(home, NULL);
+    if (whome == NULL) {
+        snprintf(err, errlen, "cannot decode the home %s", home);
+        return -1;
+    }
+    set_home(whome);
+    for (int i = 0; i < 3; i++) *flag[i] = 1;
+    /* Py_InitializeEx sets LC_CTYPE from the environment; the locale is the host's to keep */
+    const char *ctype = setlocale(LC_CTYPE, NULL);
+    char *saved = ctype ? strdup(ctype) : NULL;
+    Py_InitializeEx(0); /* 0: no signal handlers, the host owns the signals */
+    if (saved != NULL) { setlocale(LC_CTYPE, saved); free(saved); }
+    if (!Py_IsInitialized()) {
+        snprintf(err, errlen, "Py_InitializeEx did not start the interpreter (home %s)", home);
+        return -1;
+    }
+    PyEval_SaveThread(); /* release the GIL; every call takes it with PyGILState_Ensure */
+    return 0;
+}
+
 static int ensure_python(Component *c)
 {
     if (Py_IsInitialized()) return 1;
-    char home[4096] = {0}, path[4096];
-    snprintf(path, sizeof path, "%s/pyfmu_python.txt", c->resources);
-    FILE *f = fopen(path, "r");
-    if (f != NULL) {
-        char first[4096];
-        if (fgets(first, sizeof first, f) && fgets(home, sizeof home, f)) home[strcspn(home, "\r\n")] = 0;
-        fclose(f);
-    }
-    PyConfig config;
-    PyConfig_InitIsolatedConfig(&config);
-    config.install_signal_handlers = 0; /* the host owns the signals */
-    PyStatus status = home[0] ? PyConfig_SetBytesString(&config, &config.home, home) : PyStatus_Ok();
-    if (!PyStatus_Exception(status)) status = Py_InitializeFromConfig(&config);
-    PyConfig_Clear(&config);
-    if (PyStatus_Exception(status) || !Py_IsInitialized()) {
-        char msg[4300];
-        snprintf(msg, sizeof msg, "could not start the Python interpreter (home %s): %s", home[0] ? home : "?",
-                 status.err_msg ? status.err_msg : "unknown error");
-        log_msg(c, fmi2Error, "logStatusError", msg);
-        return 0;
-    }
-    PyEval_SaveThread(); /* release the GIL; every call takes it with PyGILState_Ensure */
-    return 1;
+    log_msg(c, fmi2Error, "logStatusError", "no Python interpreter is running in this process (the FMU's loader "
+            "starts one; was pyfmu_impl.so loaded by something else?)");
+    return 0;
 }
 
 static PyObject *new_slave(Component *c)
@@ -294,7 +340,7 @@ fmi2Status fmi2Reset(fmi2Component comp)
     ENTER(c)
     PyObject *fresh = new_slave(c);
     if (fresh == NULL) FAIL("fmi2Reset")
-    Py_XSETREF(c->slave, fresh);
+    SETREF(c->slave, fresh);
     bind_slave(c); /* the cached methods and queue belonged to the old slave */
     LEAVE()
 }
@@ -303,7 +349,10 @@ static PyObject *vr_list(const fmi2ValueReference vr[], size_t nvr)
 {
     PyObject *l = PyList_New((Py_ssize_t)nvr);
     if (l == NULL) return NULL;
-    for (size_t i = 0; i < nvr; i++) PyList_SET_ITEM(l, (Py_ssize_t)i, PyLong_FromUnsignedLong(vr[i]));
+    for (size_t i = 0; i < nvr; i++) {
+        PyObject *v = PyLong_FromUnsignedLong(vr[i]);
+        if (v == NULL || PyList_SetItem(l, (Py_ssize_t)i, v) != 0) { Py_DECREF(l); return NULL; } /* steals v */
+    }
     return l;
 }
 
@@ -318,7 +367,7 @@ static PyObject *call_slave(Component *c, PyObject *cached, const char *method, 
     return r;
 }
 
-/* get_<kind>(vrs) -> list; convert each item with conv. */
+/* get_<kind>(vrs) -> list (any sequence is copied into one); convert each item with conv. */
 #define GETTER(FN, METHOD, CACHED, CTYPE, CONV)                                              \
     fmi2Status FN(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, CTYPE value[]) \
     {                                                                                        \
@@ -327,16 +376,16 @@ static PyObject *call_slave(Component *c, PyObject *cached, const char *method, 
         PyObject *r = vrs ? call_slave(c, CACHED, METHOD, vrs, NULL) : NULL;                 \
         Py_XDECREF(vrs);                                                                     \
         if (r == NULL) FAIL(#FN)                                                             \
-        PyObject *seq = PySequence_Fast(r, "getter must return a sequence");                \
+        PyObject *seq = PyList_Check(r) ? (Py_INCREF(r), r) : PySequence_List(r);            \
         Py_DECREF(r);                                                                        \
         if (seq == NULL) FAIL(#FN)                                                           \
-        if ((size_t)PySequence_Fast_GET_SIZE(seq) != nvr) {                                  \
+        if ((size_t)PyList_Size(seq) != nvr) {                                               \
             Py_DECREF(seq);                                                                  \
             PyErr_SetString(PyExc_ValueError, "getter returned the wrong number of values"); \
             FAIL(#FN)                                                                        \
         }                                                                                    \
         for (size_t i = 0; i < nvr; i++) {                                                   \
-            PyObject *item = PySequence_Fast_GET_ITEM(seq, (Py_ssize_t)i);                   \
+            PyObject *item = PyList_GetItem(seq, (Py_ssize_t)i); /* borrowed */              \
             CONV;                                                                            \
         }                                                                                    \
         Py_DECREF(seq);                                                                      \
@@ -357,7 +406,7 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
     PyObject *r = vrs ? PyObject_CallMethod(c->slave, "get_string", "O", vrs) : NULL;
     Py_XDECREF(vrs);
     if (r == NULL) FAIL("fmi2GetString")
-    Py_XSETREF(kept_strings, PyList_New(0));
+    SETREF(kept_strings, PyList_New(0));
     for (size_t i = 0; i < nvr; i++) {
         PyObject *item = PySequence_GetItem(r, (Py_ssize_t)i);
         PyObject *b = item ? PyUnicode_AsUTF8String(item) : NULL;
@@ -378,7 +427,12 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
         PyObject *vrs = vr_list(vr, nvr);                                                         \
         PyObject *vals = PyList_New((Py_ssize_t)nvr);                                              \
         if (vrs == NULL || vals == NULL) { Py_XDECREF(vrs); Py_XDECREF(vals); FAIL(#FN) }          \
-        for (size_t i = 0; i < nvr; i++) PyList_SET_ITEM(vals, (Py_ssize_t)i, MAKE);               \
+        for (size_t i = 0; i < nvr; i++) {                                                         \
+            PyObject *v__ = MAKE;                                                                  \
+            if (v__ == NULL || PyList_SetItem(vals, (Py_ssize_t)i, v__) != 0) {                     \
+                Py_DECREF(vrs); Py_DECREF(vals); FAIL(#FN)                                         \
+            }                                                                                      \
+        }                                                                                          \
         PyObject *r = call_slave(c, CACHED, METHOD, vrs, vals);                                   \
         Py_DECREF(vrs);                                                                            \
         Py_DECREF(vals);                                                                           \
