@@ -120,7 +120,10 @@ def prepare(model, k, k_s, k_d, eps_alpha, eps, C_a, k_p, harmonics=(0.0,) * 8, 
     n_pairs = 0
     if model == TABLE:
         values = tuple(parse_table(table))
-        k_mean = sum(values) / len(values)  # mean of the linear interpolant over a period
+        total = 0.0
+        for v in values:  # left to right, not sum(): CPython 3.12's sum() compensates, and the FMUs must
+            total += v    # give the same bits on every Python (tests/test_portability.py)
+        k_mean = total / len(values)  # mean of the linear interpolant over a period
     elif model == RECTANGULAR:
         k_mean = rectangular_mean(k_s, k_d, eps_alpha)
     elif model == CAI:

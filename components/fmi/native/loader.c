@@ -281,6 +281,7 @@ static int newest_first(const void *a, const void *b)
 /* Every <base>/<each>/lib, for the folders of installations (pyenv's versions/, ...). */
 static void scan_installations(const char *base, Found **found, size_t *n, size_t *cap, Text *looked)
 {
+    add(looked, "%s%s/*/lib", looked->len ? ", " : "", base);
     DIR *d = opendir(base);
     if (d == NULL) return;
     struct dirent *e;
@@ -292,7 +293,6 @@ static void scan_installations(const char *base, Found **found, size_t *n, size_
         scan_dir(lib, found, n, cap, -1);
     }
     closedir(d);
-    add(looked, "%s%s/*/lib", looked->len ? ", " : "", base);
 }
 
 static const char *home_dir(void)
