@@ -7,7 +7,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
+from fmpy import read_model_description, supported_platforms
 from fmpy.validation import validate_fmu
 
 from systems.engines.cosim import run_cosim
@@ -65,6 +65,17 @@ def test_container_parameters_reach_the_blocks(container, fmu_dir):
     ours = run_cosim(changed, fmu_dir)
     theirs = _run_in_fmpy(path, system, **{"engine.tau0": 3.0})
     np.testing.assert_array_equal(theirs[:, 0], ours["flywheel.w"])
+
+
+def test_container_claims_only_the_platforms_its_fmus_run_on(container, fmu_dir):
+    """fmpy ships its container binary for darwin64, linux64 and win64; our FMUs inside are linux64."""
+    system, path = container
+    assert {p for name in system.blocks for p in supported_platforms(str(system.fmu_path(name, fmu_dir)))} == {"linux64"}
+    assert supported_platforms(str(path)) == ["linux64"]
+    with zipfile.ZipFile(path) as z:
+        names = [n for n in z.namelist() if n.startswith("binaries/")]
+    assert [n for n in names if not n.endswith("/")] == ["binaries/linux64/container_fmu.so"]
+    assert {n.split("/")[1] for n in names} - {""} == {"linux64"}  # no empty darwin64/, win64/ folders either
 
 
 def test_container_runs_in_the_c_host(container, host, tmp_path):

@@ -1,10 +1,12 @@
 """Every built FMU is a standard-conforming, self-described FMI 2.0 co-simulation FMU."""
 from __future__ import annotations
 
+import platform
 import zipfile
 import xml.etree.ElementTree as ET
 
 import pytest
+from fmpy import supported_platforms
 from fmpy.validation import validate_fmu
 
 from components.catalog import SPECS
@@ -16,6 +18,24 @@ NAMES = sorted(SPECS)
 @pytest.mark.parametrize("name", NAMES)
 def test_validate_fmu_reports_nothing(fmu_dir, name):
     assert validate_fmu(str(fmu_dir / f"{name}.fmu")) == []
+
+
+ELF_MACHINE = {"x86_64": 62, "aarch64": 183}  # e_machine of the ELF header
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmu_claims_only_the_platform_of_its_binaries(fmu_dir, name):
+    """linux64 and nothing else: the loader and the implementation, both built for this machine."""
+    fmu = fmu_dir / f"{name}.fmu"
+    assert supported_platforms(str(fmu)) == ["linux64"]
+    with zipfile.ZipFile(fmu) as z:
+        binaries = sorted(n for n in z.namelist() if n.startswith("binaries/"))
+        assert binaries == [f"binaries/linux64/{name}.so", "binaries/linux64/pyfmu_impl.so"]
+        for b in binaries:
+            head = z.read(b)[:20]
+            assert head[:4] == b"\x7fELF" and head[4] == 2  # a 64-bit ELF shared object
+            if platform.machine() in ELF_MACHINE:
+                assert int.from_bytes(head[18:20], "little") == ELF_MACHINE[platform.machine()]
 
 
 @pytest.mark.parametrize("name", NAMES)

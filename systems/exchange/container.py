@@ -3,11 +3,15 @@
     export_container(system, fmu_dir, "driveline.fmu")
 
 The container holds our block FMUs in resources/ and FMPy's compiled
-container binary (linux64), which instantiates them, steps them all with the
+container binary, which instantiates them, steps them all with the
 fixed step, then transfers the connections one after another in the order
 given.  We give the connections in our master's dependency order (inertia
 states first, then the torques the force elements compute from them), so
 the container reproduces our Gauss-Seidel master exactly.
+
+FMPy puts its container binary in for darwin64, linux64 and win64; we keep
+only the platforms every nested FMU carries a binary for (ours: linux64), so
+that the container claims no platform it cannot run on.
 
 Container variables: "time", every block parameter as `block.param`
 (start = the system's value, applied to the block at instantiation, so a
@@ -85,21 +89,39 @@ def export_container(system, fmu_dir, path, parallel=False) -> Path:
         raw = Path(tmp) / "raw.fmu"
         (Path(tmp) / "unzipped").mkdir()  # create_container_fmu empties it first
         create_container_fmu(config, Path(tmp) / "unzipped", raw)
-        _repair(raw, path)
+        _repair(raw, path, nested_platforms(c.filename for c in components.values()))
     return path
 
 
-def _repair(raw: Path, path: Path):
-    """Two fixes to what fmpy 0.3.32 writes for an FMI 2.0 container: connection types stay
+def nested_platforms(fmus) -> set[str]:
+    """The FMI 2.0 platforms (binaries/<platform>/) every one of the FMUs carries."""
+    from fmpy import supported_platforms
+
+    common = None
+    for fmu in fmus:
+        have = set(supported_platforms(str(fmu))) - {"c-code"}
+        common = have if common is None else common & have
+    return common or set()
+
+
+def _repair(raw: Path, path: Path, platforms: set[str]):
+    """Three fixes to what fmpy 0.3.32 writes for an FMI 2.0 container: connection types stay
     "Real"/"Integer" in container.json, which its own binary rejects ("unknown variant `Real`");
-    and the archive holds a stray Container.zip (the archive caught writing itself)."""
+    the archive holds a stray Container.zip (the archive caught writing itself); and it carries
+    the container binary of every platform fmpy ships, whatever the nested FMUs run on."""
     import json
     import zipfile
+
+    if not platforms:
+        raise ValueError("the nested FMUs share no platform: a container of them could run nowhere")
 
     types = {"Real": "Float64", "Integer": "Int32"}
     with zipfile.ZipFile(raw) as src, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as dst:
         for item in src.infolist():
             if item.filename == "Container.zip":
+                continue
+            parts = item.filename.split("/")
+            if parts[0] == "binaries" and len(parts) > 2 and parts[1] not in platforms:
                 continue
             data = src.read(item.filename)
             if item.filename == "resources/container.json":
