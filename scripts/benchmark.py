@@ -1,7 +1,10 @@
 """Speed of every engine, per topology, measured in one run and reported as ratios.
 
     python scripts/benchmark.py [--sim-time 0.05] [--topologies driveline antibacklash powersplit]
-                                [--no-compile-times] [--no-memory]
+                                [--no-compile-times] [--no-memory] [--fmu-only] [--fmus DIR]
+
+--fmu-only: the FMU figures alone (baseline, fmpy master, C master); --fmu-only --fmus A --against B
+[--repeat 5]: the C master on two builds of the FMUs, alternately in one process, best of each.
 
 Per topology: the FMU co-simulation (our fmpy master, Gauss-Seidel; and the same master's loop
 in C, the compiled FMU master) in microseconds per FMU-step, the compiled engine (components' kernels in one numba loop) in nanoseconds per whole
@@ -117,6 +120,37 @@ def child(script, *args, env=None):
     return json.loads(out.splitlines()[-1])
 
 
+def fmu_only(args):
+    """The FMU co-simulation figures alone: per FMU-step, our fmpy master and the C master.  With
+    --against B, the C master on both builds, alternately in one process, best of --repeat runs each
+    (the machines are noisy), and their ratio."""
+    base = baseline(args.fmus)
+    print(f"FMUs {args.fmus}\nbaseline: one Inertia FMU, setReal + doStep: {1e6 / base:.2f} us per FMU-step")
+    if args.against:
+        print(f"C master, us per FMU-step, best of {args.repeat}: A = {args.fmus}, B = {args.against}")
+        print(f"{'topology':13s} {'blocks':>6s} {'A':>8s} {'B':>8s} {'A/B':>6s}")
+    else:
+        print(f"{'topology':13s} {'blocks':>6s} {'fmpy us/FMU-step':>16s} {'C master':>9s}")
+    for name in args.topologies:
+        system = topologies.get(name).build(stop=args.sim_time)
+        steps = len(system.blocks) * round(args.sim_time / system.step)
+
+        def timed(run, fmus):
+            t0 = time.perf_counter()
+            run(system, fmus)
+            return (time.perf_counter() - t0) / steps * 1e6
+
+        if args.against:
+            a, b = [], []
+            for _ in range(args.repeat):
+                a.append(timed(run_fmu_compiled, args.fmus))
+                b.append(timed(run_fmu_compiled, args.against))
+            print(f"{name:13s} {len(system.blocks):6d} {min(a):8.2f} {min(b):8.2f} {min(a) / min(b):6.3f}")
+        else:
+            us_fmu, us_cm = timed(run_cosim, args.fmus), timed(run_fmu_compiled, args.fmus)
+            print(f"{name:13s} {len(system.blocks):6d} {us_fmu:16.2f} {us_cm:9.2f}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sim-time", type=float, default=0.05, help="simulated seconds per topology for the FMU path")
@@ -124,7 +158,12 @@ def main(argv=None):
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus")
     ap.add_argument("--no-compile-times", action="store_true")
     ap.add_argument("--no-memory", action="store_true")
+    ap.add_argument("--fmu-only", action="store_true", help="only the FMU masters' figures (per FMU-step)")
+    ap.add_argument("--against", type=Path, help="with --fmu-only: a second build of the FMUs to compare with")
+    ap.add_argument("--repeat", type=int, default=5, help="with --against: runs of each, best taken")
     args = ap.parse_args(argv)
+    if args.fmu_only:
+        return fmu_only(args)
 
     base = baseline(args.fmus)
     print(f"baseline: one Inertia FMU, setReal + doStep: {base:,.0f} steps/s ({1e6 / base:.2f} us per FMU-step)")
