@@ -72,7 +72,10 @@ def hidden_build(tmp_path_factory):
     root = tmp_path_factory.mktemp("hidden")
     copy = root / "python"
     ver = f"python{sys.version_info.major}.{sys.version_info.minor}"
-    parts = [f"bin/{ver}", f"lib/{Path(lib).name}", f"lib/{ver}", f"include/{ver}"]
+    # the interpreter, its library, headers and standard library (not its site-packages: the build
+    # gets fmpy and PythonFMU through PYTHONPATH)
+    stdlib = [p.relative_to(prefix) for p in (prefix / "lib" / ver).iterdir() if p.name != "site-packages"]
+    parts = [Path("bin", ver), Path("lib", Path(lib).name), Path("include", ver), *stdlib]
     for part in parts:  # hard links where the file system allows (instant), else a copy
         (copy / part).parent.mkdir(parents=True, exist_ok=True)
         if subprocess.run(["cp", "-al", str(prefix / part), str(copy / part)], capture_output=True).returncode:

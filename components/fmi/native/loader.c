@@ -557,23 +557,24 @@ static int load_impl(const char *resources_uri, const fmi2CallbackFunctions *cb,
             }
         }
     } else {
-        Search s;
-        memset(&s, 0, sizeof s);
-        int rc = discover(resources_uri, &py, &s);
+        Search *sp = (Search *)calloc(1, sizeof(Search)); /* 256 kB: not on a host thread's stack */
+        if (sp == NULL) { say(cb, instance, fmi2Error, "out of memory"); return -1; }
+        int rc = discover(resources_uri, &py, sp);
         if (rc != 0) {
             Text t = {0};
             add(&t, "no usable Python for this FMU: it needs the shared library of a CPython 3.%d or newer "
                 "(libpython3.X.so.1.0 with its standard library); name one in $" USER_VARIABLE " or in "
                 "resources/python.txt (a libpython file, a python executable or a prefix). Tried, in order:%s",
-                MIN_MINOR, s.tried.s ? s.tried.s : "");
+                MIN_MINOR, sp->tried.s ? sp->tried.s : "");
             say(cb, instance, fmi2Error, t.s ? t.s : "no usable Python for this FMU");
             free(t.s);
-        } else if (s.warnings.len) {
-            snprintf(msg, sizeof msg, "%s; running on Python %s, %s", s.warnings.s, py.version, py.lib);
+        } else if (sp->warnings.len) {
+            snprintf(msg, sizeof msg, "%s; running on Python %s, %s", sp->warnings.s, py.version, py.lib);
             say(cb, instance, fmi2Warning, msg);
         }
-        free(s.tried.s);
-        free(s.warnings.s);
+        free(sp->tried.s);
+        free(sp->warnings.s);
+        free(sp);
         if (rc != 0) return -1;
     }
     Dl_info self;
