@@ -123,11 +123,12 @@ def child(script, *args, env=None):
 def fmu_only(args):
     """The FMU co-simulation figures alone: per FMU-step, our fmpy master and the C master.  With
     --against B, the C master on both builds, alternately in one process, best of --repeat runs each
-    (the machines are noisy), and their ratio."""
+    in process CPU time (the machines are noisy and shared), and their ratio."""
     base = baseline(args.fmus)
     print(f"FMUs {args.fmus}\nbaseline: one Inertia FMU, setReal + doStep: {1e6 / base:.2f} us per FMU-step")
     if args.against:
-        print(f"C master, us per FMU-step, best of {args.repeat}: A = {args.fmus}, B = {args.against}")
+        print(f"C master, us of CPU per FMU-step, best of {args.repeat}, A and B in turn first: "
+              f"A = {args.fmus}, B = {args.against}")
         print(f"{'topology':13s} {'blocks':>6s} {'A':>8s} {'B':>8s} {'A/B':>6s}")
     else:
         print(f"{'topology':13s} {'blocks':>6s} {'fmpy us/FMU-step':>16s} {'C master':>9s}")
@@ -135,16 +136,16 @@ def fmu_only(args):
         system = topologies.get(name).build(stop=args.sim_time)
         steps = len(system.blocks) * round(args.sim_time / system.step)
 
-        def timed(run, fmus):
-            t0 = time.perf_counter()
+        def timed(run, fmus, clock=time.perf_counter):
+            t0 = clock()
             run(system, fmus)
-            return (time.perf_counter() - t0) / steps * 1e6
+            return (clock() - t0) / steps * 1e6
 
         if args.against:
             a, b = [], []
-            for _ in range(args.repeat):
-                a.append(timed(run_fmu_compiled, args.fmus))
-                b.append(timed(run_fmu_compiled, args.against))
+            for i in range(args.repeat):  # in turn first: whichever runs second in a pair gained ~10 % here
+                for fmus, out in ((args.fmus, a), (args.against, b))[:: 1 if i % 2 == 0 else -1]:
+                    out.append(timed(run_fmu_compiled, fmus, time.process_time))
             print(f"{name:13s} {len(system.blocks):6d} {min(a):8.2f} {min(b):8.2f} {min(a) / min(b):6.3f}")
         else:
             us_fmu, us_cm = timed(run_cosim, args.fmus), timed(run_fmu_compiled, args.fmus)
