@@ -1,5 +1,5 @@
 """All blocks of the library by name (the FMU build and the systems layer read this)."""
-from . import antibacklash, clutch, inertia, sources, spring_damper
+from . import antibacklash, clutch, inertia, lateral, sources, spring_damper
 from .mesh import mesh
 
 SPECS = {
@@ -13,5 +13,7 @@ SPECS = {
         sources.TORQUE_SOURCE,
         sources.SPEED_SOURCE,
         sources.LOAD,
+        lateral.LATERAL_BEARING,
+        lateral.LINE_OF_ACTION,
     )
 }

@@ -35,9 +35,12 @@ CASES = [("Inertia", {"J": 2e-3, "w_start": 3.0}), ("SpringDamper", {"c": 1e3, "
          ("Clutch", {"H1": 0.2, "H2": 1.0, "d": 0.01, "H_start": 0.05}),
          ("AntibacklashSpring", {"ktor": 100.0, "Tpre": 1.0, "c23": 0.1}),
          ("TorqueSource", {"A2": 0.3, "f2": 50.0, "p2": 0.4}), ("SpeedSource", {"dwdt": 2.0, "phi0": 0.1}),
-         ("Load", {"T_load": 0.3, "d_load": 0.02})]
+         ("Load", {"T_load": 0.3, "d_load": 0.02}),
+         ("LateralBearing", {"m": 2.0, "k_x": 1e6, "k_y": 2e6, "c_x": 10.0, "c_y": 20.0, "g": 9.81, "vx_start": 0.1}),
+         ("LineOfAction", {"rb_a": 0.07, "psi": 0.4})]
+N_PLAIN = len(CASES)
 CASES += [("GearMesh", p) for p in MESH_VARIANTS.values()]
-IDS = [c[0] for c in CASES[:7]] + [f"GearMesh {k}" for k in MESH_VARIANTS]
+IDS = [c[0] for c in CASES[:N_PLAIN]] + [f"GearMesh {k}" for k in MESH_VARIANTS]
 
 
 def _inputs(spec, P, rng, n):

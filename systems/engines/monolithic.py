@@ -32,7 +32,12 @@ from ..model import order
 from ..analysis.results import Results
 from .events import Switches, bracket
 
-STATE_BLOCKS = ("Inertia",)
+# the blocks whose motion states the ODE integrates: per axis (position output, speed output,
+# acceleration output, position start parameter, speed start parameter), the outputs by index
+STATE_BLOCKS = {
+    "Inertia": ((0, 1, 2, "phi_start", "w_start"),),
+    "LateralBearing": ((0, 2, 4, "x_start", "vx_start"), (1, 3, 5, "y_start", "vy_start")),
+}
 
 
 class Assembly:
@@ -47,7 +52,15 @@ class Assembly:
         self.objs = {n: SPECS[b.type].build(**b.params) for n, b in system.blocks.items()}
         self.specs = {n: SPECS[b.type] for n, b in system.blocks.items()}
         self.states = [n for n in system.blocks if self.types[n] in STATE_BLOCKS]
-        self.sidx = {n: 2 * i for i, n in enumerate(self.states)}
+        self.axes, self.sidx, i = {}, {}, 0
+        for n in self.states:  # sidx: output index -> (state index, 0 position / 1 speed / 2 acceleration)
+            self.axes[n] = []
+            self.sidx[n] = {}
+            for pos, vel, acc, p0, v0 in STATE_BLOCKS[self.types[n]]:
+                self.axes[n].append((i, acc, p0, v0))
+                self.sidx[n].update({pos: (i, 0), vel: (i, 1), acc: (i, 2)})
+                i += 2
+        self.n_states = i
         self.u = {n: [v.start for v in s.inputs] for n, s in self.specs.items()}
         self.in_idx = {n: {v.name: i for i, v in enumerate(s.inputs)} for n, s in self.specs.items()}
         self.out_idx = {n: {v.name: i for i, v in enumerate(s.outputs)} for n, s in self.specs.items()}
@@ -64,28 +77,40 @@ class Assembly:
         self._cache = {}
 
     def y0(self):
-        y = np.zeros(2 * len(self.states))
+        y = np.zeros(self.n_states)
         for n in self.states:
             p = self.system.blocks[n].params
             spec = self.specs[n]
-            y[self.sidx[n]] = p.get("phi_start", spec.var("phi_start").start)
-            y[self.sidx[n] + 1] = p.get("w_start", spec.var("w_start").start)
+            for i, _, p0, v0 in self.axes[n]:
+                y[i] = p.get(p0, spec.var(p0).start)
+                y[i + 1] = p.get(v0, spec.var(v0).start)
         return y
 
     def output(self, name, j):
         """Output j of block name at the current (t, y) and inputs."""
         if name in self.sidx:
-            i = self.sidx[name]
-            if j == 0:
-                return self._y[i]
-            if j == 1:
-                return self._y[i + 1]
-            return self.objs[name].outputs(self._t, tuple(self.u[name]))[2]
+            i, what = self.sidx[name].get(j, (None, 2))
+            if what < 2:
+                return self._y[i + what]
+            return self._state_outputs(name)[j]
         out = self._cache.get(name)
         if out is None:
             out = self.objs[name].outputs(self._t, tuple(self.u[name]))
             self._cache[name] = out
         return out[j]
+
+    def _state_outputs(self, name):
+        """A state block's outputs, its kernel evaluated at the ODE's state (positions and speeds
+        replaced in its memory), so that its accelerations and forces follow y."""
+        obj, spec = self.objs[name], self.specs[name]
+        if self.types[name] == "Inertia":
+            return obj.outputs(self._t, tuple(self.u[name]))
+        S = list(obj.S)  # LateralBearing: (x, y, vx_half, vy_half, ax, ay, h, started)
+        (ix, _, _, _), (iy, _, _, _) = self.axes[name]
+        S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7] = self._y[ix], self._y[iy], self._y[ix + 1], self._y[iy + 1], \
+            0.0, 0.0, 0.0, 1.0
+        y, _ = spec.kernel.evaluate(obj.P, tuple(S), self._t, tuple(self.u[name]))
+        return y
 
     def evaluate(self, t, y):
         self._t, self._y = t, y
@@ -99,9 +124,10 @@ class Assembly:
         self.evaluate(t, y)
         dy = np.empty_like(y)
         for n in self.states:
-            i = self.sidx[n]
-            dy[i] = y[i + 1]
-            dy[i + 1] = self.objs[n].outputs(t, tuple(self.u[n]))[2]
+            out = self._state_outputs(n)
+            for i, acc, _, _ in self.axes[n]:
+                dy[i] = y[i + 1]
+                dy[i + 1] = out[acc]
         return dy
 
     def commit(self, t_old, t_new, y):

@@ -60,6 +60,19 @@ DEFAULTS = {
     "b0": (0.3e-3, "m", "seed 003 §4: initial (half) backlash 0.3 mm; also 0.8, 1.3"),
     "e1": (5e-6, "m", "chosen: I-stage static TE amplitude at the mesh frequency (ISO 1328 grade 5-6)"),
     "e2": (8e-6, "m", "chosen: II-stage static TE amplitude"),
+    # the paper's time-varying mesh stiffness (seed 003 abstract, eq. 6: k_ij(t)); it prints no law or value
+    "k_ripple1": (0.1, "1", "chosen: I-stage stiffness fluctuation, k(s) = k1 [1 + k_ripple1 cos(2 pi s)] over the "
+                            "mesh period (docs/seed003_powersplit.md §3: herringbone, total contact ratio > 4, 0.1 a "
+                            "generous upper value); the default because seed 003 models k_ij(t); 0: the constant "
+                            "stiffness the topology had before"),
+    "k_ripple2": (0.1, "1", "chosen: II-stage stiffness fluctuation, as k_ripple1"),
+    "k_phase": (0.0, "rad", "chosen: phase of the stiffness fluctuation against the TE harmonic 1 (both follow the "
+                            "pinion's mesh position s); 0: stiffest where the TE passes zero upwards (unknown in the paper)"),
+    # the paper's e_ij(t) has no law or value either: harmonics 2..3 of the mesh order, off by default
+    "e1_h2": (0.0, "m", "chosen: I-stage static TE, harmonic 2 of the mesh order (0: one harmonic, as before)"),
+    "e2_h2": (0.0, "m", "chosen: II-stage static TE, harmonic 2 of the mesh order"),
+    "e1_h3": (0.0, "m", "chosen: I-stage static TE, harmonic 3"),
+    "e2_h3": (0.0, "m", "chosen: II-stage static TE, harmonic 3"),
     "speed_rpm": (3000.0, "rpm", "HP input speed (seed 003 sweeps 1000..6000 rpm; peaks near 2100, 2600, 4300)"),
     "ramp_rpm_s": (0.0, "rpm/s", "chosen: HP input speed ramp (a run-up; the LP input follows at the speed ratio); "
                                  "0: constant speed"),
@@ -118,6 +131,23 @@ def geometry(p):
     return g
 
 
+def mesh_laws(p, stage, k):
+    """The GearMesh parameters of a stage's time-varying stiffness and TE harmonics 2-3 (seed 003 eq. 5-6:
+    k_ij(t), e_ij(t)); nothing when they are off, so that the constant-stiffness, one-harmonic mesh
+    stays the block it was (bit for bit)."""
+    out = {}
+    ripple = p[f"k_ripple{stage}"]
+    if ripple:
+        if not 0.0 <= ripple < 1.0:
+            raise ValueError(f"powersplit: k_ripple{stage} = {ripple} must be in [0, 1) (k(s) > 0)")
+        # k(s) = k [1 + r cos(2 pi s + k_phase)] as the Fourier law's harmonic 1
+        out.update(k_model="fourier", kc1=ripple * k * math.cos(p["k_phase"]), ks1=-ripple * k * math.sin(p["k_phase"]))
+    for n in (2, 3):
+        if p[f"e{stage}_h{n}"]:
+            out[f"e{n}"] = p[f"e{stage}_h{n}"]
+    return out
+
+
 def build(**overrides) -> System:
     p = resolve(DEFAULTS, overrides, "powersplit")
     g = geometry(p)
@@ -163,10 +193,10 @@ def build(**overrides) -> System:
             mI, mII, sh = f"m1{g2}{s}", f"m{g4}6{s}", f"shaft{g2}{g4}{s}"
             blocks[mI] = {"type": "GearMesh", "params": {
                 "z_a": int(p[f"z1{s}"]), "z_b": int(p[f"z2{s}"]), "rb_a": rb1, "rb_b": rb2, "b": b, "k": k1,
-                "c": c1 * cb, "e1": p["e1"]}}
+                "c": c1 * cb, "e1": p["e1"], **mesh_laws(p, "1", k1)}}
             blocks[mII] = {"type": "GearMesh", "params": {
                 "z_a": z_mesh2, "z_b": int(p["z6"]), "rb_a": rb4, "rb_b": rb6, "b": b, "k": k2,
-                "c": c2 * cb, "e1": p["e2"]}}
+                "c": c2 * cb, "e1": p["e2"], **mesh_laws(p, "2", k2)}}
             blocks[sh] = {"type": "SpringDamper", "params": {"c": p["k_s"], "d": c_s}}
             conns += [
                 f"in{s}.phi -> {mI}.phi_a", f"in{s}.w -> {mI}.w_a", f"{n2}.phi -> {mI}.phi_b", f"{n2}.w -> {mI}.w_b",
