@@ -73,6 +73,23 @@ DEFAULTS = {
     "e2_h2": (0.0, "m", "chosen: II-stage static TE, harmonic 2 of the mesh order"),
     "e1_h3": (0.0, "m", "chosen: I-stage static TE, harmonic 3"),
     "e2_h3": (0.0, "m", "chosen: II-stage static TE, harmonic 3"),
+    # the lateral variant: seed 003 Fig. 2's bearing (x, y) degrees of freedom, eq. 5's projection, eq. 7
+    "lateral": (0, "1", "0: torsional (11 inertias; the default, the model every figure but Fig. 5 needs and the "
+                        "one the Campbell diagram linearises); 1: every gear body also moves in x, y on its bearings"),
+    "m1H": (38.4, "kg", "chosen: steel disc of pitch radius (docs/seed003_powersplit.md §3)"),
+    "m1L": (60.0, "kg", "chosen, as m1H"), "m2H": (715.0, "kg", "chosen, as m1H (m3 = m2)"),
+    "m2L": (634.0, "kg", "chosen, as m1H"), "m4": (173.0, "kg", "chosen, as m1H (m5 = m4)"),
+    "m6": (14850.0, "kg", "chosen, as m1H"),
+    "k_b": (1e9, "N/m", "chosen: bearing stiffness of gears 1-5, x and y (top of the paper's output sweep)"),
+    "k_b6": (1e9, "N/m", "output-shaft support stiffness, x and y (seed 003 §4.3 sweeps 1e8..1e9)"),
+    "zeta_b": (0.05, "1", "chosen: bearing damping ratio, c = 2 zeta sqrt(k m)"),
+    "g": (0.0, "m/s2", "chosen 0: with linear bearings and b = 2 b0 the weight only shifts the static position; "
+                       "9.81 is eq. 7's -m g (then the start is off equilibrium by the sag's projection, a few um)"),
+    "psi_I": (0.0, "rad", "chosen: direction of the centre line 1 -> 2 (3 opposite); Fig. 1 is lost"),
+    "psi_II": (45 * DEG, "rad", "chosen: direction of the centre line 6 -> 4H; 5H, 4L, 5L follow at 90 deg steps, "
+                                "so the four II-stage forces on gear 6 cancel statically"),
+    "dpsi_II": (90 * DEG, "rad", "chosen: angle between neighbouring II-stage pinions around gear 6 (90 deg: the four "
+                                 "static forces cancel and gear 6's centre is loaded only dynamically)"),
     "speed_rpm": (3000.0, "rpm", "HP input speed (seed 003 sweeps 1000..6000 rpm; peaks near 2100, 2600, 4300)"),
     "ramp_rpm_s": (0.0, "rpm/s", "chosen: HP input speed ramp (a run-up; the LP input follows at the speed ratio); "
                                  "0: constant speed"),
@@ -148,6 +165,33 @@ def mesh_laws(p, stage, k):
     return out
 
 
+class Lateral:
+    """The bearing bodies and lines of action of the lateral variant (components/lateral.py)."""
+
+    def __init__(self, p, g, blocks, conns, record):
+        self.p, self.blocks, self.conns, self.record = p, blocks, conns, record
+        self.slots = {}
+
+    def body(self, name, m, k, static=0.0, psi=0.0):
+        c = 2 * self.p["zeta_b"] * math.sqrt(k * m)
+        self.blocks[name] = {"type": "LateralBearing", "params": {
+            "m": m, "k_x": k, "k_y": k, "c_x": c, "c_y": c, "g": self.p["g"],
+            "x_start": static * math.cos(psi), "y_start": static * math.sin(psi)}}
+        self.slots[name] = iter("abcd")
+        self.record += [f"{name}.x", f"{name}.y"] + ([f"{name}.ax", f"{name}.ay"] if name == "b6" else [])
+
+    def mesh(self, mesh, pinion, rb_a, body_a, body_b, psi):
+        loa = f"loa_{mesh}"
+        self.blocks[loa] = {"type": "LineOfAction", "params": {"rb_a": rb_a, "psi": psi}}
+        sa, sb = next(self.slots[body_a]), next(self.slots[body_b])
+        self.conns += [f"{pinion}.phi -> {loa}.phi_a", f"{pinion}.w -> {loa}.w_a",
+                       f"{loa}.phi_eff -> {mesh}.phi_a", f"{loa}.w_eff -> {mesh}.w_a", f"{mesh}.F -> {loa}.F",
+                       f"{loa}.Fx_a -> {body_a}.Fx_{sa}", f"{loa}.Fy_a -> {body_a}.Fy_{sa}",
+                       f"{loa}.Fx_b -> {body_b}.Fx_{sb}", f"{loa}.Fy_b -> {body_b}.Fy_{sb}"]
+        for body, side in ((body_a, "a"), (body_b, "b")):
+            self.conns += [f"{body}.{q} -> {loa}.{q}_{side}" for q in ("x", "y", "vx", "vy")]
+
+
 def build(**overrides) -> System:
     p = resolve(DEFAULTS, overrides, "powersplit")
     g = geometry(p)
@@ -167,15 +211,37 @@ def build(**overrides) -> System:
     conns.append("load.tau -> out.tau_e")
     out_inputs = iter(["tau_a", "tau_b", "tau_c", "tau_d"])
     z_mesh2 = int(p["z4"])
+    lateral = bool(p["lateral"])
+    if lateral:
+        lat = Lateral(p, g, blocks, conns, record)
+        lat.body("b6", p["m6"], p["k_b6"])
+    centres_II = [p["psi_II"] + i * p["dpsi_II"] for i in range(4)]
+    normals_II = [c + math.pi + math.pi / 2 - g["alpha_t"] for c in centres_II]  # psi of each II-stage mesh
+    # gear 6's static offset under the four II-stage forces (0 when they cancel), F_b = +F n
+    F2s = p["T_load"] / (4 * rb6)
+    d6 = [sum(F2s * f(n) for n in normals_II) / p["k_b6"] for f in (math.cos, math.sin)] if lateral else [0.0, 0.0]
+    if lateral:
+        blocks["b6"]["params"].update(x_start=d6[0], y_start=d6[1])
+    centre_II = iter(centres_II)
+    normal_II = iter(normals_II)
     for s in SETS:
         rb1, rb2 = g[f"rb1{s}"], g[f"rb2{s}"]
         J2 = p[f"J2{s}"]
         F1 = F2 * rb4 / rb2
         x2 = b / 2 + F2 / k2
         x1 = b / 2 + F1 / k1
-        phi4 = x2 / rb4  # theta6 = 0
+        # lateral: the static mesh forces push the II-stage pinions and I-stage gears off their centres
+        # along the lines of action (the pinion 1 and gear 6 loads cancel), p = -F2/k_b and -F1/k_b in eq. 5
+        p2 = -F2 / p["k_b"] if lateral else 0.0
+        p1 = -F1 / p["k_b"] if lateral else 0.0
+        n46, n56 = next(normal_II), next(normal_II)
+        p46 = p2 - (d6[0] * math.cos(n46) + d6[1] * math.sin(n46))
+        p56 = p2 - (d6[0] * math.cos(n56) + d6[1] * math.sin(n56))
+        phi4 = (x2 - p46) / rb4  # theta6 = 0
+        phi5 = (x2 - p56) / rb4
         phi2 = phi4 + F2 * rb4 / p["k_s"]
-        phi1 = (x1 + rb2 * phi2) / rb1
+        phi3 = phi5 + F2 * rb4 / p["k_s"]
+        phi1 = (x1 - p1 + rb2 * 0.5 * (phi2 + phi3)) / rb1  # phi2 = phi3 unless gear 6 sits off centre
         w1 = w2H * rb2 / rb1 if s == "L" else w1H
         w2 = w1 * rb1 / rb2
         blocks[f"in{s}"] = {"type": "SpeedSource", "params": {"w0": w1, "phi0": phi1}}
@@ -186,10 +252,12 @@ def build(**overrides) -> System:
         c2 = 2 * p["zeta"] * math.sqrt(k2 * me2)
         J24 = J2 * p["J4"] / (J2 + p["J4"])
         c_s = 2 * p["zeta_s"] * math.sqrt(p["k_s"] * J24)
+        if lateral:
+            lat.body(f"b1{s}", p[f"m1{s}"], p["k_b"])
         for branch, (g2, g4) in (("1", ("2", "4")), ("2", ("3", "5"))):
             n2, n4 = f"g{g2}{s}", f"g{g4}{s}"
-            blocks[n2] = {"type": "Inertia", "params": {"J": J2, "w_start": w2, "phi_start": phi2}}
-            blocks[n4] = {"type": "Inertia", "params": {"J": p["J4"], "w_start": w4, "phi_start": phi4}}
+            blocks[n2] = {"type": "Inertia", "params": {"J": J2, "w_start": w2, "phi_start": (phi2, phi3)[branch == "2"]}}
+            blocks[n4] = {"type": "Inertia", "params": {"J": p["J4"], "w_start": w4, "phi_start": (phi4, phi5)[branch == "2"]}}
             mI, mII, sh = f"m1{g2}{s}", f"m{g4}6{s}", f"shaft{g2}{g4}{s}"
             blocks[mI] = {"type": "GearMesh", "params": {
                 "z_a": int(p[f"z1{s}"]), "z_b": int(p[f"z2{s}"]), "rb_a": rb1, "rb_b": rb2, "b": b, "k": k1,
@@ -206,6 +274,17 @@ def build(**overrides) -> System:
                 f"{n4}.phi -> {mII}.phi_a", f"{n4}.w -> {mII}.w_a", f"out.phi -> {mII}.phi_b", f"out.w -> {mII}.w_b",
                 f"{mII}.tau_a -> {n4}.tau_b", f"{mII}.tau_b -> out.{next(out_inputs)}",
             ]
+            if lateral:
+                # eq. 5-7: the mesh sees the pinion's angle advanced by the centres' projection; its force
+                # acts on both bodies along the line of action (the psi of an external pair: centre line + 90 deg - alpha_t)
+                cI = p["psi_I"] + (0.0 if branch == "1" else math.pi)
+                cII = next(centre_II) + math.pi  # from pinion 4 to gear 6 (its psi is normals_II's)
+                lat.body(f"b{g2}{s}", p[f"m2{s}"], p["k_b"], static=F1 / p["k_b"], psi=cI + math.pi / 2 - g["alpha_t"])
+                lat.body(f"b{g4}{s}", p["m4"], p["k_b"], static=-F2 / p["k_b"], psi=cII + math.pi / 2 - g["alpha_t"])
+                lat.mesh(mI, f"in{s}", rb1, f"b1{s}", f"b{g2}{s}", cI + math.pi / 2 - g["alpha_t"])
+                lat.mesh(mII, n4, rb4, f"b{g4}{s}", "b6", cII + math.pi / 2 - g["alpha_t"])
+                conns[:] = [c for c in conns if c not in (f"in{s}.phi -> {mI}.phi_a", f"in{s}.w -> {mI}.w_a",
+                                                          f"{n4}.phi -> {mII}.phi_a", f"{n4}.w -> {mII}.w_a")]
             record += [f"{mI}.x", f"{mI}.F", f"{mII}.x", f"{mII}.F", f"{mII}.x_dot", f"{sh}.tau", f"{mI}.x_dot"]
             record += [f"{mI}.state", f"{mII}.state"]
             record += [f"{m}.{c}" for m in (mI, mII) for c in ("impacts", "short_contacts")]  # resolution
@@ -227,8 +306,18 @@ def metrics(results, system) -> dict:
         "rms_output_acceleration_m_s2": rms(rb6 * (r["out.a"] - r["out.a"].mean())),
         "rms_output_displacement_m": rms(rb6 * (phi - trend)),
     }
+    if "b6.x" in r:  # the lateral variant: the output gear's centre (seed 003 Fig. 5's output-shaft response)
+        dx, dy = r["b6.x"] - r["b6.x"].mean(), r["b6.y"] - r["b6.y"].mean()
+        ax, ay = r["b6.ax"] - r["b6.ax"].mean(), r["b6.ay"] - r["b6.ay"].mean()
+        out["rms_output_lateral_displacement_m"] = float(np.sqrt(np.mean(dx**2 + dy**2)))
+        out["rms_output_lateral_acceleration_m_s2"] = float(np.sqrt(np.mean(ax**2 + ay**2)))
+    # steady state: the RMS over the window's two halves (|change| / mean; small once settled)
+    half = t >= 0.5 * (t[0] + t[-1]) if len(t) else t
+    for key, sig in (("acceleration", rb6 * r["out.a"]), ("displacement", rb6 * (phi - trend))):
+        a, b = rms(sig[~half] - sig[~half].mean()), rms(sig[half] - sig[half].mean())
+        out[f"rms_output_{key}_drift"] = float(abs(b - a) / (0.5 * (a + b))) if a + b > 0 else 0.0
     for name in r.names:
-        if name.endswith(".x"):
+        if name.endswith(".x") and system.blocks[name[:-2]].type == "GearMesh":
             x, b = r[name], system.param(name[:-2], "b")
             # the DTE from the drive flank, x - b/2: the teeth's deflection (< 0 apart), without the gap's offset
             out[f"rms_dte_flank_{name[:-2]}_m"] = rms(x - b / 2)

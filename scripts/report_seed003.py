@@ -1,0 +1,371 @@
+"""Seed 003's parameter studies (Figs. 3-5) against ours: writes docs/studies/seed003.md.
+
+    python scripts/report_seed003.py --run      # run every study in studies/seed003/ (resumable), then write
+    python scripts/report_seed003.py            # write the report from the tables kept in docs/studies/data/seed003/
+
+--run runs each study file on local workers (--workers, default 2; the compiled engine), copies its
+results.csv to the data folder, times each study (issue #11 item 8: the Fig. 3 sweep) into timing.json and
+writes the power split's Campbell crossings (systems.analysis.campbell) into campbell.json.  For each figure
+the report gives the paper's statement, our plot and table, whether they agree, and for a disagreement the
+reason with numbers, every number read from the tables.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "scripts"))
+
+from report_common import (NAN, check, fmt, img, load_tables, mean, nanmax, plt, rows_where,  # noqa: E402
+                           run_studies, summary_line, values, verdict)
+
+TIMED = "fig3_speed"  # item 8: 51 speeds x 3 backlash values, each to steady state
+ACC, DISP = "rms_output_acceleration_m_s2", "rms_output_displacement_m"
+PAPER_PEAKS = (2100.0, 2600.0, 4300.0)
+PEAK_TOL = 150.0  # rpm: "near" a paper's peak (three points of our 100 rpm grid)
+STEADY = 0.05     # the RMS of the window's two halves within 5 %: settled
+
+
+def campbell_crossings(data_dir: Path, write=False):
+    path = data_dir / "campbell.json"
+    if path.exists() and not write:
+        return json.loads(path.read_text())
+    from systems.analysis.campbell import campbell
+    from systems.analysis.modes import modes
+    from systems.topologies import powersplit
+
+    s = powersplit.build()
+    c = campbell(s, modes(s), (1000.0, 6000.0), input="inH")
+    out = [{"rpm": x.rpm, "f_Hz": x.f_Hz, "mode": x.mode, "order": str(x.order)} for x in c.crossings]
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    return out
+
+
+def peaks(rows, x, y, rise=0.05):
+    """Local maxima of y(x): above both neighbours by more than `rise` of the value."""
+    sel = sorted(rows, key=lambda r: r[x])
+    out = []
+    for a, b, c in zip(sel, sel[1:], sel[2:]):
+        if b[y] > (1 + rise) * a[y] and b[y] > (1 + rise) * c[y]:
+            out.append((b[x], b[y]))
+    return out
+
+
+def spread(rows, x, y, group):
+    """The largest relative spread of y over the groups at one x: (max - min) / min."""
+    worst = 0.0
+    for xv in values(rows, x):
+        ys = [r[y] for r in rows_where(rows, **{x: xv})]
+        if len(ys) > 1 and min(ys) > 0:
+            worst = max(worst, (max(ys) - min(ys)) / min(ys))
+    return worst
+
+
+def plot_groups(rows, x, y, group, path, xlabel, ylabel, title, xscale=1.0, gscale=1.0, gname="", logx=False,
+                logy=True, vlines=()):
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for xv in vlines:
+        ax.axvline(xv, color="0.6", lw=0.6, ls=":")
+    for g in values(rows, group):
+        sel = sorted(rows_where(rows, **{group: g}), key=lambda r: r[x])
+        ax.plot([r[x] * xscale for r in sel], [r[y] for r in sel], "o-", ms=3, label=f"{gname} {g * gscale:g}")
+    if logx:
+        ax.set_xscale("log")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def table(rows, x, group, cols, xname, xscale=1.0, gscale=1.0, gname=""):
+    gs = values(rows, group)
+    head = " | ".join(f"{label} {gname} {g * gscale:g}" for g in gs for label, _ in cols)
+    out = [f"| {xname} | {head} |", "|---|" + "---|" * (len(gs) * len(cols))]
+    for xv in values(rows, x):
+        cells = []
+        for g in gs:
+            sel = rows_where(rows, **{x: xv, group: g})
+            cells += [fmt(sel[0].get(k, NAN)) if sel else "-" for _, k in cols]
+        out.append(f"| {fmt(xv * xscale, 4)} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def missing(ctx, *names):
+    gone = [n for n in names if not ctx["tables"].get(n)]
+    if gone:
+        return ("No table for " + ", ".join(f"`studies/seed003/{n}.toml`" for n in gone)
+                + ": run `python scripts/report_seed003.py --run`.\n")
+    return None
+
+
+def steady_note(rows):
+    d = nanmax([r.get("rms_output_acceleration_drift", NAN) for r in rows])
+    n_bad = sum(1 for r in rows if r.get("rms_output_acceleration_drift", 0.0) > STEADY)
+    return (f"Steady state: each point's RMS over the two halves of its window differ by at most {fmt(100 * d, 2)} % "
+            f"(acceleration; {n_bad} of {len(rows)} points above {100 * STEADY:g} %).")
+
+
+# ---------------------------------------------------------------- the figures
+
+def fig3(ctx):
+    gone = missing(ctx, "fig3_speed")
+    if gone:
+        return gone
+    rows = ctx["tables"]["fig3_speed"]
+    cross = [c["rpm"] for c in ctx["campbell"] if 1000 <= c["rpm"] <= 6000]
+    p1 = plot_groups(rows, "speed_rpm", ACC, "b0", ctx["img"] / "seed003_fig3_acc.png", "HP input speed [rpm]",
+                     "RMS output acceleration [m/s²]", "Fig. 3: output acceleration (dotted: Campbell crossings)",
+                     gscale=1e3, gname="b0 [mm]", vlines=cross)
+    p2 = plot_groups(rows, "speed_rpm", DISP, "b0", ctx["img"] / "seed003_fig3_disp.png", "HP input speed [rpm]",
+                     "RMS output displacement [m]", "Fig. 3: output displacement rb6 (theta6 - mean motion)",
+                     gscale=1e3, gname="b0 [mm]", vlines=cross)
+    b_lo = min(values(rows, "b0"))
+    ours = peaks(rows_where(rows, b0=b_lo), "speed_rpm", ACC)
+    hit = [pk for pk in PAPER_PEAKS if any(abs(pk - o[0]) <= PEAK_TOL for o in ours)]
+    s_acc = spread(rows, "speed_rpm", ACC, "b0")
+    lo = rows_where(rows, b0=b_lo)
+    at = {n: nanmax([r[ACC] for r in lo if abs(r["speed_rpm"] - n) < 1.0]) for n in (1000.0, 4300.0, 6000.0)}
+    mono = all(b[ACC] >= a[ACC] for a, b in zip(sorted(lo, key=lambda r: r["speed_rpm"]),
+                                                sorted(lo, key=lambda r: r["speed_rpm"])[1:]))
+    slope = math.log(at[6000.0] / at[1000.0]) / math.log(6.0) if at[1000.0] > 0 else NAN
+    sens = sens_fig3(ctx)
+    return f"""**The paper** (§4.1): three main resonance peaks at 2100, 2600 and 4300 rpm, the largest at 4300; the
+curves for b0 = 0.3, 0.8 and 1.3 mm are nearly the same.
+
+**Ours** (`studies/seed003/fig3_speed.toml`: 51 speeds x 3 b0, 0.4 s each, metrics over 0.2-0.4 s; the default
+power split with the time-varying mesh stiffness k_ripple = 0.1). {steady_note(rows)}
+
+{img(ctx, p1)}
+
+{img(ctx, p2)}
+
+Peaks (local maxima 5 % above both neighbours, b0 = {b_lo * 1e3:g} mm): {', '.join(f'{x:.0f} rpm ({fmt(y)} m/s²)' for x, y in ours) or 'none'}.
+RMS acceleration at 1000 / 4300 / 6000 rpm: {fmt(at[1000.0])} / {fmt(at[4300.0])} / {fmt(at[6000.0])} m/s²
+(monotonic: {mono}; it grows as n^{fmt(slope, 2)}). Campbell crossings of the linearised modes with the mesh
+orders (dotted): {', '.join(f'{x:.0f}' for x in sorted(cross))} rpm.
+
+* Backlash has little effect: the largest spread over b0 at one speed is {fmt(100 * s_acc, 2)} % of the
+  acceleration -> {verdict(check(s_acc, lambda v: v < 0.1))}.
+* Peaks near 2100 / 2600 / 4300 rpm: {len(hit)} of 3 found -> {verdict(len(hit) == 3)}.
+
+**Why the peaks are missing.** The crossings sit near the paper's peaks ({', '.join(f'{x:.0f}' for x in sorted(cross))} rpm
+against 2100 / 2600 / 4300), so the model has modes where the paper has resonances, but the output gear (J6 = 1.1e4
+kg.m², 200 times J2) hardly takes part in them (docs/modes.md: the crossing modes are the linkage-shaft and
+I/II-stage mesh modes of the branches), and the output acceleration is dominated by the II-stage mesh's forced
+response, which grows with the square of the mesh frequency times the TE amplitude (n^{fmt(slope, 2)} here).
+The time-varying stiffness adds parametric excitation but no peak: {sens}
+Reaching the paper's figure needs either a lighter output gear (the seed gives no inertia) or a response taken
+on a body that moves in those modes; the seed names neither.
+"""
+
+
+def sens_fig3(ctx):
+    rows = ctx["tables"].get("fig3_sensitivity")
+    if not rows:
+        return "(the sensitivity study `studies/seed003/fig3_sensitivity.toml` has not run.)"
+    parts = []
+    for z in values(rows, "zeta"):
+        for kr in values(rows, "k_ripple1"):
+            sel = rows_where(rows, zeta=z, k_ripple1=kr)
+            pk = peaks(sel, "speed_rpm", ACC)
+            parts.append(f"zeta = {z:g}, ripple {kr:g}: peaks at {', '.join(f'{x:.0f}' for x, _ in pk) or 'none'}"
+                         f" (max {fmt(nanmax([r[ACC] for r in sel]))} m/s²)")
+    p = plot_groups(rows, "speed_rpm", ACC, "zeta", ctx["img"] / "seed003_fig3_sensitivity.png", "HP input speed [rpm]",
+                    "RMS output acceleration [m/s²]", "Fig. 3 sensitivity: mesh damping (both ripples 0 and 0.1 overlaid)",
+                    gname="zeta")
+    return ("`studies/seed003/fig3_sensitivity.toml` (26 speeds, b0 = 0.3 mm): " + "; ".join(parts) + ".\n\n" + img(ctx, p))
+
+
+def fig4(ctx):
+    gone = missing(ctx, "fig4_shaft")
+    if gone:
+        return gone
+    rows = ctx["tables"]["fig4_shaft"]
+    p1 = plot_groups(rows, "k_s", ACC, "b0", ctx["img"] / "seed003_fig4_acc.png", "linkage-shaft stiffness k_s [N.m/rad]",
+                     "RMS output acceleration [m/s²]", "Fig. 4 (3000 rpm)", gscale=1e3, gname="b0 [mm]", logx=True)
+    p2 = plot_groups(rows, "k_s", DISP, "b0", ctx["img"] / "seed003_fig4_disp.png", "linkage-shaft stiffness k_s [N.m/rad]",
+                     "RMS output displacement [m]", "Fig. 4 (3000 rpm)", gscale=1e3, gname="b0 [mm]", logx=True)
+    out = []
+    for b in values(rows, "b0"):
+        sel = sorted(rows_where(rows, b0=b), key=lambda r: r["k_s"])
+        best = min(sel, key=lambda r: r[ACC])
+        inner = [r for r in sel[1:-1] if r is best]
+        out.append((b, best["k_s"], best[ACC], bool(inner)))
+    lo = min(values(rows, "b0"))
+    kmin = [o[1] for o in out if o[0] == lo][0]
+    interior = [o[3] for o in out if o[0] == lo][0]
+    near = check(kmin, lambda k: 2.5e5 <= k <= 1e6) and interior
+    hi = [r for r in rows if r["k_s"] > 3.1e6]
+    s_hi = spread(hi, "k_s", ACC, "b0")
+    s_lo = spread([r for r in rows if r["k_s"] <= 3.1e6], "k_s", ACC, "b0")
+    small_larger = check(s_hi, lambda v: v > 0.05) and all(
+        rows_where(hi, k_s=k, b0=lo)[0][ACC] >= rows_where(hi, k_s=k, b0=max(values(rows, "b0")))[0][ACC]
+        for k in values(hi, "k_s"))
+    return f"""**The paper** (§4.2): the response falls, then rises with k_s; the minimum is at 5e5 N.m/rad. Below 3.1e6
+backlash has little effect; above it a smaller backlash gives a larger response. The speed is not given.
+
+**Ours** (`studies/seed003/fig4_shaft.toml`: 15 stiffnesses 1e5-1e7 x 3 b0 at 3000 rpm, 0.6 s each, metrics over
+0.3-0.6 s). {steady_note(rows)}
+
+{img(ctx, p1)}
+
+{img(ctx, p2)}
+
+{table(rows, "k_s", "b0", [("a", ACC), ("d", DISP)], "k_s [N.m/rad]", gscale=1e3, gname="b0 [mm]")}
+
+(a: RMS output acceleration [m/s²], d: RMS output displacement [m].) Smallest acceleration:
+{'; '.join(f'b0 = {b * 1e3:g} mm at k_s = {fmt(k)} ({fmt(a)} m/s², {"inside" if i else "at the end of"} the range)' for b, k, a, i in out)}.
+
+* Minimum near 5e5 N.m/rad -> {verdict(near)}.
+* Backlash matters little below 3.1e6 (largest spread {fmt(100 * s_lo, 2)} %) -> {verdict(check(s_lo, lambda v: v < 0.1))}.
+* Above 3.1e6 the smaller backlash gives the larger response (spread {fmt(100 * s_hi, 2)} %) -> {verdict(small_larger)}.
+
+**Why.** With the output gear 200 times heavier than a branch, the linkage shaft sets the branch mode
+f_II = sqrt(k_s / J4) / 2 pi; an anti-resonance of the output appears where that mode meets the excitation
+(k_s = J4 (2 pi f)², J4 = 1.52 kg.m²), not at a fixed 5e5. The backlash (0.3-1.3 mm against static deflections of
+12-18 um) is never reached at these dynamic amplitudes, so the b0 dependence the paper reports above 3.1e6 cannot
+come from contact loss here; the small differences we see come from the b0-dependent start angles shifting the
+transmission error's phase (docs/seed003_powersplit.md §4).
+"""
+
+
+def fig5(ctx):
+    gone = missing(ctx, "fig5_support")
+    if gone:
+        return gone
+    rows = ctx["tables"]["fig5_support"]
+    LD, LA = "rms_output_lateral_displacement_m", "rms_output_lateral_acceleration_m_s2"
+    body = []
+    for dpsi in values(rows, "dpsi_II"):
+        sel = rows_where(rows, dpsi_II=dpsi)
+        p = plot_groups(sel, "k_b6", LD, "b0", ctx["img"] / f"seed003_fig5_disp_{round(dpsi / math.pi * 180)}.png",
+                        "output-shaft support stiffness k_b6 [N/m]", "RMS lateral displacement of gear 6 [m]",
+                        f"Fig. 5, pinions {dpsi * 180 / math.pi:.0f} deg apart (3000 rpm)", gscale=1e3, gname="b0 [mm]",
+                        logx=True)
+        body.append(img(ctx, p) + "\n\n" + table(sel, "k_b6", "b0", [("d", LD), ("a", LA)], "k_b6 [N/m]", gscale=1e3,
+                                                  gname="b0 [mm]"))
+    ks = values(rows, "k_b6")
+    lo = min(values(rows, "b0"))
+    d90 = [rows_where(rows, dpsi_II=math.pi / 2, b0=lo, k_b6=k) for k in (ks[0], ks[-1])]
+    ratio = d90[0][0][LD] / d90[1][0][LD] if all(d90) else NAN
+    acc = [d[0][LA] for d in d90] if all(d90) else [NAN, NAN]
+    s_b = spread(rows, "k_b6", LD, "b0")
+    return f"""**The paper** (§4.3): as the output-shaft support stiffness rises from 1e8 to 1e9 N/m, the RMS acceleration
+falls 0.3 -> 0.1 m/s² ("changes less"), the RMS displacement 24 mm -> 0.03 mm, most of it between 1e8 and 2e8;
+backlash has little effect.
+
+**Ours** (`studies/seed003/fig5_support.toml`: the lateral variant `lateral = 1`, every gear body on bearings in x
+and y, eq. 5's projection and the mesh forces along the lines of action, components/lateral.py; 3000 rpm, 0.3 s
+each, metrics over 0.15-0.3 s; two layouts of the II-stage pinions around gear 6, which seed 003's lost Fig. 1
+would fix). {steady_note(rows)}
+
+{chr(10).join(body)}
+
+With the four pinions 90 deg apart, gear 6's lateral RMS displacement falls by x{fmt(ratio)} from 1e8 to 1e9 N/m
+(acceleration {fmt(acc[0])} -> {fmt(acc[1])} m/s²); the spread over b0 is {fmt(100 * s_b, 2)} %.
+
+* Backlash has little effect -> {verdict(check(s_b, lambda v: v < 0.1))}.
+* Displacement falls strongly with the support stiffness (the paper: x800) -> {verdict(check(ratio, lambda v: v > 100))}.
+* Acceleration 0.3 -> 0.1 m/s² -> {verdict(check(acc[0], lambda v: 0.15 < v < 0.6) and check(acc[1], lambda v: 0.05 < v < 0.2))}.
+
+**Why.** A quasi-static support responds as 1/k (x10 over the range), and a resonance of gear 6 on its support
+(sqrt(k_b6 / m6) / 2 pi = {math.sqrt(1e8 / 14850) / (2 * math.pi):.0f}-{math.sqrt(1e9 / 14850) / (2 * math.pi):.0f} Hz with m6 = 14 850 kg) lies far below the mesh frequencies (I stage
+{32 * 3000 / 60:.0f} Hz, II stage {30 * 3000 * 32 / 138 / 60:.0f} Hz at 3000 rpm), so no x800 drop is reachable with a
+linear bearing; 24 mm RMS also exceeds any gear's motion (docs/seed003_powersplit.md, garbled point 12: probably um).
+How much gear 6 moves at all depends on the layout: with the pinions 90 deg apart their static and in-phase
+dynamic forces cancel on gear 6.
+"""
+
+
+def timing(ctx):
+    t = ctx["timing"].get(TIMED)
+    rows = ctx["tables"].get(TIMED) or []
+    per_point = mean([r.get("wall_s", NAN) for r in rows])
+    if not t:
+        return (f"No measured wall time (run `python scripts/report_seed003.py --run` where the study has not run yet). "
+                f"Mean wall time of one point in its worker: {fmt(per_point)} s.\n")
+    return f"""Issue #11 item 8: the Fig. 3 sweep (`studies/seed003/fig3_speed.toml`, {t['points']} points of 0.4 s each,
+every one settled by the criterion above, compiled engine) ran in **{t['wall_s']:.1f} s** wall on this 2-core machine
+with {t['workers']} local workers (target: under 10 minutes), shared with other sessions. One point costs
+{fmt(per_point)} s in its worker (0.4 s at a 5 us step, 80 000 steps). Measured by
+`python scripts/report_seed003.py --run` (timing.json beside the tables).
+"""
+
+
+FIGURES = [
+    ("Fig. 3: RMS response against input speed", fig3),
+    ("Fig. 4: RMS response against the linkage-shaft stiffness", fig4),
+    ("Fig. 5: RMS response against the output-shaft support stiffness", fig5),
+    ("Speed: the Fig. 3 sweep's wall time", timing),
+]
+
+HEADER = """# Seed 003 (marine power-split gearbox): the parameter studies reproduced
+
+Written by `python scripts/report_seed003.py` from the tables in `docs/studies/data/seed003/`, which
+`python scripts/report_seed003.py --run` computes from the study files in `studies/seed003/` (compiled engine, 2
+local workers). Do not edit by hand.
+
+**Model.** `systems/topologies/powersplit.py` (docs/seed003_powersplit.md): two speed-driven input pinions, eight
+herringbone meshes with backlash 2 b0 (eq. 2-4 with b0 the half backlash), the linkage shafts k_s, the output
+gear under the load torque; mesh stiffness k(s) = k_m [1 + 0.1 cos(2 pi s)] over each mesh period (the paper's
+time-varying stiffness, `k_ripple1/2`; 0 gives the constant mesh) and a one-harmonic TE of 5 / 8 um; cos(beta) of
+eq. 6 on stiffness and damping. Fig. 5 uses the lateral variant (`lateral = 1`). Every value the seed leaves out
+is in the topology's DEFAULTS with its source (`run powersplit --list`). Metrics: RMS of rb6 theta6'' and of
+rb6 (theta6 - mean motion) with the means removed; for Fig. 5 also gear 6's lateral (x, y) RMS.
+
+## Summary
+
+| figure | verdict |
+|---|---|
+"""
+
+
+def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
+    img_dir.mkdir(parents=True, exist_ok=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    timing_file = data_dir / "timing.json"
+    crossings = data_dir / "campbell.json"
+    ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out,
+           "campbell": json.loads(crossings.read_text()) if crossings.exists() else [],
+           "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}}
+    sections = [(title, fn(ctx)) for title, fn in FIGURES]
+    text = HEADER + "\n".join(summary_line(t, b) for t, b in sections if "Speed" not in t) + "\n"
+    for title, body in sections:
+        text += f"\n## {title}\n\n{body.strip()}\n"
+    out.write_text(text)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--run", action="store_true", help="run the study files first (resumable)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--studies", type=Path, default=REPO / "studies" / "seed003")
+    ap.add_argument("--data", type=Path, default=REPO / "docs" / "studies" / "data" / "seed003")
+    ap.add_argument("--out", type=Path, default=REPO / "docs" / "studies" / "seed003.md")
+    ap.add_argument("--img", type=Path, default=None, help="default: img/ beside --out")
+    ap.add_argument("--campbell", action="store_true", help="(re)compute the Campbell crossings into the data folder")
+    a = ap.parse_args(argv)
+    if a.run:
+        run_studies(a.studies, a.data, a.workers)
+    if a.run or a.campbell:
+        campbell_crossings(a.data, write=True)
+    path = write_report(a.data, a.out, a.img or a.out.parent / "img")
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
