@@ -1,0 +1,83 @@
+"""The seed 003 report script on a tiny study (Fig. 3: 3 speeds x 2 backlash values, Fig. 4: 2 shaft
+stiffnesses, 0.02 s each) run by the real `--run` path in a process of its own: a section per figure, the
+tables' numbers in it, the figure whose study did not run (Fig. 5, the lateral variant) naming its file;
+and the peak finder against a curve with known maxima."""
+from __future__ import annotations
+
+import csv
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from report_seed003 import peaks  # noqa: E402
+
+TINY = {
+    "fig3_speed": """
+name = "tiny_seed003_fig3"
+topology = "powersplit"
+engine = "compiled"
+[sweep]
+speed_rpm = [1000.0, 2000.0, 3000.0]
+b0 = {values = [0.3, 1.3], unit = "mm"}
+[run]
+stop = 0.02
+settle = 0.01
+[metrics]
+keep = ["rms_output_acceleration_m_s2", "rms_output_displacement_m", "rms_output_acceleration_drift"]
+""",
+    "fig4_shaft": """
+name = "tiny_seed003_fig4"
+topology = "powersplit"
+engine = "compiled"
+[fixed]
+speed_rpm = 3000.0
+[sweep]
+k_s = [1e5, 1e7]
+b0 = {values = [0.3], unit = "mm"}
+[run]
+stop = 0.02
+settle = 0.01
+[metrics]
+keep = ["rms_output_acceleration_m_s2", "rms_output_displacement_m", "rms_output_acceleration_drift"]
+""",
+}
+
+FIGURES = ["Fig. 3", "Fig. 4", "Fig. 5"]
+
+
+def test_peaks_of_a_known_curve():
+    rows = [{"x": float(x), "y": y} for x, y in enumerate([1.0, 3.0, 1.0, 1.0, 1.02, 1.0, 5.0, 2.0])]
+    assert peaks(rows, "x", "y") == [(1.0, 3.0), (6.0, 5.0)]  # the 2 % bump at x = 4 is no peak
+
+
+def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
+    studies = tmp_path / "studies"
+    studies.mkdir()
+    for stem, text in TINY.items():
+        (studies / f"{stem}.toml").write_text(text)
+    data, out = tmp_path / "data", tmp_path / "doc" / "seed003.md"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "report_seed003.py"), "--run", "--studies", str(studies),
+                    "--data", str(data), "--out", str(out)], cwd=tmp_path, env=env, check=True,
+                   capture_output=True, text=True, timeout=300)
+    text = out.read_text()
+    heads = re.findall(r"^## (Fig\. \d)", text, flags=re.M)
+    assert heads == FIGURES
+    sections = dict(zip(heads, re.split(r"^## Fig\. \d.*$", text, flags=re.M)[1:]))
+    assert "No table for `studies/seed003/fig5_support.toml`" in sections["Fig. 5"]
+    for fig, png in (("Fig. 3", "seed003_fig3_acc.png"), ("Fig. 4", "seed003_fig4_acc.png")):
+        assert f"(img/{png})" in sections[fig] and (out.parent / "img" / png).stat().st_size > 1000
+        assert "**agrees**" in sections[fig] or "**disagrees**" in sections[fig]
+    with open(data / "fig4_shaft.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 2 and {r["status"] for r in rows} == {"ok"}
+    for r in rows:
+        assert f"{float(r['rms_output_acceleration_m_s2']):.3g}" in sections["Fig. 4"]
+    # the Campbell crossings were computed for the speed plot (the power split's modes)
+    assert (data / "campbell.json").exists() and "Campbell crossings" in sections["Fig. 3"]
+    assert "Speed: the Fig. 3 sweep" in text
