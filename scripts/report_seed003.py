@@ -124,7 +124,7 @@ def fig3(ctx):
     if gone:
         return gone
     rows = ctx["tables"]["fig3_speed"]
-    cross = [c["rpm"] for c in ctx["campbell"] if 1000 <= c["rpm"] <= 6000]
+    cross = sorted({round(c["rpm"]) for c in ctx["campbell"] if 1000 <= c["rpm"] <= 6000})
     p1 = plot_groups(rows, "speed_rpm", ACC, "b0", ctx["img"] / "seed003_fig3_acc.png", "HP input speed [rpm]",
                      "RMS output acceleration [m/s²]", "Fig. 3: output acceleration (dotted: Campbell crossings)",
                      gscale=1e3, gname="b0 [mm]", vlines=cross)
@@ -261,7 +261,11 @@ def fig5(ctx):
     d90 = [rows_where(rows, dpsi_II=math.pi / 2, b0=lo, k_b6=k) for k in (ks[0], ks[-1])]
     ratio = d90[0][0][LD] / d90[1][0][LD] if all(d90) else NAN
     acc = [d[0][LA] for d in d90] if all(d90) else [NAN, NAN]
-    s_b = spread(rows, "k_b6", LD, "b0")
+    d60 = [rows_where(rows, dpsi_II=math.pi / 3, b0=lo, k_b6=k) for k in (ks[0], ks[-1])]
+    r60 = d60[0][0][LD] / d60[1][0][LD] if all(d60) else NAN
+    a60 = [d[0][LA] for d in d60] if all(d60) else [NAN, NAN]
+    drift60 = nanmax([r.get("rms_output_acceleration_drift", NAN) for r in rows_where(rows, dpsi_II=math.pi / 3)])
+    s_b = nanmax([spread(rows_where(rows, dpsi_II=d), "k_b6", LD, "b0") for d in values(rows, "dpsi_II")])
     return f"""**The paper** (§4.3): as the output-shaft support stiffness rises from 1e8 to 1e9 N/m, the RMS acceleration
 falls 0.3 -> 0.1 m/s² ("changes less"), the RMS displacement 24 mm -> 0.03 mm, most of it between 1e8 and 2e8;
 backlash has little effect.
@@ -274,7 +278,12 @@ would fix). {steady_note(rows)}
 {chr(10).join(body)}
 
 With the four pinions 90 deg apart, gear 6's lateral RMS displacement falls by x{fmt(ratio)} from 1e8 to 1e9 N/m
-(acceleration {fmt(acc[0])} -> {fmt(acc[1])} m/s²); the spread over b0 is {fmt(100 * s_b, 2)} %.
+(acceleration {fmt(acc[0])} -> {fmt(acc[1])} m/s²): the four forces cancel on gear 6, which hardly moves. With
+the pinions 60 deg apart (b0 = {lo * 1e3:g} mm) it falls by x{fmt(r60)} ({fmt(d60[0][0][LD] if all(d60) else NAN)} ->
+{fmt(d60[1][0][LD] if all(d60) else NAN)} m) and the acceleration {fmt(a60[0])} -> {fmt(a60[1])} m/s², the paper's trend and
+order of the acceleration, but these points are not all settled (drift up to {fmt(100 * drift60, 2)} %: gear 6 on a
+soft support rings at 13 Hz with zeta_b = 0.05 for about 0.24 s, longer than the 0.15 s window) and depend on b0.
+The largest spread over b0 within one layout is {fmt(100 * s_b, 2)} %.
 
 * Backlash has little effect -> {verdict(check(s_b, lambda v: v < 0.1))}.
 * Displacement falls strongly with the support stiffness (the paper: x800) -> {verdict(check(ratio, lambda v: v > 100))}.
