@@ -82,7 +82,7 @@ def test_antibacklash_preload_balance_and_modes():
     """g1 against g2 (back flank) and g3 (drive flank), the spring between g2 and g3; constant mesh
     stiffness.  The equilibrium's preload T23 from the hand formula (tests/test_topologies.py
     derives it), the frequencies 0, 9552.6, 21317.5 Hz of tests/test_modes.py."""
-    s = antibacklash.build(speed_rpm=0.0)
+    s = antibacklash.build(speed_rpm=0.0, preload_at=0)  # Tpre at theta2 = theta3
     k = 1.0e8
     for name in ("mesh12", "mesh13"):
         s.blocks[name].params.update(k_model="constant", k=k)

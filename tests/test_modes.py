@@ -122,7 +122,7 @@ def test_antibacklash_modes(fmu_dir):
     """Pinion g1 against g2 (back flank) and g3 (drive flank), g2 ~ ktor ~ g3, at rest under the
     preload and the balanced T1, T2; constant mesh stiffness 1e8 N/m, no damping.  Frequencies
     0, 9552.6 Hz (g2 and g3 against each other through the pinion) and 21317.5 Hz."""
-    s = antibacklash.build(speed_rpm=0.0, zeta=0.0, zeta_spring=0.0)
+    s = antibacklash.build(speed_rpm=0.0, zeta=0.0, zeta_spring=0.0, preload_at=0)  # Tpre at theta2 = theta3
     k = 1.0e8
     for m in ("mesh12", "mesh13"):
         s.blocks[m].params.update(k_model="constant", k=k)

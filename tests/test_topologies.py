@@ -53,7 +53,7 @@ def test_antibacklash_preload_balance_by_hand(fmu_dir, reverse):
         T23 = (Tpre - ktor b / rb2 - ktor L2 / (rb2^2 k)) / (1 + 2 ktor / (rb2^2 k))   (0.7304 N.m)
 
     The backlash costs the preload ktor b / rb2 = 0.266 N.m of its 1 N.m."""
-    s = antibacklash.build(reverse=reverse, stop=0.008, output_interval=1e-6)
+    s = antibacklash.build(reverse=reverse, stop=0.008, output_interval=1e-6, preload_at=0)  # Tpre at theta2 = theta3
     k = 1.0e8
     for m in ("mesh12", "mesh13"):
         s.blocks[m].params.update(k_model="constant", k=k)
@@ -67,6 +67,62 @@ def test_antibacklash_preload_balance_by_hand(fmu_dir, reverse):
     assert r["spring.tau"].mean() == pytest.approx(T23, rel=1e-6)
     assert r["mesh13.F"].mean() == pytest.approx(T23 / rb2, rel=1e-6)
     assert r["mesh12.F"].mean() == pytest.approx(-(L2 + T23) / rb2, rel=1e-6)
+
+
+@pytest.mark.parametrize("reverse", [0, 1])
+def test_antibacklash_preload_at_closed_flanks_by_hand(fmu_dir, reverse):
+    """preload_at = 1 (the default): Tpre is the spring torque with both flanks just touching and
+    the teeth undeformed (seed 000 §3.3), so the backlash costs nothing and only the tooth
+    deflections relax the spring: with theta3 - theta2 = -(b + (F13 - F12)/k)/rb2 as above and
+    T23 = Tpre - ktor ((theta2 - theta3) rb2 - b)/rb2,
+
+        T23 = (Tpre - ktor L2 / (rb2^2 k)) / (1 + 2 ktor / (rb2^2 k))
+
+    Above ktor = Tpre rb2 / b (3.76e5 N.mm/rad at 1000 N.mm) the aligned definition leaves no
+    preload at closure, so g1-g2 opens; the closed one keeps both meshes in contact."""
+    k = 1.0e8
+    p = {name: v[0] for name, v in antibacklash.DEFAULTS.items()}
+    rb2 = 0.5 * p["m"] * p["z2"] * math.cos(p["alpha"])
+    L2 = p["T2"] if reverse else -p["T2"]
+    for ktor in (p["ktor"], 1.0e3):  # 1e5 and 1e6 N.mm/rad
+        runs = {}
+        for at in (0, 1):
+            s = antibacklash.build(reverse=reverse, stop=0.008, output_interval=1e-6, ktor=ktor, preload_at=at)
+            for m in ("mesh12", "mesh13"):
+                s.blocks[m].params.update(k_model="constant", k=k)
+            runs[at] = (s, run_fmu_compiled(s, fmu_dir).after(0.004))
+        s, r = runs[1]
+        T23 = (p["Tpre"] - ktor * L2 / (rb2**2 * k)) / (1 + 2 * ktor / (rb2**2 * k))
+        assert r["spring.tau"].mean() == pytest.approx(T23, rel=1e-6)
+        assert np.all(r["mesh12.x"] <= -p["backlash"] / 2) and np.all(r["mesh13.x"] >= p["backlash"] / 2)
+        if ktor > p["Tpre"] * rb2 / p["backlash"]:
+            s0, r0 = runs[0]
+            m = antibacklash.metrics(r0, s0)
+            # the load's side of g1-g2 still carries; the other opens for good in the direction the load frees
+            assert p["Tpre"] - ktor * p["backlash"] / rb2 < 0
+            assert max(m["fraction_separated_x1"], m["fraction_separated_x2"]) > 0.99
+
+
+def test_antibacklash_held_speed_with_friction_energy(fmu_dir):
+    """drive = 1 holds g1 at 2000 rpm (seed 000 §5.3's constant speed): it does not slow down under
+    friction as the torque-driven pinion does (Fig. 15), and the power the source delivers is the
+    load's plus what friction and the mesh damping dissipate (E_diss of both meshes) plus the
+    spring damper's c23 w_rel^2."""
+    s = antibacklash.build(drive=1, friction=1, stop=0.02, output_interval=1e-6)
+    s.record += ["g1.tau", "g1.phi", "g2.phi", "mesh12.E_diss", "mesh13.E_diss", "mesh12.E_fric", "spring.w_rel"]
+    r = run_fmu_compiled(s, fmu_dir).after(0.005)
+    w1 = 2000 * 2 * math.pi / 60
+    np.testing.assert_allclose(r["g1.w"], w1, rtol=1e-12)
+    dt = r.time[1] - r.time[0]
+    E_in = np.sum(r["g1.tau"][1:] * r["g1.w"][1:]) * dt
+    E_load = antibacklash.DEFAULTS["T2"][0] * (r["g2.phi"][-1] - r["g2.phi"][0])
+    E_mesh = sum(r[f"{m}.E_diss"][-1] - r[f"{m}.E_diss"][0] for m in ("mesh12", "mesh13"))
+    E_spring = s.param("spring", "c23") * np.sum(r["spring.w_rel"][1:] ** 2) * dt
+    assert r["mesh12.E_fric"][-1] > 0.05 * E_in  # friction matters here
+    assert E_in == pytest.approx(E_load + E_mesh + E_spring, rel=0.01)
+    free = antibacklash.build(friction=1, stop=0.02)
+    rf = run_fmu_compiled(free, fmu_dir)
+    assert rf["g1.w"][-1] < 0.9 * w1  # the torque-driven pinion is braked
 
 
 def test_powersplit_load_sharing_by_hand(fmu_dir):
@@ -118,7 +174,8 @@ def test_antibacklash_friction_work_closes_the_energy_balance(fmu_dir, mu_model)
     s.record += ["g1.w", "g2.w", "g3.w", "mesh12.E_fric", "mesh13.E_fric", "g2.phi", "g3.phi", "g1.phi"]
     r = run_cosim(s, fmu_dir)
     p = antibacklash.DEFAULTS
-    J1, J2, J3, ktor, Tpre = (p[k][0] for k in ("J1", "J2", "J3", "ktor", "Tpre"))
+    J1, J2, J3, ktor = (p[k][0] for k in ("J1", "J2", "J3", "ktor"))
+    Tpre = s.param("spring", "Tpre")  # the spring block's: its torque at theta2 = theta3 (preload_at)
     kin = 0.5 * (J1 * r["g1.w"] ** 2 + J2 * r["g2.w"] ** 2 + J3 * r["g3.w"] ** 2)
     dphi = r["g3.phi"] - r["g2.phi"] + Tpre / ktor
     spring = 0.5 * ktor * dphi**2

@@ -9,7 +9,10 @@ between them (§4.2), the spring between g2 and g3 (§3.3).  Drive torque T1
 on g1 and load T2 on g2 (seed 000 Fig. 11: T1 = 100 N.mm, T2 = 200 N.mm,
 balanced at the 1:2 ratio).  Positive rotation starts g1 at +n rpm with
 the torques as given; reversal (`reverse = 1`) starts it at -n rpm with both
-torques reversed, so the other flanks carry the load.  Metrics: x1, x2,
+torques reversed, so the other flanks carry the load.  `drive = 1` holds g1 at
+the speed instead (a SpeedSource named g1), the operating condition of seed 000 §5.3's RDTE/ODTE
+studies; `preload_at` says where Tpre is the spring torque (both flanks closed by default);
+`friction = 1` adds seed 000's tooth friction to both meshes.  Metrics: x1, x2,
 xtor and their RDTE / ODTE (§5.3: RMS and RMS about the mean).
 
 The phase between the two meshes (seed 000 §4.1-4.3): g2 and g3 are identical gears, so both
@@ -54,7 +57,22 @@ DEFAULTS = {
     "mesh_phase": (0.4217, "1", "phase_model 0 only: phase of mesh g1-g3 at t = 0 in mesh periods, seed 000 §4.2 "
                                 "theta13|t=0 = phi_p' - phi_p - 2 phi, rebuilt in docs/seed000_antibacklash.md"),
     "ktor": (1e5 * NMM, "N.m/rad", "seed 000 Figs. 19-20: 1e5 N.mm/rad (sweep 1e3..1e9 N.mm/rad)"),
-    "Tpre": (1000 * NMM, "N.m", "seed 000 Fig. 18: 1000 N.mm (sweep 1..1e5 N.mm)"),
+    "Tpre": (1000 * NMM, "N.m", "seed 000 Fig. 18: 1000 N.mm (sweep 1..1e5 N.mm); where it acts: preload_at"),
+    "preload_at": (1, "1", "where Tpre is the spring torque. 1 (closed): both flanks just touching, teeth undeformed "
+                           "(x_tor = backlash): seed 000 §3.3, T23 = ktor (Tpre/ktor + theta3 - theta2) with the angles "
+                           "of its backlash-free assembly ('two sides of a tooth of g1 contact ... g2 and g3', §2) and "
+                           "'ignoring the effects of gear tooth deformation'. 0 (aligned): at theta2 = theta3, so the "
+                           "preload left at closure is Tpre - ktor backlash / rb2, negative above ktor = Tpre rb2 / "
+                           "backlash (3.76e5 N.mm/rad at 1000 N.mm): the spring cannot close the backlash"),
+    "drive": (0, "1", "0 (torque): T1 on a free g1 (seed 000 Fig. 11-17, friction slows it, Fig. 15); 1 (speed): g1 "
+                      "held at speed_rpm (seed 000 §5.3: RDTE/ODTE 'at a specific constant rotation speed (2000 rpm)'), "
+                      "T1 unused"),
+    "friction": (0, "1", "tooth friction on both meshes: 0 off, 1 seed 000 §5.2 (mu = 0 at the pitch point, growing "
+                         "away from it, clipped at +-mu_max; the Dowson formula of its Appendix B is lost: GearMesh "
+                         "mu_model 2, mu = kappa v_slide / v_roll)"),
+    "mu_max": (0.08, "1", "seed 000 §5.2: mu clipped to [-0.08, 0.08]"),
+    "kappa": (0.3, "1", "chosen: GearMesh's default slope of mu = kappa v_slide / v_roll (clip reached near the "
+                        "ends of the path, the shape of seed 000 Fig. 11)"),
     "zeta_spring": (0.08, "1", "chosen: the mesh damping ratio applied to the spring (c23 not given)"),
     "T1": (100 * NMM, "N.m", "seed 000 Fig. 11: drive torque 100 N.mm"),
     "T2": (200 * NMM, "N.m", "seed 000 Fig. 11: load torque 200 N.mm on g2"),
@@ -102,21 +120,32 @@ def build(**overrides) -> System:
     J23 = p["J2"] * p["J3"] / (p["J2"] + p["J3"])
     c23 = 2 * p["zeta_spring"] * math.sqrt(p["ktor"] * J23)
     geometric = int(p["phase_model"]) == 1
+    if int(p["preload_at"]) not in (0, 1) or int(p["drive"]) not in (0, 1) or int(p["friction"]) not in (0, 1):
+        raise ValueError(f"antibacklash: preload_at, drive and friction take 0 or 1 (got {p['preload_at']}, "
+                         f"{p['drive']}, {p['friction']})")
+    # the spring block's Tpre acts at theta2 = theta3; closed flanks sit at x_tor = backlash, where the
+    # spring has relaxed by ktor backlash / rb2 (docs/seed000_antibacklash.md, "Preload")
+    Tpre_aligned = p["Tpre"] + (p["ktor"] * p["backlash"] / rb2 if int(p["preload_at"]) == 1 else 0.0)
     mesh = {"z_a": z1, "z_b": z2, "m": m, "alpha": alpha, "b": p["backlash"], "k_model": 1, "eps_alpha": eps,
             "k_s": p["k_s"], "k_d": p["k_d"], "zeta": p["zeta"], "J_a": p["J1"], "k_back": 1 if geometric else 0}
+    if int(p["friction"]):
+        mesh.update(mu_model=2, mu_max=p["mu_max"], kappa=p["kappa"])
+    held = int(p["drive"]) == 1
     blocks = {
-        "drive": {"type": "TorqueSource", "params": {"tau0": sign * p["T1"], "A1": 0.0}},
         "load": {"type": "TorqueSource", "params": {"tau0": -sign * p["T2"], "A1": 0.0}},
-        "g1": {"type": "Inertia", "params": {"J": p["J1"], "w_start": w1}},
+        "g1": ({"type": "SpeedSource", "params": {"w0": w1}} if held
+               else {"type": "Inertia", "params": {"J": p["J1"], "w_start": w1}}),
         "g2": {"type": "Inertia", "params": {"J": p["J2"], "w_start": w2}},
         "g3": {"type": "Inertia", "params": {"J": p["J3"], "w_start": w2}},
         "mesh12": {"type": "GearMesh", "params": {**mesh, "J_b": p["J2"], "s0": 0.0}},
         "mesh13": {"type": "GearMesh", "params": {**mesh, "J_b": p["J3"],
                                                   "s0": 0.0 if geometric else p["mesh_phase"] % 1.0}},
-        "spring": {"type": "AntibacklashSpring", "params": {"ktor": p["ktor"], "Tpre": p["Tpre"], "c23": c23, "rb": rb2}},
+        "spring": {"type": "AntibacklashSpring", "params": {"ktor": p["ktor"], "Tpre": Tpre_aligned, "c23": c23, "rb": rb2}},
     }
-    connections = [
-        "drive.tau -> g1.tau_a", "load.tau -> g2.tau_a",
+    if not held:
+        blocks = {"drive": {"type": "TorqueSource", "params": {"tau0": sign * p["T1"], "A1": 0.0}}, **blocks}
+    connections = ([] if held else ["drive.tau -> g1.tau_a"]) + [
+        "load.tau -> g2.tau_a",
         "g1.phi -> mesh12.phi_a", "g1.w -> mesh12.w_a", "g2.phi -> mesh12.phi_b", "g2.w -> mesh12.w_b",
         "mesh12.tau_a -> g1.tau_b", "mesh12.tau_b -> g2.tau_b",
         "g1.phi -> mesh13.phi_a", "g1.w -> mesh13.w_a", "g3.phi -> mesh13.phi_b", "g3.w -> mesh13.w_b",
