@@ -182,6 +182,23 @@ def test_friction_law_2_at_known_points(load, s, w_ratio, clipped):
     assert mesh.get("tau_a") == pytest.approx(-RB_A * F + T_fa, rel=1e-9)
 
 
+@pytest.mark.parametrize("mu_model", [1, 2])
+def test_friction_reversed_rotation_mirrors_forward(load, mu_model):
+    """Both gears turning backwards reverse every sliding speed, so friction, which opposes sliding,
+    must reverse its torques with the same size (seed 000 §4.3: reversal mirrors positive rotation);
+    the normal-force part -rb_a F stays."""
+    pen, w_a = 3e-6, 50.0
+    w_b = w_a * RB_A / RB_B  # rolling speeds: no damping force, the friction alone differs
+    F = 2e8 * pen
+    fric = []
+    for sign in (1.0, -1.0):
+        mesh = _loaded_mesh(load, 0.75, pen, sign * w_a, sign * w_b, mu_model=mu_model, mu0=0.05, kappa=0.3,
+                            mu_max=0.08)
+        fric.append(mesh.get("tau_a") + RB_A * F)
+    assert abs(fric[0]) > 1e-4 * RB_A * F
+    assert fric[1] == pytest.approx(-fric[0], rel=1e-9)
+
+
 def test_s0_shifts_the_mesh_position(load):
     z_a, eps, k_s, k_d, s0 = 23, 1.62, 1.4e8, 2.6e8, 0.45
     mesh = load("GearMesh", z_a=z_a, k_model=1, eps_alpha=eps, k_s=k_s, k_d=k_d, s0=s0)

@@ -12,7 +12,7 @@ with mu taking the sign of v_s (angles positive in each gear's driven direction,
 Friction laws:
   CONSTANT  mu = mu0 sgn(v_s)
   DOWSON    mu = clip(kappa v_s / v_r, -mu_max, +mu_max), v_r = (w_a rho_a + w_b rho_b)/2 the
-            rolling speed: zero at the pitch point, growing with the slide-to-roll ratio, clipped
+            rolling speed (its size, so reversed rotation mirrors forward): zero at the pitch point, growing with the slide-to-roll ratio, clipped
             at +-0.08 as in seed 000 Fig. 11.  Seed 000's Appendix B (its Dowson formula) is lost
             in the copy; this slide-to-roll form reproduces the behaviour the text describes and
             is a stand-in until the formula is recovered.
@@ -31,7 +31,11 @@ LAWS = {"off": OFF, "constant": CONSTANT, "dowson": DOWSON}
 def coefficient(model, v_s, v_r, mu0, mu_max, kappa):
     if model == CONSTANT:
         return mu0 if v_s > 0.0 else (-mu0 if v_s < 0.0 else 0.0)
-    if v_r <= 0.0:
+    # the slide-to-roll ratio over the rolling speed's size: in reverse (both gears turning backwards)
+    # v_r < 0 and mu must still take the sign of v_s, so that friction opposes the sliding
+    if v_r < 0.0:
+        v_r = -v_r
+    if v_r == 0.0:
         return 0.0
     mu = kappa * v_s / v_r
     if mu > mu_max:
