@@ -171,4 +171,6 @@ def metrics(results, system) -> dict:
         x, b = r[name], system.param(name.split(".")[0], "b")
         out[f"fraction_separated_{label}"] = float(((x > -b / 2) & (x < b / 2)).mean())
     out["mean_T23_N_m"] = float(r["spring.tau"].mean())
+    # the pinion's speed over the window: a torque-driven g1 slows under friction (seed 000 Fig. 15)
+    out["g1_rpm_mean"] = float(r["g1.w"].mean() * 60 / (2 * math.pi))
     return out
