@@ -21,7 +21,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from report_common import (NAN, check, fmt, img, load_tables, mean, nanmax, plt, rows_where,  # noqa: E402
+from reportlib import (NAN, check, fmt, img, load_tables, mean, nanmax, plt, rows_where,  # noqa: E402
                            run_studies, summary_line, values, verdict)
 
 TIMED = "fig3_speed"  # item 8: 51 speeds x 3 backlash values, each to steady state

@@ -19,30 +19,23 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-
 sys.path.insert(0, str(REPO / "scripts"))
 
-from report_common import (NAN, check, fmt, grid_table, img, load_tables, mean, nanmax, nanmin,  # noqa: E402,F401
-                           plot_lines, plt, rows_where, run_studies, summary_line, val, values, verdict)
+from reportlib import (NAN, check, plt, fmt, grid_table, img, load_tables, mean, missing, nanmax, nanmin,  # noqa: E402
+                       plot_lines, rows_where, run_studies, summary_line, val, values, verdict)
+
 DEG = math.pi / 180.0
 GEARS = (1, 2, 3, 4, 5)
 TIMED = "fig6a_k1"  # item 8: 5 gears x 10 k1, 2 s each
 
+
+# ---------------------------------------------------------------- the figures
 
 def ri(r, m="RI_ac"):
     """'value [low, high]' of a rattle index with its 95 % interval."""
     return f"{fmt(r.get(m, NAN))} [{fmt(r.get(m + '_ci95_0', NAN))}, {fmt(r.get(m + '_ci95_1', NAN))}]"
 
 
-def missing(ctx, *names):
-    gone = [n for n in names if not ctx["tables"].get(n)]
-    if gone:
-        return ("No table for " + ", ".join(f"`studies/seed004/{n}.toml`" for n in gone)
-                + ": run `python scripts/report_seed004.py --run`.\n")
-    return None
-
-
-# ---------------------------------------------------------------- the figures
 
 def fig6a(ctx):
     T = ctx["tables"]

@@ -1,6 +1,7 @@
-"""What the per-paper study reports share (scripts/report_seed004.py, scripts/report_seed003.py): running a
-folder of study files into a data folder with their wall times, reading the tables back, selecting rows,
-formatting numbers, verdicts, line plots and markdown tables.  No paper's numbers here."""
+"""What the per-paper study reports (scripts/report_seed*.py) share: running a folder of study files
+into copied tables, reading them back, picking rows, formatting numbers, verdicts, line plots and
+markdown tables.  Each report keeps its figures' sections; this module has no paper in it.
+"""
 from __future__ import annotations
 
 import csv
@@ -20,7 +21,9 @@ NAN = float("nan")
 
 # ---------------------------------------------------------------- running and reading the tables
 
-def run_studies(studies_dir: Path, data_dir: Path, workers: int) -> None:
+def run_studies(studies_dir: Path, data_dir: Path, workers: int, out_root: Path | None = None) -> None:
+    """Run every study file of studies_dir (resumable), copy its results.csv into data_dir and keep
+    the wall time of each study that computed all its points in data_dir/timing.json."""
     from systems.studies import load, run_study
 
     data_dir.mkdir(parents=True, exist_ok=True)
@@ -28,7 +31,7 @@ def run_studies(studies_dir: Path, data_dir: Path, workers: int) -> None:
     for path in sorted(studies_dir.glob("*.toml")):
         study = load(path)
         t0 = time.perf_counter()
-        res = run_study(study, workers=workers)
+        res = run_study(study, workers=workers, **({"out": out_root / study.name} if out_root else {}))
         wall = time.perf_counter() - t0
         shutil.copyfile(res.csv, data_dir / f"{path.stem}.csv")
         timing[path.stem] = {"wall_s": round(wall, 2), "points": len(res.rows), "workers": workers,
@@ -150,6 +153,16 @@ def grid_table(rows, x, group, cell, xname, xscale=1.0, groups_label="gear"):
 
 def img(ctx, path):
     return f"![{path.stem}]({path.relative_to(ctx['out'].parent).as_posix()})"
+
+
+def missing(ctx, *names):
+    """The sentence for a section whose tables are absent (ctx["seed"]: "seed004", ...), or None."""
+    gone = [n for n in names if not ctx["tables"].get(n)]
+    if gone:
+        seed = ctx.get("seed", "seed004")
+        return ("No table for " + ", ".join(f"`studies/{seed}/{n}.toml`" for n in gone)
+                + f": run `python scripts/report_{seed}.py --run`.\n")
+    return None
 
 
 def summary_line(title, body):
