@@ -1,8 +1,8 @@
 """The three topologies of the papers that `run` knows: driveline (seed 004), antibacklash
-(seed 000), powersplit (seed 003).  Each module has DEFAULTS (value, unit, source: one place a
+(seed 000), powersplit (seed 003), internal_pair (seed 001).  Each module has DEFAULTS (value, unit, source: one place a
 user overrides), build(**overrides) -> System, and metrics(results, system) -> dict, which
-reads the parameters of the blocks that ran (System.param).  internal_pair (seed 001) builds
-the pair of the meshing-state sweep (scripts/meshing_states.py).
+reads the parameters of the blocks that ran (System.param).  internal_pair (seed 001) also keeps
+internal_pair(), the viscous pair of scripts/meshing_states.py.
 """
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import importlib
 
 from components.mesh.geometry import base_radius
 
-NAMES = ("driveline", "antibacklash", "powersplit")
+NAMES = ("driveline", "antibacklash", "powersplit", "internal_pair")
 
 
 def get(name):

@@ -79,3 +79,104 @@ def state_fractions(results, system, skip_periods=100):
     """Share of time in each of the five states after skip_periods (keys -2, -1, 0, 1, 2)."""
     st = results["mesh.state"][skip_periods * system.info["steps_per_period"]:].astype(int)
     return {k: float(np.mean(st == k)) for k in (-2, -1, 0, 1, 2)}
+
+
+# ------------------------------------------------------------------ the topology (`run internal_pair`, studies)
+#
+# Seed 001's pair as a topology a study can sweep: the same geometry, the seed's contact law
+# (Johnson's explicit force with Lankarani-Nikravesh dissipation, eq. (1) and (6), restitution
+# ce = 0.8) instead of the viscous one of internal_pair() above (kept as it was: the regression
+# cases and scripts/meshing_states.py run it).  The excitation frequency f_mesh is the parameter;
+# step, stop and the metrics' window follow from it in mesh periods, so every point of a
+# frequency sweep is resolved alike.  Everything but Table 1 and ce is chosen (the copy of the
+# seed has no other value); docs/studies/seed001.md shows what each choice does.
+
+DEFAULTS = {
+    "f_mesh": (1000.0, "Hz", "the excitation (meshing) frequency z_p n_p / 60 that seed 001's figures sweep; "
+                             "0.94 f_n with the defaults"),
+    "T_load": (700.0, "N.m", "chosen (not in seed 001): load on the ring, static mesh force 3.5 kN, ~3 um deflection"),
+    "J_ring": (1.0, "kg.m2", "chosen (Ig not in the copy): m_e = J_ring / rb_g^2 = 25.7 kg; the pinion is held at "
+                             "its speed (Ip -> inf), so f_mesh is exact at every point"),
+    "k_s": (7.0e8, "N/m", "chosen: single-tooth stiffness of a 50 mm steel pair (ISO 6336 c' ~ 14 N/mm/um); "
+                          "seed 001 eq. (6)'s K_i is a cylinder-contact stiffness, see docs/studies/seed001.md"),
+    "k_d": (1.2e9, "N/m", "chosen: double-tooth zone"),
+    "backlash": (100e-6, "m", "chosen: total backlash on the line of action, b/2 each side (seed 001 D(tau) "
+                              "is the half on each side, eq. in 3.1)"),
+    "e1": (10e-6, "m", "chosen: static transmission error amplitude at the mesh frequency (seed 001 e(tau))"),
+    "ce": (0.8, "1", "seed 001 section 2.1: restitution coefficient 0.8"),
+    "ce_form": (1, "1", "1: chi that delivers ce exactly; 0: seed 001's 3(1 - ce^2)/4 (which delivers 0.847)"),
+    "v_floor": (1e-3, "m/s", "chosen: smallest approach speed eq. (1) divides by (a lasting contact's x_dot(-))"),
+    "periods": (400, "1", "chosen: mesh periods simulated at each point"),
+    "settle_periods": (200, "1", "chosen: mesh periods before the metrics' window and the Poincare section (at most "
+                                 "half the run: the study layer's window is never shorter than the second half)"),
+    "steps_per_period": (200, "1", "chosen: communication steps per mesh period (a 1 kHz contact of ~0.5 ms: "
+                                   "~100 steps)"),
+}
+
+PAPER_UNITS = {"backlash": "um", "e1": "um", "k_s": "N/um", "k_d": "N/um"}
+
+RECORD = ["mesh.x", "mesh.x_dot", "mesh.F", "mesh.state", "mesh.s", "mesh.impacts", "mesh.short_contacts",
+          "ring.w", "ring.a"]
+
+PLOTS = {
+    "time": ["mesh.x", "mesh.x_dot", "mesh.F", "mesh.state", "ring.a"],
+    "dte": ["mesh.x"],
+    "phase": ("mesh.x", "mesh.x_dot"),
+    "spectrum": ["mesh.x", "ring.a"],
+}
+
+
+def build(**overrides) -> System:
+    from . import resolve
+
+    p = resolve(DEFAULTS, overrides, "internal_pair")
+    f = float(p["f_mesh"])
+    if not f > 0.0:
+        raise ValueError(f"internal_pair: f_mesh = {f!r} Hz must be > 0")
+    n, periods, skip = int(p["steps_per_period"]), int(p["periods"]), int(p["settle_periods"])
+    if not 0 <= skip < periods:
+        raise ValueError(f"internal_pair: settle_periods = {skip} must lie in [0, periods = {periods})")
+    system = internal_pair(f, periods=periods, steps_per_period=n, k_s=p["k_s"], k_d=p["k_d"], J_ring=p["J_ring"],
+                           T_load=p["T_load"], e1=p["e1"], b=p["backlash"])
+    mesh = system.blocks["mesh"].params
+    mesh.update({"contact": 2, "ce": float(p["ce"]), "ce_form": int(p["ce_form"]), "v_floor": float(p["v_floor"])})
+    mesh.pop("zeta")  # the Johnson law's dissipation is its own (eq. 1); no viscous term
+    system.kind = "internal_pair"
+    system.record = list(RECORD)
+    system.info.update({"t_settle": skip / f, "excitation_period": 1.0 / f, "f_n": natural_frequency(
+        k_s=p["k_s"], k_d=p["k_d"], J_ring=p["J_ring"])})
+    return system
+
+
+def metrics(results, system) -> dict:
+    """Over the metrics' window: the share of time in each of the five states, the DTE's mean and
+    amplitude, the mesh force's extremes and how often it reverses (back-flank contacts), the
+    impacts per mesh period, and the Poincare section's spread (period-1 or not)."""
+    from . import steady
+
+    r = steady(results, system)
+    T = system.info["excitation_period"]
+    st = np.rint(r["mesh.state"]).astype(int)
+    out = {f"share_{name}": float(np.mean(st == k)) for k, name in
+           ((2, "drive_double"), (1, "drive_single"), (0, "separated"), (-1, "back_single"), (-2, "back_double"))}
+    x, v, F = r["mesh.x"], r["mesh.x_dot"], r["mesh.F"]
+    b = system.param("mesh", "b")
+    out.update({"dte_mean_m": float(x.mean()), "dte_amp_m": 0.5 * float(x.max() - x.min()),
+                "dte_min_over_half_b": float(x.min() / (0.5 * b)), "F_max_N": float(F.max()), "F_min_N": float(F.min()),
+                "f_mesh_over_f_n": 1.0 / (T * system.info["f_n"])})
+    dur = float(r.time[-1] - r.time[0]) if len(r.time) > 1 else 0.0
+    imp = r["mesh.impacts"]
+    out["impacts_per_period"] = float(imp[-1] - imp[0]) * T / dur if dur > 0 else float("nan")
+    sec = poincare_section(r.time, x, T, float(r.time[0]))
+    out["poincare_spread_over_half_b"] = float(np.ptp(sec) / (0.5 * b)) if sec.size else float("nan")
+    out["poincare_points"] = int(sec.size)
+    return out
+
+
+def poincare_section(t, y, period, t0):
+    """y sampled once per excitation period from t0 on (linear interpolation between samples)."""
+    t = np.asarray(t, float)
+    if t.size < 2:
+        return np.zeros(0)
+    tk = t0 + period * np.arange(int(np.floor((t[-1] - t0) / period + 1e-9)) + 1)
+    return np.interp(tk, t, np.asarray(y, float))
