@@ -82,8 +82,10 @@ def _warnings(results, system) -> list:
 
 def artefacts(results, system, spec) -> dict:
     """The per-point artefacts a study asked for ([artefacts], systems.studies.spec) over the settle
-    window: binned amplitude spectra (each bin's largest amplitude, so a resonance peak survives)
-    and the share of time in each value of integer signals (seed 001's meshing states)."""
+    window: binned amplitude spectra (each bin's largest amplitude, so a resonance peak survives),
+    the share of time in each value of integer signals (seed 001's meshing states), and Poincare
+    sections: signals sampled once per excitation period from the window's start (with the last
+    orbit_periods periods kept whole for phase diagrams)."""
     import numpy as np
 
     from ..analysis.metrics import spectrum
@@ -105,7 +107,50 @@ def artefacts(results, system, spec) -> dict:
         values, counts = np.unique(v, return_counts=True)
         out["states"][name] = {str(int(x) if float(x).is_integer() else x): float(c) / len(v)
                                for x, c in zip(values, counts)}
+    if spec.get("poincare"):
+        out["poincare"] = poincare(r, system, spec)
     return out
+
+
+def _sample(t, y, tk):
+    """y at the times tk: the recorded sample where one lies within 1e-9 of the output interval
+    (so an integer signal such as mesh.state stays an integer), linear interpolation otherwise."""
+    import numpy as np
+
+    i = np.clip(np.searchsorted(t, tk), 1, len(t) - 1)
+    near = np.where(np.abs(t[i - 1] - tk) <= np.abs(t[i] - tk), i - 1, i)
+    exact = np.abs(t[near] - tk) <= 1e-9 * (t[1] - t[0])
+    return np.where(exact, y[near], np.interp(tk, t, y))
+
+
+ORBIT_SAMPLES = 100  # per period at most: enough to draw a phase diagram, small in a point file
+
+
+def poincare(r, system, spec) -> dict:
+    """{"period_s", "t0_s", "n", "section": {signal: [values]}, "orbit": {"t_s": [...], signal: [...]}}:
+    each signal at t0 + k T (k = 0, 1, ...; linear interpolation between the recorded samples), t0 the
+    window's first sample, T the excitation period (spec period, else the system's info
+    excitation_period), and the last orbit_periods periods as recorded (thinned to ORBIT_SAMPLES a
+    period)."""
+    import numpy as np
+
+    T = spec.get("period") or system.info.get("excitation_period")
+    if not T:
+        raise ValueError("artefacts.poincare: give period = T [s]; the system has no info excitation_period")
+    t = np.asarray(r.time, float)
+    if t.size < 2:
+        return {"period_s": float(T), "t0_s": float(t[0]) if t.size else 0.0, "n": 0, "section": {}, "orbit": {}}
+    t0 = float(t[0])
+    tk = t0 + T * np.arange(int(np.floor((t[-1] - t0) / T + 1e-9)) + 1)
+    sec = {name: _sample(t, np.asarray(r[name], float), tk).tolist() for name in spec["poincare"]}
+    orbit = {}
+    n_orb = spec.get("orbit_periods", 0)
+    if n_orb:
+        keep = np.nonzero(t >= t[-1] - n_orb * T - 1e-12 * T)[0]
+        stride = max(1, int(np.ceil(len(keep) / (n_orb * ORBIT_SAMPLES))))
+        keep = keep[::stride]
+        orbit = {"t_s": t[keep].tolist(), **{name: np.asarray(r[name], float)[keep].tolist() for name in spec["poincare"]}}
+    return {"period_s": float(T), "t0_s": t0, "n": int(tk.size), "section": sec, "orbit": orbit}
 
 
 def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tuple:
@@ -120,7 +165,8 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
         system = System.from_dict(point["system"], base_dir=Path(base) if base else None)
         carry.apply(system, state)
         wanted = point.get("artefacts") or {}
-        extra = [n for n in wanted.get("spectra", []) + wanted.get("states", []) if n not in system.record]
+        extra = [n for n in wanted.get("spectra", []) + wanted.get("states", []) + wanted.get("poincare", [])
+                 if n not in system.record]
         system.record = list(system.record) + list(dict.fromkeys(extra))
         if want_state:
             system.record = list(system.record) + carry.record_for(system)

@@ -37,6 +37,11 @@
     fmax = 6000.0                       # up to fmax [Hz] (default: Nyquist), in `bins` bins (default 256),
     bins = 256                          # each bin's largest amplitude (peaks survive the binning)
     states = ["mesh.state"]             # share of the settle window in each value of these integer signals
+    poincare = ["mesh.x", "mesh.x_dot"] # these signals once per excitation period from the settle time on
+    period = 1e-3                       # [s] the excitation period (default: the system's info
+                                        # excitation_period, which internal_pair sets to 1/f_mesh)
+    orbit_periods = 4                   # also keep the last 4 periods of these signals whole (phase
+                                        # diagrams, force histories; default 0), at most 100 samples each
 
 Values are SI (the blocks' units, docs/ports.md) unless an axis names a `unit` from UNITS, which
 is converted here, at the edge; the table then has both the SI column and the given one.
@@ -55,7 +60,7 @@ ENGINES = ("auto", "compiled", "fmu", "fmpy", "libcosim")
 RUN_KEYS = ("stop", "settle", "step", "output_interval", "timeout")
 TOP_KEYS = {"name", "topology", "system", "engine", "fixed", "sweep", "points", "run", "metrics", "continuation",
             "description", "artefacts"}
-ARTEFACT_KEYS = ("spectra", "fmax", "bins", "states")
+ARTEFACT_KEYS = ("spectra", "fmax", "bins", "states", "poincare", "period", "orbit_periods")
 BRANCHES = ("up", "down")
 
 # unit a study may give a value in -> factor to the SI unit the blocks take (docs/conventions.md)
@@ -255,18 +260,23 @@ def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
 
 def _artefacts(a, problems):
     if not isinstance(a, dict):
-        problems.append("artefacts: a table (spectra, fmax, bins, states)")
+        problems.append("artefacts: a table (spectra, fmax, bins, states, poincare, period, orbit_periods)")
         return None
     extra = set(a) - set(ARTEFACT_KEYS)
     if extra:
         problems.append(f"artefacts: unknown key(s) {', '.join(sorted(extra))}; known: {', '.join(ARTEFACT_KEYS)}")
     out = {"spectra": a.get("spectra", []), "states": a.get("states", []), "fmax": a.get("fmax"),
-           "bins": a.get("bins", 256)}
-    for k in ("spectra", "states"):
+           "bins": a.get("bins", 256), "poincare": a.get("poincare", []), "period": a.get("period"),
+           "orbit_periods": a.get("orbit_periods", 0)}
+    for k in ("spectra", "states", "poincare"):
         if not isinstance(out[k], list) or not all(isinstance(x, str) and "." in x for x in out[k]):
             problems.append(f"artefacts.{k}: a list of recorded signals BLOCK.OUTPUT, got {out[k]!r}")
     if out["fmax"] is not None and (not isinstance(out["fmax"], (int, float)) or out["fmax"] <= 0):
         problems.append(f"artefacts.fmax must be a positive frequency [Hz], got {out['fmax']!r}")
+    if out["period"] is not None and (not isinstance(out["period"], (int, float)) or out["period"] <= 0):
+        problems.append(f"artefacts.period must be a positive time [s], got {out['period']!r}")
+    if not isinstance(out["orbit_periods"], int) or not 0 <= out["orbit_periods"] <= 50:
+        problems.append(f"artefacts.orbit_periods must be an integer in [0, 50], got {out['orbit_periods']!r}")
     if not isinstance(out["bins"], int) or not 2 <= out["bins"] <= 4096:
         problems.append(f"artefacts.bins must be an integer in [2, 4096], got {out['bins']!r}")
     return out

@@ -1,0 +1,223 @@
+"""What every per-paper report script (scripts/report_seed*.py) shares: run a folder of study files
+and copy their tables (and, if asked, their per-point artefacts) beside the report, read the tables
+back, pick rows and values, format numbers and verdicts, draw a metric per group, write the
+markdown (a summary line per figure, a section per figure).
+
+    from systems.studies import report as R
+    R.run_studies(Path("studies/seed001"), data, workers=2, artefacts=True)
+    tables = R.load_tables(data)                  # stem -> [ok rows], numbers as floats
+    R.val(tables["states"], "share_separated", f_mesh=600.0, branch="up")
+
+The figures' own text stays in the scripts: each is a function ctx -> markdown.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+import time
+from pathlib import Path
+
+NAN = float("nan")
+
+
+# ---------------------------------------------------------------- running and reading the tables
+
+def run_studies(studies_dir: Path, data_dir: Path, workers: int, artefacts=False, thin=None) -> dict:
+    """Run every study file of studies_dir (resumable: a rerun keeps what finished), copy each
+    results.csv to data_dir/<stem>.csv and, with artefacts, the ok points' artefacts to
+    data_dir/<stem>.artefacts.json ({point index: artefacts}, thin(artefacts) applied first).
+    timing.json keeps the wall time of the run that computed a study whole."""
+    from . import load, run_study
+
+    data_dir.mkdir(parents=True, exist_ok=True)
+    timing = {}
+    for path in sorted(studies_dir.glob("*.toml")):
+        study = load(path)
+        t0 = time.perf_counter()
+        res = run_study(study, workers=workers)
+        wall = time.perf_counter() - t0
+        shutil.copyfile(res.csv, data_dir / f"{path.stem}.csv")
+        if artefacts:
+            keep = {}
+            for row in res.rows:
+                rec = _point_record(res, row)
+                if row.get("status") == "ok" and rec.get("artefacts"):
+                    keep[str(row["point"])] = thin(rec["artefacts"]) if thin else rec["artefacts"]
+            (data_dir / f"{path.stem}.artefacts.json").write_text(json.dumps(keep, separators=(",", ":")) + "\n")
+        timing[path.stem] = {"wall_s": round(wall, 2), "points": len(res.rows), "workers": workers,
+                             "ran": res.ran, "reused": res.reused, "counts": dict(res.counts)}
+    old = data_dir / "timing.json"
+    kept = json.loads(old.read_text()) if old.exists() else {}
+    for stem, t in timing.items():
+        # a rerun that found points done measures nothing: keep the timing of the run that computed them all
+        if t["reused"] == 0:
+            kept[stem] = t
+    old.write_text(json.dumps(kept, indent=1) + "\n")
+    return timing
+
+
+def _point_record(res, row) -> dict:
+    path = Path(res.table).parent / "points" / f"{row['key']}.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def _num(v):
+    if v is None or v == "":
+        return NAN
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+def load_tables(data_dir: Path) -> dict:
+    """stem -> the ok rows of data_dir/<stem>.csv, numbers as floats; a row's artefacts (from
+    <stem>.artefacts.json, where there is one) under the key "artefacts"."""
+    tables = {}
+    for path in sorted(data_dir.glob("*.csv")):
+        art = data_dir / f"{path.stem}.artefacts.json"
+        arts = json.loads(art.read_text()) if art.exists() else {}
+        with open(path, newline="") as f:
+            rows = [{k: _num(v) for k, v in row.items()} for row in csv.DictReader(f) if row.get("status") == "ok"]
+        for r in rows:
+            a = arts.get(str(int(r["point"]))) if isinstance(r.get("point"), float) else None
+            if a is not None:
+                r["artefacts"] = a
+        tables[path.stem] = rows
+    return tables
+
+
+def rows_where(rows, **cond):
+    return [r for r in rows if all(_close(r.get(k, NAN), v) for k, v in cond.items())]
+
+
+def _close(a, b):
+    if isinstance(b, str):
+        return a == b
+    return isinstance(a, float) and abs(a - b) <= 1e-9 * max(1.0, abs(b))
+
+
+def val(rows, key, **cond):
+    sel = rows_where(rows, **cond)
+    return sel[0].get(key, NAN) if sel else NAN
+
+
+def values(rows, key):
+    return sorted({r[key] for r in rows if isinstance(r.get(key), float) and not math.isnan(r[key])})
+
+
+def fmt(x, nd=3):
+    if not isinstance(x, float) or math.isnan(x):
+        return "-"
+    return f"{x:.{nd}g}"
+
+
+def nanmax(xs):
+    xs = [x for x in xs if isinstance(x, float) and not math.isnan(x)]
+    return max(xs) if xs else NAN
+
+
+def nanmin(xs):
+    xs = [x for x in xs if isinstance(x, float) and not math.isnan(x)]
+    return min(xs) if xs else NAN
+
+
+def mean(xs):
+    xs = [x for x in xs if isinstance(x, float) and not math.isnan(x)]
+    return sum(xs) / len(xs) if xs else NAN
+
+
+def verdict(ok):
+    return "**agrees**" if ok is True else "**disagrees**" if ok is False else "**not decided** (no data)"
+
+
+def check(x, cond):
+    return None if not isinstance(x, float) or math.isnan(x) else bool(cond(x))
+
+
+# ---------------------------------------------------------------- plots and markdown
+
+def plot_lines(rows, x, y, group, path, xlabel, ylabel, title, logx=False, xscale=1.0, band=True, hline=None):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    groups = values(rows, group) if group else [None]
+    for g in groups:
+        sel = sorted(rows_where(rows, **{group: g}) if group else rows, key=lambda r: r[x])
+        xs = [r[x] * xscale for r in sel]
+        ax.plot(xs, [r.get(y, NAN) for r in sel], "o-", ms=3, label=f"{group} {g:g}" if group else None)
+        lo, hi = [r.get(y + "_ci95_0", NAN) for r in sel], [r.get(y + "_ci95_1", NAN) for r in sel]
+        if band and not all(math.isnan(v) for v in lo):
+            ax.fill_between(xs, lo, hi, alpha=0.15)
+    if hline is not None:
+        ax.axhline(hline[0], color="k", ls="--", lw=0.8, label=hline[1])
+    if logx:
+        ax.set_xscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    if group or hline:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def grid_table(rows, x, group, cell, xname, xscale=1.0, groups_label="gear"):
+    """A markdown table: one row per x value, one column per group, cell(row) in each."""
+    gs = values(rows, group)
+    out = [f"| {xname} | " + " | ".join(f"{groups_label} {g:g}" for g in gs) + " |",
+           "|---|" + "---|" * len(gs)]
+    for xv in values(rows, x):
+        cells = []
+        for g in gs:
+            sel = rows_where(rows, **{x: xv, group: g})
+            cells.append(cell(sel[0]) if sel else "-")
+        out.append(f"| {fmt(xv * xscale, 4)} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def img(ctx, path):
+    return f"![{path.stem}]({path.relative_to(ctx['out'].parent).as_posix()})"
+
+
+def missing(ctx, *names):
+    """The sentence for a figure whose tables are not there: which study files to run, and how."""
+    gone = [n for n in names if not ctx["tables"].get(n)]
+    if gone:
+        return ("No table for " + ", ".join(f"`{ctx['studies']}/{n}.toml`" for n in gone)
+                + f": run `{ctx['command']} --run`.\n")
+    return None
+
+
+def summary_line(title, body):
+    marks = [s for s in ("**agrees**", "**disagrees**", "**not decided**") if s in body]
+    counts = {m: body.count(m) for m in marks}
+    return f"| {title.split(':')[0]} | " + ", ".join(f"{n} {m.strip('*')}" for m, n in counts.items()) + " |"
+
+
+def write_report(figures, header, data_dir: Path, out: Path, img_dir: Path, studies: str, command: str,
+                 unsummarised=("Speed",)) -> Path:
+    """header + a summary line per figure + a section per figure; figures: [(title, fn(ctx))]."""
+    img_dir.mkdir(parents=True, exist_ok=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    timing_file = data_dir / "timing.json"
+    ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out, "studies": studies, "command": command,
+           "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}}
+    sections = [(title, fn(ctx)) for title, fn in figures]
+    text = header + "\n".join(summary_line(t, b) for t, b in sections
+                              if not any(u in t for u in unsummarised)) + "\n"
+    for title, body in sections:
+        text += f"\n## {title}\n\n{body.strip()}\n"
+    out.write_text(text)
+    return out
