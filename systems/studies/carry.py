@@ -7,7 +7,7 @@ Carried (as the next point's parameters, so the next run starts where this one e
   speed differs from the one the previous point ended at (a speed or mesh-frequency sweep), every
   Inertia's w_start is scaled by the ratio: the train driven by the source turns at its new
   kinematic speed with the vibration it had (scaled alike), instead of meeting the driver with a
-  jump of speed that would kick it off its branch (seed 001's pair: 2 % in f_mesh would close the
+  jump of speed that would kick it off its branch (seed 001's pair at a 2 kHz mesh: 2 % in f_mesh would close the
   gap at 0.6 m/s);
 * TorqueSource: each harmonic's phase p_k <- p_k + 2 pi f_k T, the phase it reached at the end
   T, so the excitation goes on without a jump although every run's clock starts at 0.

@@ -45,7 +45,8 @@ def run_studies(studies_dir: Path, data_dir: Path, workers: int, artefacts=False
                 rec = _point_record(res, row)
                 if row.get("status") == "ok" and rec.get("artefacts"):
                     keep[str(row["point"])] = thin(rec["artefacts"]) if thin else rec["artefacts"]
-            (data_dir / f"{path.stem}.artefacts.json").write_text(json.dumps(keep, separators=(",", ":")) + "\n")
+            if keep:
+                (data_dir / f"{path.stem}.artefacts.json").write_text(json.dumps(keep, separators=(",", ":")) + "\n")
         timing[path.stem] = {"wall_s": round(wall, 2), "points": len(res.rows), "workers": workers,
                              "ran": res.ran, "reused": res.reused, "counts": dict(res.counts)}
     old = data_dir / "timing.json"

@@ -159,7 +159,7 @@ def metrics(results, system) -> dict:
     st = np.rint(r["mesh.state"]).astype(int)
     out = {f"share_{name}": float(np.mean(st == k)) for k, name in
            ((2, "drive_double"), (1, "drive_single"), (0, "separated"), (-1, "back_single"), (-2, "back_double"))}
-    x, v, F = r["mesh.x"], r["mesh.x_dot"], r["mesh.F"]
+    x, F = r["mesh.x"], r["mesh.F"]
     b = system.param("mesh", "b")
     out.update({"dte_mean_m": float(x.mean()), "dte_amp_m": 0.5 * float(x.max() - x.min()),
                 "dte_min_over_half_b": float(x.min() / (0.5 * b)), "F_max_N": float(F.max()), "F_min_N": float(F.min()),
