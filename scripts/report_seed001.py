@@ -238,6 +238,18 @@ def plot_phase(rows, path, half_b):
 
 # ---------------------------------------------------------------- reading the tables
 
+def period_of(r, half_b=50e-6, longest=8):
+    """The smallest p <= longest with x(t0 + (k + p) T) = x(t0 + k T) over the kept section (to 1e-3 b/2),
+    0 where there is none (quasi-periodic or chaotic), NAN without a section."""
+    x = r.get("artefacts", {}).get("poincare", {}).get("section", {}).get("mesh.x")
+    if not x or len(x) < 3 * longest:
+        return NAN
+    for p in range(1, longest + 1):
+        if max(abs(a - b) for a, b in zip(x[p:], x[:-p])) < 1e-3 * half_b:
+            return float(p)
+    return 0.0
+
+
 def onset(rows, key, thresh=ONSET):
     """Lowest f_mesh at which rows[key] exceeds thresh (NAN: never)."""
     hit = [r["f_mesh"] for r in sorted(rows, key=lambda r: r["f_mesh"]) if r.get(key, NAN) > thresh]
@@ -358,7 +370,9 @@ def fig_poincare(ctx):
     p5, counts = plot_five_maps(rows, ctx["img"] / "seed001_five_maps.png", half_b)
     p1 = [r for r in rows if r["poincare_spread_over_half_b"] < 0.01]
     p1_sep = [r for r in p1 if r["share_separated"] > ONSET]
-    chaotic = [r for r in rows if r["poincare_spread_over_half_b"] > 1.0]
+    periods = [period_of(r) for r in rows]
+    n_per = {p: sum(1 for q in periods if q == p) for p in sorted({q for q in periods if q == q and q > 1})}
+    n_none = sum(1 for q in periods if q == 0.0)
     a_five = all(counts.get(c, 0) > 0 for c in (2, 1, 0, -1, -2))
     a_sep = bool(p1_sep) if rows else None
     listed = ", ".join(f"{r['f_mesh']:.0f} Hz {r['branch']} ({r['share_separated']:.2f} separated)" for r in p1_sep[:8])
@@ -379,8 +393,9 @@ and the five maps, every section point of both sweeps split by the state the pai
   points): {verdict(a_five)} with five Poincare maps, one per state.
 * Period-1 motions (the section a single point, spread below 1 % of b/2) that separate every period: {len(p1_sep)} of
   the {len(p1)} period-1 points, e.g. {listed or 'none'}: {verdict(a_sep)} with "even if the system shows a stable
-  meshing state, dismeshing still occurs". The other motions with impacts are not periodic: {len(chaotic)} points
-  have a section spread over more than b/2 (the `poincare_spread_over_half_b` column above).
+  meshing state, dismeshing still occurs". Of the other points, {', '.join(f'{n} period-{p:.0f}' for p, n in n_per.items()) or 'none periodic with period 2-8'}
+  (the section repeats after that many mesh periods, to 1e-3 b/2) and {n_none} without a period up to 8
+  (quasi-periodic or chaotic; their section spreads over the `poincare_spread_over_half_b` column above).
 """
 
 
