@@ -19,8 +19,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from reportlib import (NAN, check, fmt, img, load_tables, missing, plt, rows_where, run_studies,  # noqa: E402
+from systems.studies.report import (NAN, check, fmt, img, load_tables, missing, rows_where, run_studies,  # noqa: E402
                        summary_line, values, verdict)
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 
 NMM = 1e-3        # N.mm -> N.m (and N.mm/rad -> N.m/rad): the paper's units, converted at the edge
 UM = 1e6          # m -> um

@@ -21,8 +21,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from reportlib import (NAN, check, fmt, img, load_tables, mean, nanmax, plt, rows_where,  # noqa: E402
+from systems.studies.report import (NAN, check, fmt, img, load_tables, mean, nanmax, rows_where,  # noqa: E402
                            run_studies, summary_line, values, verdict)
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 
 TIMED = "fig3_speed"  # item 8: 51 speeds x 3 backlash values, each to steady state
 ACC, DISP = "rms_output_acceleration_m_s2", "rms_output_displacement_m"

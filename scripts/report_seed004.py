@@ -21,8 +21,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from reportlib import (NAN, check, plt, fmt, grid_table, img, load_tables, mean, missing, nanmax, nanmin,  # noqa: E402
+from systems.studies.report import (NAN, check, fmt, grid_table, img, load_tables, mean, missing, nanmax, nanmin,  # noqa: E402
                        plot_lines, rows_where, run_studies, summary_line, val, values, verdict)
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 
 DEG = math.pi / 180.0
 GEARS = (1, 2, 3, 4, 5)

@@ -1,6 +1,14 @@
-"""What the per-paper study reports (scripts/report_seed*.py) share: running a folder of study files
-into copied tables, reading them back, picking rows, formatting numbers, verdicts, line plots and
-markdown tables.  Each report keeps its figures' sections; this module has no paper in it.
+"""What every per-paper report script (scripts/report_seed*.py) shares: run a folder of study files
+and copy their tables (and, if asked, their per-point artefacts) beside the report, read the tables
+back, pick rows and values, format numbers and verdicts, draw a metric per group, write the
+markdown (a summary line per figure, a section per figure).
+
+    from systems.studies import report as R
+    R.run_studies(Path("studies/seed001"), data, workers=2, artefacts=True)
+    tables = R.load_tables(data)                  # stem -> [ok rows], numbers as floats
+    R.val(tables["states"], "share_separated", f_mesh=600.0, branch="up")
+
+The figures' own text stays in the scripts: each is a function ctx -> markdown.
 """
 from __future__ import annotations
 
@@ -11,20 +19,18 @@ import shutil
 import time
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
 NAN = float("nan")
 
 
 # ---------------------------------------------------------------- running and reading the tables
 
-def run_studies(studies_dir: Path, data_dir: Path, workers: int, out_root: Path | None = None) -> None:
-    """Run every study file of studies_dir (resumable), copy its results.csv into data_dir and keep
-    the wall time of each study that computed all its points in data_dir/timing.json."""
-    from systems.studies import load, run_study
+def run_studies(studies_dir: Path, data_dir: Path, workers: int, out_root: Path | None = None, artefacts=False,
+                thin=None) -> dict:
+    """Run every study file of studies_dir (resumable: a rerun keeps what finished), copy each
+    results.csv to data_dir/<stem>.csv and, with artefacts, the ok points' artefacts to
+    data_dir/<stem>.artefacts.json ({point index: artefacts}, thin(artefacts) applied first).
+    timing.json keeps the wall time of the run that computed a study whole."""
+    from . import load, run_study
 
     data_dir.mkdir(parents=True, exist_ok=True)
     timing = {}
@@ -34,6 +40,14 @@ def run_studies(studies_dir: Path, data_dir: Path, workers: int, out_root: Path 
         res = run_study(study, workers=workers, **({"out": out_root / study.name} if out_root else {}))
         wall = time.perf_counter() - t0
         shutil.copyfile(res.csv, data_dir / f"{path.stem}.csv")
+        if artefacts:
+            keep = {}
+            for row in res.rows:
+                rec = _point_record(res, row)
+                if row.get("status") == "ok" and rec.get("artefacts"):
+                    keep[str(row["point"])] = thin(rec["artefacts"]) if thin else rec["artefacts"]
+            if keep:
+                (data_dir / f"{path.stem}.artefacts.json").write_text(json.dumps(keep, separators=(",", ":")) + "\n")
         timing[path.stem] = {"wall_s": round(wall, 2), "points": len(res.rows), "workers": workers,
                              "ran": res.ran, "reused": res.reused, "counts": dict(res.counts)}
     old = data_dir / "timing.json"
@@ -43,6 +57,15 @@ def run_studies(studies_dir: Path, data_dir: Path, workers: int, out_root: Path 
         if t["reused"] == 0:
             kept[stem] = t
     old.write_text(json.dumps(kept, indent=1) + "\n")
+    return timing
+
+
+def _point_record(res, row) -> dict:
+    path = Path(res.table).parent / "points" / f"{row['key']}.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
 
 
 def _num(v):
@@ -55,11 +78,19 @@ def _num(v):
 
 
 def load_tables(data_dir: Path) -> dict:
+    """stem -> the ok rows of data_dir/<stem>.csv, numbers as floats; a row's artefacts (from
+    <stem>.artefacts.json, where there is one) under the key "artefacts"."""
     tables = {}
     for path in sorted(data_dir.glob("*.csv")):
+        art = data_dir / f"{path.stem}.artefacts.json"
+        arts = json.loads(art.read_text()) if art.exists() else {}
         with open(path, newline="") as f:
-            tables[path.stem] = [{k: _num(v) for k, v in row.items()} for row in csv.DictReader(f)
-                                 if row.get("status") == "ok"]
+            rows = [{k: _num(v) for k, v in row.items()} for row in csv.DictReader(f) if row.get("status") == "ok"]
+        for r in rows:
+            a = arts.get(str(int(r["point"]))) if isinstance(r.get("point"), float) else None
+            if a is not None:
+                r["artefacts"] = a
+        tables[path.stem] = rows
     return tables
 
 
@@ -68,6 +99,8 @@ def rows_where(rows, **cond):
 
 
 def _close(a, b):
+    if isinstance(b, str):
+        return a == b
     return isinstance(a, float) and abs(a - b) <= 1e-9 * max(1.0, abs(b))
 
 
@@ -109,9 +142,14 @@ def check(x, cond):
     return None if not isinstance(x, float) or math.isnan(x) else bool(cond(x))
 
 
-# ---------------------------------------------------------------- plots and tables
+# ---------------------------------------------------------------- plots and markdown
 
 def plot_lines(rows, x, y, group, path, xlabel, ylabel, title, logx=False, xscale=1.0, band=True, hline=None):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(7, 4))
     groups = values(rows, group) if group else [None]
     for g in groups:
@@ -156,12 +194,14 @@ def img(ctx, path):
 
 
 def missing(ctx, *names):
-    """The sentence for a section whose tables are absent (ctx["seed"]: "seed004", ...), or None."""
+    """The sentence for a figure whose tables are not there: which study files to run, and how."""
     gone = [n for n in names if not ctx["tables"].get(n)]
     if gone:
         seed = ctx.get("seed", "seed004")
-        return ("No table for " + ", ".join(f"`studies/{seed}/{n}.toml`" for n in gone)
-                + f": run `python scripts/report_{seed}.py --run`.\n")
+        studies = ctx.get("studies", f"studies/{seed}")
+        command = ctx.get("command", f"python scripts/report_{seed}.py")
+        return ("No table for " + ", ".join(f"`{studies}/{n}.toml`" for n in gone)
+                + f": run `{command} --run`.\n")
     return None
 
 
@@ -169,3 +209,20 @@ def summary_line(title, body):
     marks = [s for s in ("**agrees**", "**disagrees**", "**not decided**") if s in body]
     counts = {m: body.count(m) for m in marks}
     return f"| {title.split(':')[0]} | " + ", ".join(f"{n} {m.strip('*')}" for m, n in counts.items()) + " |"
+
+
+def write_report(figures, header, data_dir: Path, out: Path, img_dir: Path, studies: str, command: str,
+                 unsummarised=("Speed",)) -> Path:
+    """header + a summary line per figure + a section per figure; figures: [(title, fn(ctx))]."""
+    img_dir.mkdir(parents=True, exist_ok=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    timing_file = data_dir / "timing.json"
+    ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out, "studies": studies, "command": command,
+           "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}}
+    sections = [(title, fn(ctx)) for title, fn in figures]
+    text = header + "\n".join(summary_line(t, b) for t, b in sections
+                              if not any(u in t for u in unsummarised)) + "\n"
+    for title, body in sections:
+        text += f"\n## {title}\n\n{body.strip()}\n"
+    out.write_text(text)
+    return out
