@@ -7,6 +7,7 @@ import math
 
 import pytest
 
+from systems.guard import BadInput
 from systems.cli import main, make_system
 from systems.units import UnitError, display, to_unit
 
@@ -60,7 +61,7 @@ def test_set_takes_units_for_topology_and_block_parameters():
     assert s.blocks["engine"].params["speed"] == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-15)
     s = make_system("powersplit", ["speed_rpm=50 rps"])
     assert s.blocks["inH"].params["w0"] == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-15)
-    with pytest.raises(SystemExit, match=r"--set clutch.k1 = '0.1 N\*m': wrong dimension"):
+    with pytest.raises(BadInput, match=r"--set clutch.k1 = '0.1 N\*m': wrong dimension"):
         make_system("driveline", ["clutch.k1=0.1 N*m"])
 
 
