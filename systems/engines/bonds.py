@@ -8,7 +8,12 @@ ports, so a block played by another tool's FMU is bonded by its type's declarati
 only renames the variables that are read.
 
 A force element computes its torque tau_n from the speed w_n it is given and "delivers"
-tau_n w_n h over the step; the node receives tau_n (phi_{n+1} - phi_n).  Their difference,
+tau_n w_n h over the step; the node receives tau_n (phi_{n+1} - phi_n).
+
+A block of type "fmu" (another tool's FMU with its own ports) declares nothing the library
+knows, so a bond through it exists only where the system file names it (the block's `bonds`
+and `node`, systems.model.Block).  A torque connection with a declaration at one end only is
+not guessed at: unknown_bonds() names it, and the run's meta lists it under "unknown_bonds".  Their difference,
 summed over the run, is the bond's energy residual; it shrinks with the step and tells whether
 the step is small enough.
 """
@@ -41,19 +46,54 @@ class Bond:
                 "received_J": self.received, "residual_J": self.residual, "relative": abs(self.residual) / scale}
 
 
+def _element(block) -> dict:
+    """torque output -> speed input, as the block's type declares them (or the block itself)."""
+    return dict(block.bonds) if block.open else dict(SPECS[block.type].bonds)
+
+
+def _node(block):
+    """(phi output, w output, torque inputs) or None."""
+    if block.open:
+        n = block.node
+        return (n["phi"], n["w"], tuple(n.get("torques", ()))) if n else None
+    return SPECS[block.type].node
+
+
 def find_bonds(system) -> list:
     """The system's bonds, in the order of their torque connections."""
     feeds = {(c.dst, c.input): (c.src, c.output) for c in system.connections}
     bonds = []
     for c in system.connections:
-        node = SPECS[system.blocks[c.dst].type].node
-        speed_input = dict(SPECS[system.blocks[c.src].type].bonds).get(c.output)
+        node = _node(system.blocks[c.dst])
+        speed_input = _element(system.blocks[c.src]).get(c.output)
         if node is None or speed_input is None:
             continue
         phi, w, torque_inputs = node
         if c.input in torque_inputs and feeds.get((c.src, speed_input)) == (c.dst, w):
             bonds.append(Bond(c.src, c.output, c.dst, w, phi))
     return bonds
+
+
+def unknown_bonds(system) -> list:
+    """The torque connections where one end declares a bond and the other, a type "fmu" block,
+    declares nothing: a line each, saying what to name in the system file."""
+    out = []
+    for c in system.connections:
+        src, dst = system.blocks[c.src], system.blocks[c.dst]
+        if not (src.open or dst.open):
+            continue
+        torque = c.output in _element(src)
+        node = _node(dst)
+        loads = node is not None and c.input in node[2]
+        if torque == loads:
+            continue
+        if torque:
+            out.append(f"{c}: {c.src} delivers a bond torque but {c.dst} (fmu {dst.fmu}) declares no node "
+                       f"that takes it; name one with node = {{ phi = .., w = .., torques = [\"{c.input}\"] }}")
+        else:
+            out.append(f"{c}: {c.dst} takes a bond torque but {c.src} (fmu {src.fmu}) declares none; name it "
+                       f"with bonds = {{ {c.output} = \"<its speed input>\" }}")
+    return out
 
 
 class BondEnergies(Observer):

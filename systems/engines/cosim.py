@@ -76,4 +76,15 @@ def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None, order="
     finally:
         for f in fmus.values():
             f.free()
-    return series.results(meta={"bonds": bonds.as_dicts(), "step": h, "engine": f"fmpy-{algo.name}"})
+    return series.results(meta=_with_unknown({"bonds": bonds.as_dicts(), "step": h, "engine": f"fmpy-{algo.name}"},
+                                             system))
+
+
+def _with_unknown(meta, system):
+    """The torque connections through another tool's FMU whose bond nobody declared (bonds.py)."""
+    from .bonds import unknown_bonds
+
+    unknown = unknown_bonds(system)
+    if unknown:
+        meta["unknown_bonds"] = unknown
+    return meta

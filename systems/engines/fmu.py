@@ -91,30 +91,22 @@ class Fmu:
             raise KeyError(f"{self.name}: no variable {name!r}; has {', '.join(self.variables)}") from None
 
     def set(self, **values):
-        reals, ints, strings = {}, {}, {}
+        """Each value through the FMI setter of its variable's kind (Real, Integer, Boolean, String)."""
+        by_kind = {"String": {}, "Real": {}, "Integer": {}, "Boolean": {}}
         for name, value in values.items():
             v = self.variables.get(name)
             if v is None:
                 raise KeyError(f"{self.name}: no variable {name!r}; has {', '.join(self.variables)}")
-            if v.type == "String":
-                strings[v.value_reference] = str(value)
-            else:
-                (ints if v.integer else reals)[v.value_reference] = value
-        if strings:
-            self._call("setString", list(strings), list(strings.values()))
-        if reals:
-            self._call("setReal", list(reals), [float(x) for x in reals.values()])
-        if ints:
-            self._call("setInteger", list(ints), [int(x) for x in ints.values()])
+            by_kind[v.kind][v.value_reference] = value
+        for kind, cast in (("String", str), ("Real", float), ("Integer", int), ("Boolean", bool)):
+            if by_kind[kind]:
+                self._call(f"set{kind}", list(by_kind[kind]), [cast(x) for x in by_kind[kind].values()])
 
     def get(self, *names):
         out = []
         for name in names:
             v = self.variables[name]
-            if v.type == "Real":
-                out.append(self._call("getReal", [v.value_reference])[0])
-            else:
-                out.append(self._call("getInteger", [v.value_reference])[0])
+            out.append(self._call(f"get{v.kind}", [v.value_reference])[0])
         return out[0] if len(out) == 1 else out
 
     def get_reals(self, vrs):
@@ -123,8 +115,24 @@ class Fmu:
     def get_ints(self, vrs):
         return self._call("getInteger", vrs)
 
+    def get_bools(self, vrs):
+        return self._call("getBoolean", vrs)
+
     def set_reals(self, vrs, values):
         self._call("setReal", vrs, values)
+
+    def set_ints(self, vrs, values):
+        self._call("setInteger", vrs, values)
+
+    def set_bools(self, vrs, values):
+        self._call("setBoolean", vrs, values)
+
+    def getter(self, kind):
+        """The bulk reader of one kind of variable (Real, Integer, Boolean)."""
+        return {"Real": self.get_reals, "Integer": self.get_ints, "Boolean": self.get_bools}[kind]
+
+    def setter(self, kind):
+        return {"Real": self.set_reals, "Integer": self.set_ints, "Boolean": self.set_bools}[kind]
 
     # -- life cycle ----------------------------------------------------------------------
     def initialize(self, start_time=0.0, stop_time=None, **params):

@@ -26,7 +26,7 @@ import numpy as np
 
 from .bonds import BondEnergies
 from .compiled import RunInterrupted, _deferred_interrupts
-from .cosim import RunFailed, _instantiate
+from .cosim import RunFailed, _instantiate, _with_unknown
 from .fmu import STATUS, FmuError
 from .master import Master, StepFailed
 from .observers import Samples
@@ -34,7 +34,8 @@ from .rows import Rows
 
 ENGINE = "fmu-compiled"
 SOURCE = Path(__file__).resolve().parent / "native" / "fmu_master.c"
-E_GET, E_SET, E_STEP, E_NONFINITE, E_GETINT, E_RECORD_NONFINITE = 1, 2, 3, 4, 5, 6
+E_GET, E_SET, E_STEP, E_NONFINITE, E_GETINT, E_RECORD_NONFINITE, E_SETINT, E_GETBOOL, E_SETBOOL = range(1, 10)
+KIND = {"Real": 0, "Integer": 1, "Boolean": 2}  # the loop's K_REAL, K_INTEGER, K_BOOLEAN
 
 _P = ctypes.POINTER
 _I, _D, _U, _V = ctypes.c_int, ctypes.c_double, ctypes.c_uint, ctypes.c_void_p
@@ -48,7 +49,8 @@ class _Plan(ctypes.Structure):
                 + [("n_groups", _I)] + [(n, _P(_I)) for n in ("g_fmu", "g_int", "g_n", "g_vr", "g_col")]
                 + [("col_pool", _P(_I)), ("n_cols", _I), ("iscratch", _P(_I)), ("rowbuf", _P(_D))]
                 + [("n_bonds", _I)] + [(n, _P(_I)) for n in ("b_tau", "b_w", "b_phi")]
-                + [("b_prev", _P(_D)), ("b_has", _P(_I)), ("b_acc", _P(_D))])
+                + [("b_prev", _P(_D)), ("b_has", _P(_I)), ("b_acc", _P(_D))]
+                + [("e_kind", _P(_I))] + [(n, _P(_V)) for n in ("get_bool", "set_int", "set_bool")])
 
 
 def library():
@@ -83,11 +85,12 @@ class _Arrays:
         index = {id(f): i for i, f in enumerate(fmus)}
         fn = lambda f, name: ctypes.cast(f.slave._functions[name], _V).value  # noqa: E731
         vr_pool, pos_pool, col_pool = [], [], []
-        e = {k: [] for k in ("src", "n", "vr", "val", "tgt", "ntgt")}
+        e = {k: [] for k in ("src", "n", "vr", "val", "tgt", "ntgt", "kind")}
         tg = {k: [] for k in ("dst", "n", "vr", "pos")}
         n_val = 0
         self.entries = master.plan
-        for src, vrs, names, targets in master.plan:
+        for src, vrs, names, targets, kind in master.plan:
+            e["kind"].append(KIND[kind])
             e["src"].append(index[id(src)]), e["n"].append(len(vrs)), e["vr"].append(len(vr_pool))
             e["val"].append(n_val), e["tgt"].append(len(tg["dst"])), e["ntgt"].append(len(targets))
             vr_pool += vrs
@@ -99,8 +102,8 @@ class _Arrays:
                 pos_pool += positions
         self.e_val = e["val"]
         g = {k: [] for k in ("fmu", "int", "n", "vr", "col")}
-        for fmu, integer, vrs, columns in samples.groups:
-            g["fmu"].append(index[id(fmu)]), g["int"].append(int(integer)), g["n"].append(len(vrs))
+        for fmu, kind, vrs, columns in samples.groups:
+            g["fmu"].append(index[id(fmu)]), g["int"].append(KIND[kind]), g["n"].append(len(vrs))
             g["vr"].append(len(vr_pool)), g["col"].append(len(col_pool))
             vr_pool += vrs
             col_pool += columns
@@ -118,14 +121,17 @@ class _Arrays:
         arr = lambda ctype, xs: (ctype * max(1, len(xs)))(*xs)  # noqa: E731
         # scratch holds what one setReal gives a destination (an output may feed several of its
         # inputs, so a target can be wider than its entry); rowbuf/iscratch one record group
-        widest = max([len(dvrs) for _, _, _, targets in master.plan for _, dvrs, _ in targets]
-                     + [len(v) for _, v, _, _ in master.plan] + g["n"] + [1])
+        widest = max([len(dvrs) for _, _, _, targets, _ in master.plan for _, dvrs, _ in targets]
+                     + [len(v) for _, v, _, _, _ in master.plan] + g["n"] + [1])
         self.keep = dict(
             comp=arr(_V, [f.slave.component for f in fmus]),
             get_real=arr(_V, [fn(f, "fmi2GetReal") for f in fmus]),
             set_real=arr(_V, [fn(f, "fmi2SetReal") for f in fmus]),
             get_int=arr(_V, [fn(f, "fmi2GetInteger") for f in fmus]),
             do_step=arr(_V, [fn(f, "fmi2DoStep") for f in fmus]),
+            get_bool=arr(_V, [fn(f, "fmi2GetBoolean") for f in fmus]),
+            set_int=arr(_V, [fn(f, "fmi2SetInteger") for f in fmus]),
+            set_bool=arr(_V, [fn(f, "fmi2SetBoolean") for f in fmus]),
             **{f"e_{k}": arr(_I, v) for k, v in e.items()}, **{f"t_{k}": arr(_I, v) for k, v in tg.items()},
             vr_pool=arr(_U, vr_pool), pos_pool=arr(_I, pos_pool), val=arr(_D, [0.0] * n_val),
             scratch=arr(_D, [0.0] * widest), **{f"g_{k}": arr(_I, v) for k, v in g.items()},
@@ -139,7 +145,8 @@ class _Arrays:
                           k["t_dst"], k["t_n"], k["t_vr"], k["t_pos"], k["vr_pool"], k["pos_pool"], k["val"],
                           k["scratch"], len(g["fmu"]), k["g_fmu"], k["g_int"], k["g_n"], k["g_vr"], k["g_col"],
                           k["col_pool"], len(samples.names), k["iscratch"], k["rowbuf"], len(b_tau), k["b_tau"],
-                          k["b_w"], k["b_phi"], k["b_prev"], k["b_has"], k["b_acc"])
+                          k["b_w"], k["b_phi"], k["b_prev"], k["b_has"], k["b_acc"], k["e_kind"], k["get_bool"],
+                          k["set_int"], k["set_bool"])
 
     def bond_energies(self):
         acc = self.keep["b_acc"]
@@ -149,14 +156,16 @@ class _Arrays:
     def failure(self, err, t, samples):
         what, f, code, where = err
         fmu = self.fmus[f]
-        if what in (E_GET, E_SET, E_STEP, E_GETINT):
-            function = {E_GET: "getReal", E_SET: "setReal", E_STEP: "doStep", E_GETINT: "getInteger"}[what]
+        functions = {E_GET: "getReal", E_SET: "setReal", E_STEP: "doStep", E_GETINT: "getInteger",
+                     E_SETINT: "setInteger", E_GETBOOL: "getBoolean", E_SETBOOL: "setBoolean"}
+        if what in functions:
+            function = functions[what]
             detail = str(FmuError(fmu.name, function, STATUS[code] if 0 <= code < 6 else code, fmu.messages))
             if what == E_STEP:
                 return StepFailed(fmu.name, "doStep", t, detail)
-            if what == E_SET:
-                return StepFailed(fmu.name, "setReal", t, detail)
-            if where >= 0 and what == E_GET:
+            if what in (E_SET, E_SETINT, E_SETBOOL):
+                return StepFailed(fmu.name, function, t, detail)
+            if where >= 0 and what in (E_GET, E_GETINT, E_GETBOOL):  # a record group's is -1 - group
                 return StepFailed(fmu.name, "/".join(self.entries[where][2]), t, detail)
             return StepFailed(fmu.name, "recorded values", t, detail)
         if what == E_NONFINITE:
@@ -226,7 +235,7 @@ def run_fmu_compiled(system, fmu_dir, csv_path=None, progress=False, stop=None, 
         for f in fmus.values():
             f.free()
     plan.bond_energies()
-    return rows.results(_meta(plan, h))
+    return rows.results(_with_unknown(_meta(plan, h), system))
 
 
 def _meta(plan, h):

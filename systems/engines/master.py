@@ -8,7 +8,9 @@ between FMUs and the steps, which an algorithm (systems.engines.algorithms) puts
     current states; the torques then reach the inertias.  step(t, h) is propagate + advance.
   * transfer_jacobi(t) reads every connected output, then sets every input.
   * advance(t, h) calls doStep(t, h) on every FMU.
-An FMU without dependency information is taken to depend on all its inputs.  A cycle of
+An FMU without dependency information is taken to depend on all its inputs.  A plan entry
+carries one kind of value (Real, Integer or Boolean: what another tool's FMU may connect) through
+that kind's FMI functions; only Real values are checked for being finite.  A cycle of
 feedthrough dependencies is an algebraic loop; the master refuses it and names the
 variables in it.
 
@@ -45,14 +47,15 @@ class Master:
         self.values = [None] * len(self.plan)
 
     def _plan(self):
-        """Per stage and source block: (source fmu, [output vrs], names, [(dst fmu, [input vrs], [positions])])."""
+        """Per stage, source block and kind: (source fmu, [output vrs], names, [(dst fmu, [input vrs],
+        [positions])], kind)."""
         deps = {name: f.description.dependencies for name, f in self.fmus.items()}
         plan = []
         for stage in order(self.connections, deps):
             by_src = defaultdict(list)
             for c in stage:
-                by_src[c.src].append(c)
-            for src, cons in by_src.items():
+                by_src[c.src, self.fmus[c.src].variables[c.output].kind].append(c)
+            for (src, kind), cons in by_src.items():
                 outs = sorted({c.output for c in cons})
                 pos = {o: i for i, o in enumerate(outs)}
                 by_dst = defaultdict(list)
@@ -60,14 +63,17 @@ class Master:
                     by_dst[c.dst].append(c)
                 targets = [(self.fmus[dst], [self.fmus[dst].vr(c.input) for c in dcons], [pos[c.output] for c in dcons])
                            for dst, dcons in by_dst.items()]
-                plan.append((self.fmus[src], [self.fmus[src].vr(o) for o in outs], outs, targets))
+                plan.append((self.fmus[src], [self.fmus[src].vr(o) for o in outs], outs, targets, kind))
         return plan
 
     def propagate(self, t=float("nan")):  # noqa: C901 - the hot loop, kept flat
         """Set every input from its source at time t; the values read stay in self.values
         (one list per plan entry) for the caller's bookkeeping."""
         store = self.values
-        for k, (src, vrs, names, targets) in enumerate(self.plan):
+        for k, (src, vrs, names, targets, kind) in enumerate(self.plan):
+            if kind != "Real":
+                store[k] = self._transfer(src, vrs, names, targets, kind, t)
+                continue
             try:
                 values = src.get_reals(vrs)
             except FmuError as e:
@@ -79,6 +85,27 @@ class Master:
             for dst, dvrs, positions in targets:
                 dst.set_reals(dvrs, [values[p] for p in positions])
 
+    @staticmethod
+    def _read(src, vrs, names, kind, t):
+        try:
+            return src.getter(kind)(vrs)
+        except FmuError as e:
+            raise StepFailed(src.name, "/".join(names), t, str(e)) from None
+
+    @staticmethod
+    def _write(targets, kind, values, t):
+        for dst, dvrs, positions in targets:
+            try:
+                dst.setter(kind)(dvrs, [values[p] for p in positions])
+            except FmuError as e:
+                raise StepFailed(dst.name, f"set{kind}", t, str(e)) from None
+
+    def _transfer(self, src, vrs, names, targets, kind, t):
+        """An Integer or Boolean entry: read, then set (nothing to check for finiteness)."""
+        values = self._read(src, vrs, names, kind, t)
+        self._write(targets, kind, values, t)
+        return values
+
     def step(self, t, h):
         """One Gauss-Seidel step: the inputs at t in dependency order, then doStep."""
         self.propagate(t)
@@ -89,13 +116,19 @@ class Master:
         at this instant (what libcosim and fmpy's SSP runner do after each step; see
         systems.engines.algorithms)."""
         got = []
-        for src, vrs, names, targets in self.plan:
+        for src, vrs, names, targets, kind in self.plan:
+            if kind != "Real":
+                got.append(self._read(src, vrs, names, kind, t))
+                continue
             try:
                 values = src.get_reals(vrs)
             except FmuError as e:
                 raise StepFailed(src.name, "/".join(names), t, str(e)) from None
             got.append(values)
-        for (src, vrs, names, targets), values in zip(self.plan, got):
+        for (src, vrs, names, targets, kind), values in zip(self.plan, got):
+            if kind != "Real":
+                self._write(targets, kind, values, t)
+                continue
             for dst, dvrs, positions in targets:
                 dst.set_reals(dvrs, [values[p] for p in positions])
         self.values = got
@@ -110,7 +143,7 @@ class Master:
 
     def where(self, block, output):
         """(plan entry, position) at which propagate() reads block.output, or None."""
-        for k, (src, vrs, names, targets) in enumerate(self.plan):
+        for k, (src, vrs, names, targets, kind) in enumerate(self.plan):
             if src is self.fmus[block] and output in names:
                 return k, names.index(output)
         return None

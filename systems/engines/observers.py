@@ -24,19 +24,22 @@ class Observer:
 
 
 class Samples:
-    """The system's `record` list read from the FMUs every `every`-th point, one getReal or
-    getInteger call per block and kind."""
+    """The system's `record` list read from the FMUs every `every`-th point, one getReal,
+    getInteger or getBoolean call per block and kind."""
 
     def __init__(self, system, fmus, every, units):
         self.names, self.units, self.every = list(system.record), list(units), every
-        groups = {}  # (block, integer) -> ([vr], [column])
+        groups = {}  # (block, kind) -> ([vr], [column])
         for i, ref in enumerate(self.names):
             block, port = ref.split(".", 1)
             var = system.blocks[block].variable(port)
-            vrs, columns = groups.setdefault((block, fmus[block].variables[var].integer), ([], []))
+            kind = fmus[block].variables[var].kind
+            if kind == "String":
+                raise ValueError(f"record {ref!r}: a String variable cannot be recorded")
+            vrs, columns = groups.setdefault((block, kind), ([], []))
             vrs.append(fmus[block].vr(var))
             columns.append(i)
-        self.groups = [(fmus[block], integer, vrs, columns) for (block, integer), (vrs, columns) in groups.items()]
+        self.groups = [(fmus[block], kind, vrs, columns) for (block, kind), (vrs, columns) in groups.items()]
         self.read_order = [i for *_, columns in self.groups for i in columns]
         self._n, self._row = None, None
 
@@ -50,9 +53,9 @@ class Samples:
 
     def _read(self, t):
         row = [0.0] * len(self.names)
-        for fmu, integer, vrs, columns in self.groups:
+        for fmu, kind, vrs, columns in self.groups:
             try:
-                values = fmu.get_ints(vrs) if integer else fmu.get_reals(vrs)
+                values = fmu.getter(kind)(vrs)
             except FmuError as e:
                 raise StepFailed(fmu.name, ", ".join(self.names[i].split(".", 1)[1] for i in columns), t,
                                  str(e)) from None

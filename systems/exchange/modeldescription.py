@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 INTEGER_TYPES = ("Integer", "Enumeration", "Boolean")
+# the kinds of value a connection carries: an Enumeration travels as an Integer
+KINDS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean", "String": "String"}
 
 
 @dataclass(frozen=True)
@@ -27,6 +29,13 @@ class Variable:
     value_reference: int
     variability: str
     description: str
+    min: object = None      # as written in the file (a string), None if not declared
+    max: object = None
+
+    @property
+    def kind(self) -> str:
+        """Real, Integer (also an Enumeration), Boolean or String: which FMI get/set functions carry it."""
+        return KINDS.get(self.type, self.type)
 
     @property
     def integer(self) -> bool:
@@ -62,7 +71,8 @@ def read(path, validate=False) -> Description:
     path = Path(path)
     md = read_model_description(str(path), validate=validate)
     variables = {v.name: Variable(v.name, v.causality, v.type, _unit(v), v.start, v.valueReference,
-                                  v.variability, v.description or "")
+                                  v.variability, v.description or "", getattr(v, "min", None),
+                                  getattr(v, "max", None))
                  for v in md.modelVariables}
     inputs = frozenset(n for n, v in variables.items() if v.causality == "input")
     dependencies = {u.variable.name: inputs if u.dependencies is None

@@ -19,9 +19,17 @@ user can edit without code:
     fmu = "ForeignSpring.fmu"
     map = { c = "stiffness", phi_a = "angleA", tau_a = "torqueA" }   # our name -> theirs
 
+    [blocks.engine]             # any FMI 2.0 co-simulation FMU, with its own ports:
+    type = "fmu"
+    fmu = "EngineMap.fmu"
+    params = { torqueMax = 120.0, throttle = 0.4 }  # parameters, or a constant for an input
+    bonds = { crankTorque = "crankSpeed" }          # optional: torque output -> speed input
+
 Port names in connections and record are always the block type's own
 (docs/ports.md); `map` translates them for a swapped FMU, names it leaves
-out are taken as they are.  validate() lists every problem at once: unknown
+out are taken as they are.  A block of type "fmu" has no catalog type: its
+ports, their types (Real, Integer, Boolean, String), units, start values and
+output dependencies are its modelDescription's (docs/open_systems.md).  validate() lists every problem at once: unknown
 block, type, port or parameter, wrong causality, an input fed twice, an
 input without a default left unconnected, a unit mismatch, a parameter out
 of range.
@@ -41,6 +49,9 @@ from .connection import Connection
 from .validation import SystemError_, validate
 
 
+FMU = "fmu"  # the block type of an arbitrary FMU, described by its own modelDescription
+
+
 @dataclass
 class Port:
     name: str       # the block type's port name
@@ -48,6 +59,9 @@ class Port:
     causality: str  # parameter | input | output
     unit: str
     has_default: bool
+    type: str = "Real"  # Real | Integer | Boolean | String (an Enumeration is an Integer)
+    min: object = None
+    max: object = None
 
 
 @dataclass
@@ -56,6 +70,15 @@ class Block:
     params: dict = field(default_factory=dict)
     fmu: str | None = None
     map: dict = field(default_factory=dict)
+    # a type "fmu" block's power bonds, which its FMU cannot declare (components.ports.BlockSpec):
+    # as a force element {torque output: speed input}, as a node {"phi": .., "w": .., "torques": [..]}
+    bonds: dict = field(default_factory=dict)
+    node: dict = field(default_factory=dict)
+
+    @property
+    def open(self) -> bool:
+        """An arbitrary FMU (type "fmu"), not a block of the catalog."""
+        return self.type == FMU
 
     def variable(self, port: str) -> str:
         return self.map.get(port, port)
@@ -63,7 +86,7 @@ class Block:
     def fmu_parameters(self) -> dict:
         """The parameters as the FMU takes them: FMU variable names (after the map), and a law
         chosen by name (k_model = "cai") as the Integer code its FMU variable holds."""
-        spec = SPECS.get(self.type)
+        spec = None if self.open else SPECS.get(self.type)
         declared = {v.name: v for v in spec.parameters} if spec is not None else {}
         out = {}
         for k, v in self.params.items():
@@ -100,19 +123,38 @@ class System:
         return p if p.is_absolute() or self.base_dir is None else self.base_dir / p
 
     def ports(self, name: str, fmu_dir: Path | None = None) -> dict:
-        """The block type's ports, resolved to the variables of the FMU that plays it."""
+        """The block type's ports, resolved to the variables of the FMU that plays it; for a
+        type "fmu" block every parameter, input and output of its FMU, under its own name."""
         b = self.blocks[name]
+        if b.open:
+            return {v.name: Port(v.name, v.name, v.causality, v.unit, v.start is not None, v.kind, v.min, v.max)
+                    for v in read(self.fmu_path(name, fmu_dir)).variables.values()
+                    if v.causality in ("parameter", "input", "output")}
         spec = SPECS[b.type]
         foreign = read(self.fmu_path(name, fmu_dir)).variables if b.fmu is not None else None
         ports = {}
         for v in spec.variables:
             var = b.variable(v.name)
             if foreign is None:
-                ports[v.name] = Port(v.name, var, v.kind, v.unit, v.start is not None)
+                ports[v.name] = Port(v.name, var, v.kind, v.unit, v.start is not None, v.type, v.min, v.max)
             elif var in foreign:
                 f = foreign[var]
-                ports[v.name] = Port(v.name, var, f.causality, f.unit, f.start is not None)
+                ports[v.name] = Port(v.name, var, f.causality, f.unit, f.start is not None, f.kind, f.min, f.max)
         return ports
+
+    def dependencies(self, name: str, fmu_dir: Path | None = None) -> dict:
+        """output port -> the set of input ports it depends on at the same instant: the block
+        spec's `depends` for a catalog block, its FMU's ModelStructure otherwise."""
+        b = self.blocks[name]
+        if b.fmu is None:
+            spec = SPECS[b.type]
+            every = {v.name for v in spec.inputs}
+            return {v.name: (every if v.depends is None else set(v.depends)) for v in spec.outputs}
+        deps = read(self.fmu_path(name, fmu_dir)).dependencies
+        if b.open:
+            return {o: set(i) for o, i in deps.items()}
+        port = {b.variable(v.name): v.name for v in SPECS[b.type].variables}
+        return {port[o]: {port[i] for i in ins if i in port} for o, ins in deps.items() if o in port}
 
     def param(self, block: str, name: str):
         """The value of a block parameter that runs: the block's own, or its type's default.
@@ -120,6 +162,9 @@ class System:
         b = self.blocks[block]
         if name in b.params:
             return b.params[name]
+        if b.open:
+            var = read(self.fmu_path(block, None)).variables[name]
+            return var.start
         var = SPECS[b.type].var(name)
         if var.kind != "parameter":
             raise KeyError(f"{block} ({b.type}): {name!r} is an {var.kind}, not a parameter")
@@ -149,7 +194,12 @@ class System:
             entry = {"type": b.type, "params": dict(b.params)}
             if b.fmu is not None:
                 entry["fmu"] = b.fmu
-                entry["map"] = dict(b.map)
+                if not b.open or b.map:
+                    entry["map"] = dict(b.map)
+            if b.bonds:
+                entry["bonds"] = dict(b.bonds)
+            if b.node:
+                entry["node"] = dict(b.node)
             d["blocks"][name] = entry
         return d
 
