@@ -11,13 +11,16 @@ Gauss-Seidel order by what the two orders differ in (tests/test_libcosim.py
 states both).
 
 Times in libcosim are integer nanoseconds: the step must be a whole number
-of them.
+of them.  Connections and initial values go through libcosim's function of each variable's
+kind (Real, Integer, Boolean, String), read from the FMUs' modelDescription; a Boolean is
+recorded as 0.0 or 1.0.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..analysis.results import Results
+from ..exchange.modeldescription import read
 
 NS = 1_000_000_000
 
@@ -59,21 +62,37 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None) -> Results:
             raise RuntimeError(f"libcosim could not load {path}")
         vrs[name] = {v.name.decode() if isinstance(v.name, bytes) else v.name: v.reference
                      for v in ex.slave_variables(index[name])}
+    kinds = {name: {n: v.kind for n, v in read(system.fmu_path(name, fmu_dir)).variables.items()}
+             for name in system.blocks}
     for name, b in system.blocks.items():
         for var, v in b.fmu_parameters().items():
-            if isinstance(v, str):
-                ok = ex.string_initial_value(index[name], vrs[name][var], v)
-            elif isinstance(v, int):
+            kind = kinds[name][var]
+            if kind == "String":
+                ok = ex.string_initial_value(index[name], vrs[name][var], str(v))
+            elif kind == "Boolean":
+                ok = ex.boolean_initial_value(index[name], vrs[name][var], bool(v))
+            elif kind == "Integer":
                 ok = ex.integer_initial_value(index[name], vrs[name][var], int(v))
             else:
                 ok = ex.real_initial_value(index[name], vrs[name][var], float(v))
             if not ok:
                 raise RuntimeError(f"libcosim refused the initial value {name}.{var} = {v!r}")
+    connect = {"Real": ex.connect_real_variables, "Integer": _connect_integers(ex),
+               "Boolean": ex.connect_boolean_variables}
     for c in system.fmu_connections():
-        rc = ex.connect_real_variables(index[c.src], vrs[c.src][c.output], index[c.dst], vrs[c.dst][c.input])
+        rc = connect[kinds[c.src][c.output]](index[c.src], vrs[c.src][c.output], index[c.dst], vrs[c.dst][c.input])
         if rc is False or (isinstance(rc, int) and rc < 0):
             raise RuntimeError(f"libcosim refused the connection {c}")
     return _observe(ex, system, fmu_dir, index, vrs, n_steps, every)
+
+
+def _connect_integers(ex):
+    """libcosimpy 0.0.6's connect_integer_variables calls a name it never defined (it stores the
+    C function as __connect_int_variables): call that C function, cosim_execution_connect_integer_variables."""
+    c_function = getattr(ex, "_CosimExecution__connect_int_variables", None)
+    if c_function is None:
+        return ex.connect_integer_variables
+    return lambda *args: c_function(ex._CosimExecution__ptr, *args)
 
 
 def _observe(ex, system, fmu_dir, index, vrs, n_steps, every):
@@ -84,22 +103,26 @@ def _observe(ex, system, fmu_dir, index, vrs, n_steps, every):
     names = list(system.record)
     from libcosimpy.CosimEnums import CosimVariableType
 
-    def integer(block, var):  # Integer outputs (a mesh's side, its contact counts) are read as integers
+    def kind(block, var):  # Integer outputs (a mesh's side, its contact counts) are read as integers
         for v in ex.slave_variables(index[block]):
             if (v.name.decode() if isinstance(v.name, bytes) else v.name) == var:
-                return v.type == CosimVariableType.INTEGER.value or v.type == CosimVariableType.INTEGER
-        return False
+                for k in ("INTEGER", "BOOLEAN"):
+                    t = getattr(CosimVariableType, k)
+                    if v.type == t.value or v.type == t:
+                        return k
+        return "REAL"
 
     refs = []
     for r in names:
         block, port = r.split(".", 1)
         var = system.blocks[block].variable(port)
-        refs.append((index[block], vrs[block][var], integer(block, var)))
+        refs.append((index[block], vrs[block][var], kind(block, var)))
     units = {r: system.ports(r.split(".")[0], fmu_dir)[r.split(".")[1]].unit for r in names}
+    last = {"REAL": observer.last_real_values, "INTEGER": observer.last_integer_values,
+            "BOOLEAN": observer.last_boolean_values}
 
     def sample():
-        return [float(observer.last_integer_values(i, [vr])[0]) if is_int else observer.last_real_values(i, [vr])[0]
-                for i, vr, is_int in refs]
+        return [float(last[k](i, [vr])[0]) for i, vr, k in refs]
 
     times, rows = [], []
     ex.step(1)  # libcosim initializes on the first step; the sample after it is t = h

@@ -56,8 +56,9 @@ def export_container(system, fmu_dir, path, parallel=False) -> Path:
     for name, b in system.blocks.items():
         for k, value in zip(b.params, b.fmu_parameters().values()):
             src = var(name, b.variable(k))
+            start = ("true" if value else "false") if src.type == "Boolean" else str(value)
             v = ModelVariable(name=f"{name}.{k}", type=src.type, causality="parameter", variability="fixed",
-                              initial="exact", start=str(value), description=src.description, unit=src.unit)
+                              initial="exact", start=start, description=src.description, unit=src.unit)
             variables.append(v)
             mappings[v] = [(components[name], src)]
     for ref in system.record:
@@ -75,7 +76,9 @@ def export_container(system, fmu_dir, path, parallel=False) -> Path:
                                   canHandleVariableCommunicationStepSize=True),
         defaultExperiment=DefaultExperiment(startTime="0.0", stopTime=repr(system.stop), stepSize=repr(system.step)),
         modelVariables=variables)
-    md.unitDefinitions = [Unit(name=u, baseUnit=BaseUnit(**UNITS[u]))
+    # the library's units, else as another tool's FMU defines them
+    theirs = {u.name: u for d in descriptions.values() for u in d.model.unitDefinitions}
+    md.unitDefinitions = [Unit(name=u, baseUnit=BaseUnit(**UNITS[u])) if u in UNITS else theirs[u]
                           for u in sorted({v.unit for v in variables if v.unit})]
     outs = [Unknown(index=i + 1, variable=v) for i, v in enumerate(variables) if v.causality == "output"]
     md.outputs, md.initialUnknowns = outs, [Unknown(index=u.index, variable=u.variable) for u in outs]

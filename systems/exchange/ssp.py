@@ -8,8 +8,10 @@ output and parameter connectors, with units), the connections, the units
 with their SI base exponents, the parameter values as inline ParameterBindings,
 and a DefaultExperiment.  What SSP has no place for (communication step,
 output interval, the variables to record, a swapped block's port map, the
-topology's metric data) goes into one Annotation of type
-`org.backlash-fmu.system`, so the round trip gives back the same System.
+topology's metric data, a type "fmu" block's declared bonds) goes into one
+Annotation of type `org.backlash-fmu.system`, so the round trip gives back the
+same System.  Connectors and parameter values are Real, Integer, Boolean or
+String, as the FMUs declare them.
 Other tools ignore that annotation; libcosim and fmpy.ssp read the rest.
 """
 from __future__ import annotations
@@ -58,14 +60,15 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
                                 source=arc)
         conns = etree.SubElement(comp, _q("ssd", "Connectors"))
         for v in variables.values():
-            if v.causality not in ("input", "output", "parameter") or v.type not in ("Real", "Integer", "String"):
+            if v.causality not in ("input", "output", "parameter") or v.kind not in ("Real", "Integer", "Boolean",
+                                                                                      "String"):
                 continue
-            if v.causality == "input" and (name, v.name) not in fed:
+            if v.causality == "input" and (name, v.name) not in fed and v.name not in b.params:
                 # an unconnected input keeps its start value; exposing it would let fmpy.ssp (0.3.x)
                 # wire it to the source of the previous connection it looked at
                 continue
             c = etree.SubElement(conns, _q("ssd", "Connector"), name=v.name, kind=v.causality)
-            typed = etree.SubElement(c, _q("ssc", v.type))
+            typed = etree.SubElement(c, _q("ssc", v.kind))
             if v.type == "Real" and v.unit:
                 typed.set("unit", v.unit)
                 units_used.add(v.unit)
@@ -76,8 +79,10 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
             params = etree.SubElement(ps, _q("ssv", "Parameters"))
             for var, value in b.fmu_parameters().items():
                 p = etree.SubElement(params, _q("ssv", "Parameter"), name=var)
-                if variables[var].type == "Integer":
+                if variables[var].kind == "Integer":
                     etree.SubElement(p, _q("ssv", "Integer"), value=str(int(value)))
+                elif variables[var].kind == "Boolean":
+                    etree.SubElement(p, _q("ssv", "Boolean"), value="true" if value else "false")
                 elif variables[var].type == "String":
                     etree.SubElement(p, _q("ssv", "String"), value=str(value))
                 else:
@@ -85,7 +90,9 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
                     if variables[var].unit:
                         attrs["unit"] = variables[var].unit
                     etree.SubElement(p, _q("ssv", "Real"), **attrs)
-        if b.fmu is not None:
+        if b.open:
+            maps[name] = {"type": b.type, "map": {}, "bonds": dict(b.bonds), "node": dict(b.node)}
+        elif b.fmu is not None:
             maps[name] = {"type": b.type, "map": dict(b.map)}
     cons = etree.SubElement(sysel, _q("ssd", "Connections"))
     for c in system.fmu_connections():
@@ -145,17 +152,24 @@ def import_ssp(path, unpack_dir) -> System:
         for p in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet/"
                               "ssv:Parameters/ssv:Parameter", NS):
             real, integer, string = p.find("ssv:Real", NS), p.find("ssv:Integer", NS), p.find("ssv:String", NS)
+            boolean = p.find("ssv:Boolean", NS)
             if real is not None:
                 value = float(real.get("value"))
             elif integer is not None:
                 value = int(integer.get("value"))
+            elif boolean is not None:
+                value = boolean.get("value") in ("true", "1")
             else:
                 value = string.get("value")
             params[inverse.get(p.get("name"), p.get("name"))] = value
-        if btype not in SPECS:
+        if btype == "fmu" or (btype not in SPECS and name not in meta.get("types", {})):
+            # any other FMU (also one from another tool's archive): a block with its own ports
+            blocks[name] = Block("fmu", params, fmu=str(src), bonds=(swapped or {}).get("bonds", {}),
+                                 node=(swapped or {}).get("node", {}))
+        elif btype not in SPECS:
             raise ValueError(f"{path}: component {name!r} is a {btype!r}, not a block of this library "
-                             f"(known: {', '.join(SPECS)})")
-        if swapped:
+                             f"(known: {', '.join(SPECS)}, or 'fmu')")
+        elif swapped:
             blocks[name] = Block(btype, params, fmu=str(src), map=swapped["map"])
         else:
             # our own FMU, taken from the archive

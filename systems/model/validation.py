@@ -51,8 +51,8 @@ def validate(system, fmu_dir=None):
             elif not p.has_default:
                 problems.append(f"input {name}.{p.name} is not connected and has no default (start) value")
     problems += _bonds(system, ports)
-    if not problems:
-        problems += _loops(system, fmu_dir)
+    if len(ports) == len(system.blocks):  # every block readable: its dependencies are known
+        problems += _loops(system, list(fed.values()), fmu_dir)
     problems += _record(system, ports) + _timing(system)
     if problems:
         raise SystemError_(system.name, problems)
@@ -230,14 +230,15 @@ def _bonds(system, ports):
     return problems
 
 
-def _loops(system, fmu_dir):
-    """An algebraic loop, named before any FMU starts (the master would refuse it later)."""
+def _loops(system, connections, fmu_dir):
+    """An algebraic loop among the connections whose ports exist, named before any FMU starts
+    (the master would refuse it later)."""
     try:
         deps = {name: system.dependencies(name, fmu_dir) for name in system.blocks}
-        order(system.connections, deps)
+        order(connections, deps)
     except ValueError as e:
         foreign = [n for n, b in system.blocks.items() if b.fmu is not None]
-        return [f"{e}" + (f" (its FMUs' ModelStructure: {', '.join(foreign)})" if foreign else "")]
+        return [f"{e}" + (f" (through another tool's FMU: {', '.join(foreign)})" if foreign else "")]
     return []
 
 
