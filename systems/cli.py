@@ -85,7 +85,9 @@ def write_outputs(results, system, out: Path, plots=True):
             from .analysis import plots as pl
 
             spec = getattr(mod, "PLOTS", {})
-            pl.time_histories(results, spec.get("time", results.names[:6]), out / "time_histories.png", system.name)
+            # a topology's file edited to hold other blocks (docs/open_systems.md) may not record them all
+            shown = [n for n in spec.get("time", results.names[:6]) if n in results.names]
+            pl.time_histories(results, shown, out / "time_histories.png", system.name)
             if spec.get("dte"):
                 pl.dte(results, spec["dte"], out / "dte.png", backlash=backlash(system, spec["dte"]))
             if spec.get("phase"):
@@ -94,6 +96,8 @@ def write_outputs(results, system, out: Path, plots=True):
                 pl.spectra(results, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"))
     summary["engine"] = results.meta.get("engine")
     summary["energy_residuals"] = results.meta.get("bonds", [])
+    if results.meta.get("unknown_bonds"):  # torque through another tool's FMU that declares no bond
+        summary["unknown_bonds"] = results.meta["unknown_bonds"]
     window = steady(results, system) if system.kind else results
     summary["resolution"] = resolution(window, system, summary["energy_residuals"])
     summary["provenance"] = provenance(results, system, (window.time[0], window.time[-1], len(window.time))

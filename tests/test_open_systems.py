@@ -320,3 +320,26 @@ def test_compiled_engine_says_why_in_one_line(engine):
 
     why = compilable(engine[0])
     assert why and "\n" not in why and "engine" in why
+
+
+def test_governor_as_a_container_fmu(governor, fmu_dir, tmp_path):
+    """The whole governed driveline as one FMU (fmpy's Container FMU): Integer and Boolean
+    connections and a String parameter inside; in fmpy it gives our master's results."""
+    from systems.engines.fmu import Fmu
+    from systems.exchange.container import export_container
+
+    path = export_container(governor, fmu_dir, tmp_path / "governed.fmu")
+    ours = run_cosim(governor, fmu_dir)
+    h, n, every = governor.step, round(governor.stop / governor.step), round(governor.output_interval / governor.step)
+    rows = []
+    with Fmu(path, "governed") as f:
+        assert f.variables["governor.label"].type == "String" and f.variables["governor.saturated"].type == "Boolean"
+        f.initialize(0.0, governor.stop)
+        rows.append([f.get(r) for r in governor.record])
+        for i in range(n):
+            f.do_step(i * h, h)
+            if (i + 1) % every == 0:
+                rows.append([f.get(r) for r in governor.record])
+    theirs = np.array(rows, dtype=float)
+    for k, r in enumerate(governor.record):
+        np.testing.assert_array_equal(theirs[:, k], ours[r], err_msg=r)
