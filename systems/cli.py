@@ -109,6 +109,18 @@ def make_system(name, sets, stop=None):
         raise BadInput(str(e)) from None
 
 
+def _recorded_only(spec: dict, names: set) -> dict:
+    """A topology's plot list without the signals this run did not record."""
+    out = {}
+    for key, value in spec.items():
+        if key in ("time", "dte", "spectrum"):
+            value = [n for n in value if n in names]
+        elif key == "phase" and not set(value) <= names:
+            continue
+        out[key] = value
+    return out
+
+
 def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
     out.mkdir(parents=True, exist_ok=True)
     summary = {"system": system.name, "stop_s": float(results.time[-1]) if len(results.time) else 0.0}
@@ -119,9 +131,13 @@ def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
         if plots and len(results.time) > 8:
             from .analysis.plots import make_plots
 
-            make_plots(results, system, out, plot_window, getattr(mod, "PLOTS", {}), getattr(mod, "derived", None))
+            # a topology's file edited to hold other blocks (docs/open_systems.md) may not record them all
+            spec = _recorded_only(getattr(mod, "PLOTS", {}), set(results.names))
+            make_plots(results, system, out, plot_window, spec, getattr(mod, "derived", None))
     summary["engine"] = results.meta.get("engine")
     summary["energy_residuals"] = results.meta.get("bonds", [])
+    if results.meta.get("unknown_bonds"):  # torque through another tool's FMU that declares no bond
+        summary["unknown_bonds"] = results.meta["unknown_bonds"]
     window = steady(results, system) if system.kind else results
     summary["resolution"] = resolution(window, system, summary["energy_residuals"])
     summary["impacts"] = impact_summary(window, system)

@@ -90,4 +90,15 @@ def _run(system, fmu_dir, csv_path, progress, stop, order, initial_transfer, int
     finally:
         for f in fmus.values():
             f.free()
-    return series.results(meta={"bonds": bonds.as_dicts(), "step": h, "engine": f"fmpy-{algo.name}"})
+    return series.results(meta=_with_unknown({"bonds": bonds.as_dicts(), "step": h, "engine": f"fmpy-{algo.name}"},
+                                             system))
+
+
+def _with_unknown(meta, system):
+    """The torque connections through another tool's FMU whose bond nobody declared (bonds.py)."""
+    from .bonds import unknown_bonds
+
+    unknown = unknown_bonds(system)
+    if unknown:
+        meta["unknown_bonds"] = unknown
+    return meta

@@ -19,7 +19,9 @@ initialization ends in std::terminate, SIGABRT) then ends the child, not the cal
 as a RunFailed naming it, with the rows before kept.  A step libcosim reports as failed, or a
 recorded value that is not finite, stops the run (libcosim itself would go on with the FMUs'
 last values).  SIGINT/SIGTERM go to the child, which stops at its current step and keeps its
-rows.  Parameters are set by the type of the FMU's own variable (2 for a Real is 2.0).
+rows.  Parameters are set by the type of the FMU's own variable (2 for a Real is 2.0), and
+connections go through libcosim's function of each variable's kind (Real, Integer, Boolean); a
+Boolean is recorded as 0.0 or 1.0.
 """
 
 from __future__ import annotations
@@ -163,12 +165,23 @@ def _execution(system, fmu_dir, ssp):
             v = variables[name][var]
             if not setters[T(v.type)](index[name], v.reference, _typed(v.type, name, var, value)):
                 raise _Stop(f"libcosim refused the initial value {name}.{var} = {value!r}")
+    connect = {T.REAL: ex.connect_real_variables, T.INTEGER: _connect_integers(ex),
+               T.BOOLEAN: ex.connect_boolean_variables}
     for c in system.fmu_connections():
-        rc = ex.connect_real_variables(index[c.src], variables[c.src][c.output].reference, index[c.dst],
-                                       variables[c.dst][c.input].reference)
+        src = variables[c.src][c.output]
+        rc = connect[T(src.type)](index[c.src], src.reference, index[c.dst], variables[c.dst][c.input].reference)
         if rc is False or (isinstance(rc, int) and rc < 0):
             raise _Stop(f"libcosim refused the connection {c}")
     return ex, index, variables
+
+
+def _connect_integers(ex):
+    """libcosimpy 0.0.6's connect_integer_variables calls a name it never defined (it stores the
+    C function as __connect_int_variables): call that C function, cosim_execution_connect_integer_variables."""
+    c_function = getattr(ex, "_CosimExecution__connect_int_variables", None)
+    if c_function is None:
+        return ex.connect_integer_variables
+    return lambda *args: c_function(ex._CosimExecution__ptr, *args)
 
 
 def _one_line(message):
@@ -191,11 +204,13 @@ def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
     for r in system.record:
         block, port = r.split(".", 1)
         v = variables[block][system.blocks[block].variable(port)]
-        refs.append((index[block], v.reference, T(v.type) == T.INTEGER))
+        refs.append((index[block], v.reference, T(v.type)))
+    # Integer outputs (a mesh's side, its contact counts) are read as integers, Booleans as 0/1
+    last = {T.REAL: observer.last_real_values, T.INTEGER: observer.last_integer_values,
+            T.BOOLEAN: observer.last_boolean_values}
 
     def sample():
-        return [float(observer.last_integer_values(i, [vr])[0]) if is_int else observer.last_real_values(i, [vr])[0]
-                for i, vr, is_int in refs]
+        return [float(last[kind](i, [vr])[0]) for i, vr, kind in refs]
 
     h = system.step
     every = max(1, round((system.output_interval or h) / h))
