@@ -219,7 +219,7 @@ class System:
         raw = d.pop("blocks", {})
         if not isinstance(raw, dict):
             raw, problems = {}, [f"'blocks' must be a table of blocks, not {type(raw).__name__}"]
-        keys = {"type", "params", "fmu", "map"}
+        keys = {"type", "params", "fmu", "map", "bonds", "node"}
         for k, v in raw.items():
             if not isinstance(v, dict):
                 problems.append(f"block {k!r}: expected a table with type = ..., not {v!r}")
@@ -227,8 +227,8 @@ class System:
                 extra = ", ".join(sorted(set(v) - keys))
                 problems.append(f"block {k!r}: " + (f"unknown key(s) {extra}; known: {', '.join(sorted(keys))}"
                                                     if extra else "no type = \"...\""))
-            elif not isinstance(v.get("params", {}), dict) or not isinstance(v.get("map", {}), dict):
-                problems.append(f"block {k!r}: params and map must be tables")
+            elif not all(isinstance(v.get(t, {}), dict) for t in ("params", "map", "bonds", "node")):
+                problems.append(f"block {k!r}: params, map, bonds and node must be tables")
             else:
                 blocks[k] = Block(**v)
         known = {"name", "kind", "step", "stop", "connections", "record", "output_interval", "info"}

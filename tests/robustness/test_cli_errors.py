@@ -19,7 +19,7 @@ BAD = [
     ("block-without-type", PAIR + '[blocks.J3]\nparams = { J = 1.0 }\n', [], "block 'J3': no type"),
     ("block-unknown-key", PAIR.replace('type = "SpringDamper"', 'type = "SpringDamper"\nstiffness = 3'), [],
      "block 'spring': unknown key(s) stiffness"),
-    ("algebraic-loop", LOOP, [], "algebraic loop (a cycle of direct feedthrough) among"),
+    ("algebraic-loop", LOOP, [], "algebraic loop (a cycle of direct feedthrough): spring"),
     ("step-0", PAIR.replace("step = 1e-5", "step = 0"), [], "step = 0 must be a finite number > 0 s"),
     ("step-text", PAIR.replace("step = 1e-5", 'step = "1e-5"'), [], "step = '1e-5' must be a finite number > 0 s"),
     ("J-true", PAIR.replace("J = 2e-3", "J = true"), [], "parameter J = True is out of range"),
