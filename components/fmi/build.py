@@ -31,6 +31,7 @@ import sysconfig
 import tempfile
 import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 import fmpy
 
@@ -134,11 +135,17 @@ def replace_binary(fmu: Path, binaries, model_identifier: str):
         for item in src.infolist():
             if item.filename.startswith("binaries/"):
                 continue
-            dst.writestr(item, src.read(item.filename))
+            data = src.read(item)
+            if item.filename == "modelDescription.xml":
+                guid = ElementTree.fromstring(data).get("guid")
+            dst.writestr(item, data)
         dst.write(loader, f"binaries/{platform}/{model_identifier}.so")
         dst.write(impl, f"binaries/{platform}/pyfmu_impl.so")
         dst.writestr("resources/pyfmu_python.txt", python_info())
         dst.writestr("resources/python.txt", USER_PYTHON)
+        # the GUID the binary compares with the host's fmuGUID (PythonFMU draws it when it writes the
+        # modelDescription; the slave class cannot know it)
+        dst.writestr("resources/pyfmu_guid.txt", guid + "\n")
     tmp.replace(fmu)
 
 

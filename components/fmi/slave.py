@@ -21,8 +21,22 @@ from xml.etree.ElementTree import Element, SubElement
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from ..ports import INPUT, PARAMETER, BlockSpec
+from ..ports import INPUT, OUTPUT, PARAMETER, BlockSpec
 from ..units import BASE_ORDER, DISPLAY, UNITS
+
+
+# The FMI 2.0 co-simulation states (FMI 2.0 section 4.2.4, Fig. 8); ERROR is where every
+# fmi2Error leaves the instance: from there only fmi2Reset and fmi2FreeInstance are allowed, so
+# that no call after an error returns stale values with fmi2OK.
+INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, ERROR = (
+    "instantiated", "initialization mode", "slave initialized", "terminated", "error")
+
+
+class FmuCallError(RuntimeError):
+    """An FMI call refused with fmi2Error; its message is already in the host's log (the binary,
+    native/pyfmu.c, sees _pyfmu_logged and adds no traceback)."""
+
+    _pyfmu_logged = True
 
 
 class BlockSlave(Fmi2Slave):
@@ -42,16 +56,17 @@ class BlockSlave(Fmi2Slave):
         self._y = None
         self._t = 0.0
         self._block = None
-        self._failed = False
+        self._state = INSTANTIATED
+        self._error = ""
         self._out_index = {}
         for v in spec.variables:
             self._register(v)
         names = [v.name for v in spec.inputs]
         # value reference -> (0 parameter | 1 input | 2 output, name or index), for the Real calls
         kinds = {v.name: v for v in spec.variables}
+        self._decl = {vr: kinds[var.name] for vr, var in self.vars.items()}
         self._real_at = {}
-        for vr, var in self.vars.items():
-            decl = kinds[var.name]
+        for vr, decl in self._decl.items():
             if decl.type != "Real":
                 continue
             if decl.kind == PARAMETER:
@@ -63,6 +78,45 @@ class BlockSlave(Fmi2Slave):
         # (phi index, w index) of each flange whose angle and speed come in as inputs
         self._flanges = [(names.index(n), names.index("w" + n[3:])) for n in names
                          if n.startswith("phi") and ("w" + n[3:]) in names]
+
+    # -- the state machine -----------------------------------------------------------
+    def _fail(self, call, msg):
+        """fmi2Error: log the message (block, instance, call), enter the error state, raise."""
+        if self._state != ERROR:
+            self._error = f"{call}: {msg}"
+        self._state = ERROR
+        self._y = None
+        text = f"{self.spec.name} '{self.instance_name}': {call}: {msg}"
+        self.log(text, Fmi2Status.error)
+        raise FmuCallError(text)
+
+    def _require(self, call, *states):
+        if self._state in states:
+            return
+        if self._state == ERROR:
+            self._fail(call, f"not allowed after an error (the first: {self._error}); "
+                             "only fmi2Reset or fmi2FreeInstance may follow")
+        self._fail(call, f"not allowed in the state '{self._state}' (FMI 2.0 allows it in: {', '.join(states)})")
+
+    def _variable(self, call, vr, type_):
+        decl = self._decl.get(vr)
+        if decl is None:
+            self._fail(call, f"no variable with value reference {vr} (this FMU has {min(self._decl)}..{max(self._decl)})")
+        if decl.type != type_ and not (type_ == "Integer" and decl.type == "Integer"):
+            self._fail(call, f"value reference {vr} is {decl.name}, a {decl.type} variable, not {type_}")
+        return decl
+
+    def _may_set(self, call, decl, value):
+        """The FMI 2.0 rules for setting a variable in the current state, and finite Reals only."""
+        if decl.kind == OUTPUT:
+            self._fail(call, f"{decl.name} is an output; outputs cannot be set (value {value!r} refused)")
+        if self._state == STEPPING and decl.kind == PARAMETER:
+            self._fail(call, f"parameter {decl.name} is fixed (variability 'fixed'): it cannot change after "
+                             f"initialization; value {value!r} refused (set it before fmi2ExitInitializationMode)")
+        if decl.type == "Real" and not math.isfinite(value):
+            what = "input" if decl.kind == INPUT else "parameter"
+            self._fail(call, f"{what} {decl.name} = {value!r} is not finite; allowed: a finite number"
+                             + (f" in {decl.allowed()}" if decl.kind == PARAMETER else f" ({decl.unit})"))
 
     # -- variables -----------------------------------------------------------------
     def _register(self, v):
@@ -93,31 +147,37 @@ class BlockSlave(Fmi2Slave):
         self._u[i] = value
         self._y = None
 
-    def _output(self, j):
+    def _output(self, j, call="fmi2GetReal"):
         if self._y is None:
-            if self._block is None:
-                self._block = self.spec.build(**self._params)
+            if self._state == INSTANTIATED:
+                self._fail(call, "outputs are known from fmi2EnterInitializationMode on")
             u = tuple(self._u)
-            y = self._block.outputs(self._t, u)
+            try:
+                if self._block is None:
+                    self._block = self.spec.build(**self._params)
+                y = self._block.outputs(self._t, u)
+            except Exception as e:  # a bad parameter (in initialization mode) or a kernel that cannot evaluate
+                self._fail(call, f"outputs at t = {self._t:.9g} s with inputs "
+                                 f"{dict(zip((v.name for v in self.spec.inputs), self._u))}: {e}")
             for name, value in zip(self._out_index, y):
                 if not math.isfinite(value):
                     why = self._block.explain(self._t, u)
-                    msg = (f"{self.spec.name} '{self.instance_name}': output {name} = {value} at t = {self._t:.9g} s "
-                           + (f"({why})" if why else
-                              f"(inputs {dict(zip((v.name for v in self.spec.inputs), self._u))})"))
-                    self.log(msg, Fmi2Status.error)
-                    raise FloatingPointError(msg)
+                    self._fail(call, f"output {name} = {value} at t = {self._t:.9g} s "
+                               + (f"({why})" if why else
+                                  f"(inputs {dict(zip((v.name for v in self.spec.inputs), self._u))})"))
             self._y = y
         return self._y[j]
 
     def get_real(self, vrs):
         """PythonFMU's get_real without a getter call per variable: outputs from one evaluation."""
+        if self._state is not STEPPING:
+            self._require("fmi2GetReal", INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED)
         at, out = self._real_at, []
         for vr in vrs:
             try:
                 kind, key = at[vr]
             except KeyError:
-                raise TypeError(f"{self.spec.name}: no Real variable with value reference {vr}") from None
+                self._variable("fmi2GetReal", vr, "Real")
             if kind == 2:
                 y = self._y
                 if y is None:
@@ -131,47 +191,118 @@ class BlockSlave(Fmi2Slave):
         return out
 
     def set_real(self, vrs, values):
+        if self._state is not STEPPING:
+            self._require("fmi2SetReal", INSTANTIATED, INITIALIZATION, STEPPING)
         at = self._real_at
-        for vr, value in zip(vrs, values):
-            try:
-                kind, key = at[vr]
-            except KeyError:
-                raise TypeError(f"{self.spec.name}: no Real variable with value reference {vr}") from None
+        pairs = list(zip(vrs, values))
+        for vr, value in pairs:  # all checked before any is stored: a refused call changes nothing
+            kind = at.get(vr, (None,))[0]
+            if kind != 1 or value - value != 0.0:  # not an input, or not finite (inf - inf, nan - nan: nan)
+                self._may_set("fmi2SetReal", self._variable("fmi2SetReal", vr, "Real"), value)
+        for vr, value in pairs:
+            kind, key = at[vr]
             if kind == 1:
                 self._u[key] = value
                 self._y = None
-            elif kind == 0:
-                self._set_param(key, value)
             else:
-                raise TypeError(f"{self.spec.name}: value reference {vr} is an output; outputs cannot be set")
+                self._set_param(key, value)
+
+    def _get(self, call, type_, vrs, convert):
+        self._require(call, INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED)
+        out = []
+        for vr in vrs:
+            decl = self._variable(call, vr, type_)
+            if decl.kind == OUTPUT:
+                out.append(convert(self._output(self._out_index[decl.name], call)))
+            else:
+                out.append(convert(self.vars[vr].getter()))
+        return out
+
+    def _set(self, call, type_, vrs, values, accept):
+        self._require(call, INSTANTIATED, INITIALIZATION, STEPPING)
+        pairs = list(zip(vrs, values))
+        for vr, value in pairs:
+            decl = self._variable(call, vr, type_)
+            self._may_set(call, decl, value)
+            why = accept(decl, value)
+            if why:
+                self._fail(call, f"parameter {decl.name} = {value!r} refused: {why}")
+        for vr, value in pairs:
+            self.vars[vr].setter(value)
+
+    def get_integer(self, vrs):
+        return self._get("fmi2GetInteger", "Integer", vrs, int)
+
+    def get_string(self, vrs):
+        return self._get("fmi2GetString", "String", vrs, str)
+
+    def get_boolean(self, vrs):
+        self._require("fmi2GetBoolean", INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED)
+        for vr in vrs:
+            self._variable("fmi2GetBoolean", vr, "Boolean")
+        return []
+
+    def set_integer(self, vrs, values):
+        self._set("fmi2SetInteger", "Integer", vrs, values, lambda decl, v: None)
+
+    def set_string(self, vrs, values):
+        self._set("fmi2SetString", "String", vrs, values,
+                  lambda decl, v: None if "\0" not in v else "a NUL character")
+
+    def set_boolean(self, vrs, values):
+        self._require("fmi2SetBoolean", INSTANTIATED, INITIALIZATION, STEPPING)
+        for vr in vrs:
+            self._variable("fmi2SetBoolean", vr, "Boolean")
 
     # -- FMI calls -------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._require("fmi2SetupExperiment", INSTANTIATED)
+        for name, value in (("startTime", start_time), ("stopTime", stop_time), ("tolerance", tolerance)):
+            if value is not None and not math.isfinite(value):
+                self._fail("fmi2SetupExperiment", f"{name} = {value!r} is not finite")
+        if stop_time is not None and stop_time < start_time:
+            self._fail("fmi2SetupExperiment", f"stopTime = {stop_time!r} is before startTime = {start_time!r}")
         self._t = start_time
 
+    def enter_initialization_mode(self):
+        self._require("fmi2EnterInitializationMode", INSTANTIATED)
+        self._state = INITIALIZATION
+
     def exit_initialization_mode(self):
+        self._require("fmi2ExitInitializationMode", INITIALIZATION)
         try:
             self._block = self.spec.build(**self._params)
         except Exception as e:  # a bad parameter: the message says which and why
-            self._failed = True
+            self._state = ERROR
+            self._error = f"fmi2ExitInitializationMode: {e}"
             self.log(f"{self.spec.name} '{self.instance_name}': {e}", Fmi2Status.error)
-            raise
+            raise FmuCallError(str(e)) from None
         self._y = None
+        self._state = STEPPING
+
+    def terminate(self):
+        self._require("fmi2Terminate", STEPPING)
+        self._state = TERMINATED
 
     def do_step(self, current_time, step_size):
-        if self._failed or self._block is None:
-            self.log(f"{self.spec.name} '{self.instance_name}': doStep called without a successful initialization",
-                     Fmi2Status.error)
-            return False
+        if self._state is not STEPPING:
+            self._require("fmi2DoStep", STEPPING)
+        if not (step_size > 0.0 and step_size - step_size == 0.0):  # also refuses nan
+            self._fail("fmi2DoStep", f"communicationStepSize = {step_size!r} at t = {current_time!r} s; "
+                                     "allowed: a finite number > 0 s")
+        if current_time - current_time != 0.0:
+            self._fail("fmi2DoStep", f"currentCommunicationPoint = {current_time!r} is not finite")
+        if self._y is None:
+            self._output(0, "fmi2DoStep")  # the outputs doStep commits from, checked finite
         try:
             # at the FMU's own clock, where the outputs were just evaluated: the host's current_time is
             # the same instant but may differ in the last bit ((n-1) h + h against n h), which would
             # evaluate the block again for nothing (no kernel's update depends on t)
             self._block.step(self._t, step_size, tuple(self._u))
         except Exception as e:
-            self.log(f"{self.spec.name} '{self.instance_name}': doStep at t = {current_time:.9g} s failed: {e}\n"
-                     + traceback.format_exc(), Fmi2Status.error)
-            return False
+            self._fail("fmi2DoStep", f"the step at t = {current_time:.9g} s with inputs "
+                                     f"{dict(zip((v.name for v in self.spec.inputs), self._u))} failed: {e}\n"
+                                     + traceback.format_exc())
         self._t = current_time + step_size
         # Carry the flange angles to the end of the step, phi += w h, so that outputs read right
         # after doStep are those of t + h.  A Gauss-Seidel master sets the true phi, w before it

@@ -299,9 +299,8 @@ def _stiffness_rules(p):
 def _tip_rules(p):
     if not (p["k_back"] or p["mu_model"] or p["eps_alpha"] == 0.0):
         return None
-    for g, z in (("a", "z_a"), ("b", "z_b")):
+    for g, rb in zip("ab", radii(p)):  # the base radii in use: rb_a, rb_b when given
         ra = p[f"ra_{g}"]
-        rb = base_radius(p["m"], p[z], p["alpha"])
         if ra and ra <= rb:
             return (f"ra_{g}",), f"above the base radius {rb!r} m (or 0: r + m)"
     return None

@@ -109,8 +109,17 @@ def cai_integral(eps, eps_alpha, C_a, n=2000):
 
 
 def parse_table(text):
-    """'k0, k1, ...' (commas, semicolons or spaces) -> list of floats; ValueError if not numbers."""
-    return [float(v) for v in text.replace(";", ",").replace(" ", ",").split(",") if v.strip()]
+    """'k0, k1, ...' (commas, semicolons or spaces) -> list of floats; ValueError if not numbers.
+    Plain decimal numbers only: Python's float() would also read '1_0e8' (as 1e9), 'inf' or 'nan'."""
+    values = []
+    for v in text.replace(";", ",").replace(" ", ",").replace("\t", ",").replace("\n", ",").split(","):
+        v = v.strip()
+        if not v:
+            continue
+        if "_" in v or not any(ch.isdigit() for ch in v) or not v.isascii():
+            raise ValueError(f"{v!r} is not a number")
+        values.append(float(v))
+    return values
 
 
 def prepare(model, k, k_s, k_d, eps_alpha, eps, C_a, k_p, harmonics=(0.0,) * 8, table=""):

@@ -80,6 +80,21 @@
 FORWARDED(DECLARE)
 
 static void *impl = NULL;
+static long live = 0; /* instances made through this copy of the binary and not yet freed */
+
+/* Once the last instance is freed, pyfmu_impl.so goes too: a host that unpacks each instance into
+ * a folder of its own loads a new copy of this binary and of pyfmu_impl.so for each, and keeping
+ * them would add their memory maps every time (a sweep ran out at 65 530 maps). */
+static void unload_impl(void)
+{
+    if (impl == NULL) return;
+    void (*release)(void) = (void (*)(void))dlsym(impl, "pyfmu_release");
+    if (release != NULL) release();
+    dlclose(impl);
+    impl = NULL;
+}
+
+__attribute__((destructor)) static void unload_at_close(void) { if (live == 0) unload_impl(); }
 
 static void say(const fmi2CallbackFunctions *cb, fmi2String instance, fmi2Status status, const char *msg)
 {
@@ -404,7 +419,8 @@ static int try_user(Search *s, const char *label, const char *given, const char 
 
 static char *resource_path(const char *uri, const char *file)
 {
-    char *dir = uri_to_path(uri);
+    char *dir = uri_to_path(uri, NULL); /* checked in fmi2Instantiate before any search */
+    if (dir == NULL) dir = strdup(".");
     char *out = (char *)malloc(strlen(dir) + strlen(file) + 2);
     sprintf(out, "%s/%s", dir, file);
     free(dir);
@@ -629,11 +645,29 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         say(cb, name, fmi2Error, "no resource location given");
         return NULL;
     }
+    const char *why = NULL;
+    char *dir = uri_to_path(resources, &why);
+    if (dir == NULL) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "fmi2Instantiate: the resource location \"%.700s\" is not a valid file URI: %s",
+                 resources, why ? why : "?");
+        say(cb, name, fmi2Error, msg);
+        return NULL;
+    }
+    free(dir);
     if (load_impl(resources, cb, name, logging) != 0) return NULL;
-    return p_fmi2Instantiate(name, type, guid, resources, cb, visible, logging);
+    fmi2Component c = p_fmi2Instantiate(name, type, guid, resources, cb, visible, logging);
+    if (c != NULL) live++;
+    else if (live == 0) unload_impl();
+    return c;
 }
 
-void fmi2FreeInstance(fmi2Component c) { if (impl) p_fmi2FreeInstance(c); }
+void fmi2FreeInstance(fmi2Component c)
+{
+    if (impl == NULL || c == NULL) return;
+    p_fmi2FreeInstance(c);
+    if (--live <= 0) { live = 0; unload_impl(); }
+}
 
 /* Every other call goes straight through; without an instance there is no impl yet. */
 #define GUARD if (impl == NULL) return fmi2Error;

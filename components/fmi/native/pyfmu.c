@@ -99,6 +99,13 @@ static fmi2Status py_error(Component *c, const char *where)
     PyObject *type, *value, *tb;
     PyErr_Fetch(&type, &value, &tb);
     PyErr_NormalizeException(&type, &value, &tb);
+    if (value != NULL && PyObject_HasAttrString(value, "_pyfmu_logged")) {
+        /* the slave refused the call with a message that names block, variable and value, already
+           queued: a traceback would only bury it */
+        flush_log(c);
+        Py_XDECREF(type); Py_XDECREF(value); Py_XDECREF(tb);
+        return fmi2Error;
+    }
     char *text = NULL;
     PyObject *tbmod = PyImport_ImportModule("traceback");
     if (tbmod != NULL && type != NULL) {
@@ -182,6 +189,83 @@ static int ensure_python(Component *c)
     return 0;
 }
 
+/* Imports the FMU's entry module resources/<name>.py under a name unique to its source (whose text
+ * names the content-hashed package, build.package_name), so two builds of one block in a process
+ * never share code, and instances of one build share one copy.  resources/ is on sys.path only
+ * while the module runs for the first time: each instance unpacked in a folder of its own would
+ * otherwise add an entry for good.  Returns the slave class. */
+static const char LOADER_SRC[] =
+    "def load(resources, name):\n"
+    "    import hashlib, importlib.util, os, sys\n"
+    "    path = os.path.join(resources, name + '.py')\n"
+    "    with open(path, 'rb') as f:\n"
+    "        digest = hashlib.sha1(f.read()).hexdigest()[:16]\n"
+    "    key = '_pyfmu_%s_%s' % (name, digest)\n"
+    "    mod = sys.modules.get(key)\n"
+    "    if mod is None:\n"
+    "        spec = importlib.util.spec_from_file_location(key, path)\n"
+    "        mod = importlib.util.module_from_spec(spec)\n"
+    "        sys.path.insert(0, resources)\n"
+    "        try:\n"
+    "            spec.loader.exec_module(mod)\n"
+    "        finally:\n"
+    "            if resources in sys.path:\n"
+    "                sys.path.remove(resources)\n"
+    "        sys.modules[key] = mod\n"
+    "    return getattr(mod, name)\n";
+
+static PyObject *loader_fn = NULL;
+static PyObject *kept_strings = NULL; /* keeps the bytes behind returned fmi2String alive */
+
+static PyObject *load_class(const char *resources, const char *modname)
+{
+    if (loader_fn == NULL) {
+        PyObject *code = Py_CompileString(LOADER_SRC, "<pyfmu loader>", Py_file_input);
+        PyObject *globals = code ? PyDict_New() : NULL;
+        if (globals != NULL) {
+            PyObject *builtins = PyImport_ImportModule("builtins");
+            if (builtins) { PyDict_SetItemString(globals, "__builtins__", builtins); Py_DECREF(builtins); }
+            PyObject *r = PyEval_EvalCode(code, globals, globals);
+            Py_XDECREF(r);
+            if (r != NULL) { loader_fn = PyDict_GetItemString(globals, "load"); Py_XINCREF(loader_fn); }
+        }
+        Py_XDECREF(globals);
+        Py_XDECREF(code);
+        if (loader_fn == NULL) return NULL;
+    }
+    return PyObject_CallFunction(loader_fn, "ss", resources, modname);
+}
+
+/* Called by the loader before it unloads this library (its last instance freed): drop the Python
+ * objects held in this library's statics. */
+__attribute__((visibility("default"))) void pyfmu_release(void)
+{
+    if (!Py_IsInitialized()) return;
+    PyGILState_STATE gil = PyGILState_Ensure();
+    Py_CLEAR(loader_fn);
+    Py_CLEAR(kept_strings);
+    PyGILState_Release(gil);
+}
+
+/* The GUID the build wrote beside the resources (resources/pyfmu_guid.txt, the modelDescription's);
+ * 1 if it matches the host's or the file is absent (FMUs built before it existed). */
+static int guid_matches(Component *c, const char *modname, const char *given)
+{
+    char path[4096], guid[128] = {0};
+    snprintf(path, sizeof path, "%s/pyfmu_guid.txt", c->resources);
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return 1;
+    if (fgets(guid, sizeof guid, f) != NULL) guid[strcspn(guid, "\r\n ")] = 0;
+    fclose(f);
+    if (guid[0] == 0 || (given != NULL && strcmp(given, guid) == 0)) return 1;
+    char msg[512];
+    snprintf(msg, sizeof msg, "%s: fmi2Instantiate: fmuGUID = \"%.100s\" is not this FMU's GUID \"%s\" "
+             "(the modelDescription.xml the host read belongs to another FMU or build)", modname,
+             given ? given : "(null)", guid);
+    log_msg(c, fmi2Error, "logStatusError", msg);
+    return 0;
+}
+
 static PyObject *new_slave(Component *c)
 {
     PyObject *kwargs = Py_BuildValue("{s:s,s:s,s:O}", "instance_name", c->name, "resources", c->resources,
@@ -220,7 +304,6 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn)
 {
-    (void)fmuGUID;
     Component *c = (Component *)calloc(1, sizeof(Component));
     if (c == NULL) return NULL;
     if (functions != NULL) c->cb = *functions;
@@ -237,7 +320,16 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         free(c->name); free(c);
         return NULL;
     }
-    c->resources = uri_to_path(fmuResourceLocation);
+    const char *why = NULL;
+    c->resources = uri_to_path(fmuResourceLocation, &why);
+    if (c->resources == NULL) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "fmi2Instantiate: the resource location \"%.700s\" is not a valid file URI: %s",
+                 fmuResourceLocation, why ? why : "?");
+        log_msg(c, fmi2Error, "logStatusError", msg);
+        free(c->name); free(c);
+        return NULL;
+    }
     if (!ensure_python(c)) {
         free(c->resources); free(c->name); free(c);
         return NULL;
@@ -256,16 +348,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     if (modname[0] == 0) {
         log_msg(c, fmi2Error, "logStatusError", "resources/slavemodule.txt is missing or empty");
-    } else {
-        PyObject *syspath = PySys_GetObject("path"); /* borrowed */
-        PyObject *res = PyUnicode_FromString(c->resources);
-        if (syspath != NULL && res != NULL && PySequence_Contains(syspath, res) == 0) PyList_Insert(syspath, 0, res);
-        Py_XDECREF(res);
-        PyObject *mod = PyImport_ImportModule(modname);
-        if (mod != NULL) {
-            c->cls = PyObject_GetAttrString(mod, modname); /* class named as its module */
-            Py_DECREF(mod);
-        }
+    } else if (guid_matches(c, modname, fmuGUID)) {
+        c->cls = load_class(c->resources, modname); /* class named as its module */
         if (c->cls != NULL) c->slave = new_slave(c);
         if (c->slave == NULL) py_error(c, "fmi2Instantiate");
         else {
@@ -396,8 +480,6 @@ static PyObject *call_slave(Component *c, PyObject *cached, const char *method, 
 GETTER(fmi2GetReal, "get_real", c->m_get_real, fmi2Real, value[i] = PyFloat_AsDouble(item))
 GETTER(fmi2GetInteger, "get_integer", c->m_get_integer, fmi2Integer, value[i] = (fmi2Integer)PyLong_AsLong(item))
 GETTER(fmi2GetBoolean, "get_boolean", NULL, fmi2Boolean, value[i] = PyObject_IsTrue(item) ? fmi2True : fmi2False)
-
-static PyObject *kept_strings = NULL; /* keeps the bytes behind returned fmi2String alive */
 
 fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
 {
