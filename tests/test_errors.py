@@ -64,14 +64,17 @@ def test_bad_parameters_give_fmi2error_and_the_host_survives(fmu_dir):
     assert results[-1]["after"] == pytest.approx(2.0)
 
 
-def test_nan_input_is_reported_at_the_output(load):
+def test_nan_input_is_refused_and_no_stale_output_follows(load):
+    """FMI 2.0: a refused call is fmi2Error and leaves the instance in the error state, where a
+    getReal must not hand out the previous outputs with fmi2OK."""
     from systems.engines.fmu import FmuError
 
     sp = load("SpringDamper", c=1e3)
-    sp.set(phi_a=float("nan"))
+    assert sp.get("tau_a") == 0.0
     with pytest.raises(FmuError) as info:
-        sp.get("tau")
+        sp.set(phi_a=float("nan"))
     assert info.value.status == "error"
-    assert any("output tau_a = nan" in m for _, m in info.value.messages)
-    sp.set(phi_a=0.0)  # the instance is still alive and computes again
-    assert sp.get("tau") == 0.0
+    assert any("SpringDamper" in m and "input phi_a = nan" in m for _, m in info.value.messages)
+    with pytest.raises(FmuError) as info:
+        sp.get("tau_a")
+    assert any("not allowed after an error" in m for _, m in info.value.messages)

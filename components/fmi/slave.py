@@ -102,7 +102,7 @@ class BlockSlave(Fmi2Slave):
         decl = self._decl.get(vr)
         if decl is None:
             self._fail(call, f"no variable with value reference {vr} (this FMU has {min(self._decl)}..{max(self._decl)})")
-        if decl.type != type_ and not (type_ == "Integer" and decl.type == "Integer"):
+        if decl.type != type_:
             self._fail(call, f"value reference {vr} is {decl.name}, a {decl.type} variable, not {type_}")
         return decl
 
@@ -113,10 +113,10 @@ class BlockSlave(Fmi2Slave):
         if self._state == STEPPING and decl.kind == PARAMETER:
             self._fail(call, f"parameter {decl.name} is fixed (variability 'fixed'): it cannot change after "
                              f"initialization; value {value!r} refused (set it before fmi2ExitInitializationMode)")
-        if decl.type == "Real" and not math.isfinite(value):
-            what = "input" if decl.kind == INPUT else "parameter"
-            self._fail(call, f"{what} {decl.name} = {value!r} is not finite; allowed: a finite number"
-                             + (f" in {decl.allowed()}" if decl.kind == PARAMETER else f" ({decl.unit})"))
+        if decl.kind == INPUT and decl.type == "Real" and not math.isfinite(value):
+            # a parameter's range (finite included) is checked with the others at
+            # fmi2ExitInitializationMode; an input would be committed by the next doStep
+            self._fail(call, f"input {decl.name} = {value!r} is not finite; allowed: a finite number ({decl.unit})")
 
     # -- variables -----------------------------------------------------------------
     def _register(self, v):
