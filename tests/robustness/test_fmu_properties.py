@@ -1,0 +1,22 @@
+"""Random and extreme parameters, inputs and step sizes for every FMU through fmpy
+(fmu_properties.py, hypothesis, in a child process so that a crash or a hang fails this test
+instead of ending the session): finite results of the right count, or fmi2Error naming the block
+and a variable, and no OK after it."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from components.catalog import SPECS
+
+HERE = Path(__file__).parent
+REPO = HERE.parents[1]
+
+
+def test_random_and_extreme_values_give_results_or_named_errors(fmu_dir, tmp_path):
+    proc = subprocess.run([sys.executable, str(HERE / "fmu_properties.py"), str(fmu_dir), "30"], capture_output=True,
+                          text=True, timeout=240, cwd=REPO, env=dict(os.environ, PYTHONPATH=str(REPO), TMPDIR=str(tmp_path)))
+    assert proc.returncode == 0, (proc.returncode, proc.stdout[-2000:], proc.stderr[-4000:])
+    assert [line.split(":")[0] for line in proc.stdout.splitlines()] == list(SPECS), proc.stdout
