@@ -25,6 +25,8 @@ from ..ports import INPUT, OUTPUT, PARAMETER, BlockSpec
 from ..units import BASE_ORDER, DISPLAY, UNITS
 
 
+_NOWHERE = (None, None)
+
 # The FMI 2.0 co-simulation states (FMI 2.0 section 4.2.4, Fig. 8); ERROR is where every
 # fmi2Error leaves the instance: from there only fmi2Reset and fmi2FreeInstance are allowed, so
 # that no call after an error returns stale values with fmi2OK.
@@ -193,19 +195,17 @@ class BlockSlave(Fmi2Slave):
     def set_real(self, vrs, values):
         if self._state is not STEPPING:
             self._require("fmi2SetReal", INSTANTIATED, INITIALIZATION, STEPPING)
-        at = self._real_at
-        pairs = list(zip(vrs, values))
-        for vr, value in pairs:  # all checked before any is stored: a refused call changes nothing
-            kind = at.get(vr, (None,))[0]
-            if kind != 1 or value - value != 0.0:  # not an input, or not finite (inf - inf, nan - nan: nan)
-                self._may_set("fmi2SetReal", self._variable("fmi2SetReal", vr, "Real"), value)
-        for vr, value in pairs:
-            kind, key = at[vr]
-            if kind == 1:
-                self._u[key] = value
-                self._y = None
-            else:
-                self._set_param(key, value)
+        at, u = self._real_at, self._u
+        for vr, value in zip(vrs, values):
+            kind, key = at.get(vr, _NOWHERE)
+            if kind == 1 and value - value == 0.0:  # a finite input (inf - inf and nan - nan are nan)
+                u[key] = value
+                continue
+            # anything else is checked; a refusal leaves the instance in the error state, where the
+            # values stored before it can no longer be read
+            self._may_set("fmi2SetReal", self._variable("fmi2SetReal", vr, "Real"), value)
+            self._set_param(key, value)
+        self._y = None
 
     def _get(self, call, type_, vrs, convert):
         self._require(call, INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED)
@@ -292,8 +292,6 @@ class BlockSlave(Fmi2Slave):
                                      "allowed: a finite number > 0 s")
         if current_time - current_time != 0.0:
             self._fail("fmi2DoStep", f"currentCommunicationPoint = {current_time!r} is not finite")
-        if self._y is None:
-            self._output(0, "fmi2DoStep")  # the outputs doStep commits from, checked finite
         try:
             # at the FMU's own clock, where the outputs were just evaluated: the host's current_time is
             # the same instant but may differ in the last bit ((n-1) h + h against n h), which would
