@@ -22,6 +22,8 @@ INPUTS = {
     "TorqueSource": [],
     "SpeedSource": [("w0", 10.0), ("dwdt", 3.0), ("tau_a", 2.0)],
     "Load": [("T_load", 1.5), ("d_load", 0.1), ("w", 20.0)],
+    "LateralBearing": [("Fx_a", 100.0), ("Fy_b", -50.0)],
+    "LineOfAction": [("phi_a", 0.01), ("w_a", 1.0), ("x_a", 1e-6), ("vy_b", 1e-3), ("F", 200.0)],
 }
 
 

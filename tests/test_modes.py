@@ -22,7 +22,6 @@ from scipy.linalg import eigh
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.topologies import antibacklash, driveline, powersplit
 
-RNG = np.random.default_rng(15)
 
 
 def stiffness(n, elements):
@@ -69,16 +68,18 @@ def run_free(fmu_dir, system, dofs, n_steps):
     return run_fmu_compiled(system, fmu_dir)
 
 
-def perturb(system, start, scale):
+def perturb(system, start, scale, rng):
     """phi_start = the hand equilibrium + a random displacement of size scale [rad]."""
     for dof, phi in start.items():
-        system.blocks[dof].params["phi_start"] = phi + scale * RNG.uniform(-1, 1)
+        system.blocks[dof].params["phi_start"] = phi + scale * rng.uniform(-1, 1)
 
 
-def check(fmu_dir, system, dofs, M, K, scale, start, n_steps=3000, skip_rigid=True, n_runs=1):
+def check(fmu_dir, system, dofs, M, K, scale, start, n_steps=3000, skip_rigid=True, n_runs=1, seed=15):
+    # each test its own generator: the displacements must not depend on which tests ran before
+    rng = np.random.default_rng(seed)
     runs = []
     for _ in range(n_runs):
-        perturb(system, start, scale)
+        perturb(system, start, scale, rng)
         r = run_free(fmu_dir, system, dofs, n_steps)
         for name in r.names:
             if name.endswith(".side"):
@@ -144,7 +145,8 @@ def test_powersplit_modes(fmu_dir):
     meshes (k cos(beta), seed 003 eq. 6) and four linkage shafts, no damping or transmission error,
     about the build's equal-share equilibrium.  Frequencies 19.23, 470.6 (x2), 499.5 (x2),
     1353.7 (x3), 1384.6 Hz."""
-    s = powersplit.build(speed_rpm=0.0, zeta=0.0, zeta_s=0.0, e1=0.0, e2=0.0)
+    s = powersplit.build(speed_rpm=0.0, zeta=0.0, zeta_s=0.0, e1=0.0, e2=0.0,
+                        k_ripple1=0.0, k_ripple2=0.0)  # the hand model: constant mesh stiffness
     p = {name: v[0] for name, v in powersplit.DEFAULTS.items()}
     cb = math.cos(p["beta"])
     k1, k2, k_s = p["k1"] * cb, p["k2"] * cb, p["k_s"]
@@ -164,5 +166,5 @@ def test_powersplit_modes(fmu_dir):
     # 12000 steps (60 ms): more than a period of the slowest mode (the heavy I-stage gears on their
     # shafts, 19 Hz), so that every mode moves through the record
     f = check(fmu_dir, s, dofs, M, K, scale=1e-6, start=start, n_steps=12000, skip_rigid=False,
-              n_runs=2)  # the four II-stage mesh modes: three share one frequency
+              n_runs=3)  # a triple mode needs two responses; with two the fit was singular for most draws
     assert f == pytest.approx([19.23, 470.6, 470.6, 499.5, 499.5, 1353.7, 1353.7, 1353.7, 1384.6], rel=1e-3)

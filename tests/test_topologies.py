@@ -136,7 +136,9 @@ def test_powersplit_load_sharing_by_hand(fmu_dir):
     k_s, b0 = 1e7, 1.3e-3
     # no transmission error (it would keep the output mode swinging) and damping that settles the
     # slow output mode (J6 against the four branches, ~90 Hz) within the run: neither moves the balance
-    s = powersplit.build(stop=0.08, k_s=k_s, b0=b0, e1=0.0, e2=0.0, zeta=0.2, zeta_s=2.0, output_interval=1e-4)
+    # the hand formula is for constant mesh stiffness: the seed 003 ripple (now the default) off
+    s = powersplit.build(stop=0.08, k_s=k_s, b0=b0, e1=0.0, e2=0.0, zeta=0.2, zeta_s=2.0, output_interval=1e-4,
+                         k_ripple1=0.0, k_ripple2=0.0)
     for blk in s.blocks.values():
         if blk.type == "Inertia":
             blk.params["phi_start"] = 0.0
