@@ -10,7 +10,6 @@ arithmetic; every number is read from the tables or computed from the topology's
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
@@ -19,7 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (NAN, check, fmt, img, load_tables, missing, rows_where, run_studies,  # noqa: E402
+from systems.studies.report import (arguments, NAN, check, fmt, img, load_tables, missing, rows_where, run_studies,  # noqa: E402
                        summary_line, values, verdict)
 
 import matplotlib  # noqa: E402
@@ -401,14 +400,7 @@ def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--run", action="store_true", help="run the study files first (resumable)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--studies", type=Path, default=REPO / "studies" / "seed000")
-    ap.add_argument("--data", type=Path, default=REPO / "docs" / "studies" / "data" / "seed000")
-    ap.add_argument("--out", type=Path, default=REPO / "docs" / "studies" / "seed000.md")
-    ap.add_argument("--img", type=Path, default=None, help="default: img/ beside --out")
-    ap.add_argument("--runs", type=Path, default=None, help="the study folders' parent (default: runs/studies/)")
+    ap = arguments(__doc__, "seed000", REPO)
     a = ap.parse_args(argv)
     if a.run:
         run_studies(a.studies, a.data, a.workers, a.runs)

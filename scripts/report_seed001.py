@@ -12,7 +12,6 @@ the tables or computed here from the seed's own equations.
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
@@ -25,7 +24,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from systems.studies.report import (  # noqa: E402  (the helpers every report shares)
+from systems.studies.report import (arguments,   # noqa: E402  (the helpers every report shares)
     NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, run_studies, val, values, verdict)
 
 STATES = (("share_drive_double", "+2 double tooth, drive", "tab:blue"),
@@ -579,16 +578,10 @@ def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--run", action="store_true", help="run the study files first (resumable)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--studies", type=Path, default=REPO / "studies" / "seed001")
-    ap.add_argument("--data", type=Path, default=REPO / "docs" / "studies" / "data" / "seed001")
-    ap.add_argument("--out", type=Path, default=REPO / "docs" / "studies" / "seed001.md")
-    ap.add_argument("--img", type=Path, default=None, help="default: img/ beside --out")
+    ap = arguments(__doc__, "seed001", REPO)
     a = ap.parse_args(argv)
     if a.run:
-        run_studies(a.studies, a.data, a.workers, artefacts=True, thin=thin)
+        run_studies(a.studies, a.data, a.workers, a.runs, artefacts=True, thin=thin)
     path = write_report(a.data, a.out, a.img or a.out.parent / "img")
     print(f"wrote {path}")
     return 0

@@ -11,7 +11,6 @@ reason with numbers, every number read from the tables.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -21,7 +20,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (NAN, check, fmt, img, load_tables, mean, nanmax, rows_where,  # noqa: E402
+from systems.studies.report import (arguments, NAN, check, fmt, img, load_tables, mean, nanmax, rows_where,  # noqa: E402
                            run_studies, summary_line, values, verdict)
 
 import matplotlib  # noqa: E402
@@ -363,17 +362,11 @@ def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--run", action="store_true", help="run the study files first (resumable)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--studies", type=Path, default=REPO / "studies" / "seed003")
-    ap.add_argument("--data", type=Path, default=REPO / "docs" / "studies" / "data" / "seed003")
-    ap.add_argument("--out", type=Path, default=REPO / "docs" / "studies" / "seed003.md")
-    ap.add_argument("--img", type=Path, default=None, help="default: img/ beside --out")
+    ap = arguments(__doc__, "seed003", REPO)
     ap.add_argument("--campbell", action="store_true", help="(re)compute the Campbell crossings into the data folder")
     a = ap.parse_args(argv)
     if a.run:
-        run_studies(a.studies, a.data, a.workers)
+        run_studies(a.studies, a.data, a.workers, a.runs)
     if a.run or a.campbell:
         campbell_crossings(a.data, write=True)
     path = write_report(a.data, a.out, a.img or a.out.parent / "img")

@@ -226,3 +226,19 @@ def write_report(figures, header, data_dir: Path, out: Path, img_dir: Path, stud
         text += f"\n## {title}\n\n{body.strip()}\n"
     out.write_text(text)
     return out
+
+
+def arguments(doc: str, seed: str, repo: Path):
+    """The command line every report script shares (--run, --workers, --studies, --data, --out,
+    --img, --runs) with its defaults for seed ("seed004": studies/seed004/, docs/studies/...)."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--run", action="store_true", help="run the study files first (resumable)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--studies", type=Path, default=repo / "studies" / seed)
+    ap.add_argument("--data", type=Path, default=repo / "docs" / "studies" / "data" / seed)
+    ap.add_argument("--out", type=Path, default=repo / "docs" / "studies" / f"{seed}.md")
+    ap.add_argument("--img", type=Path, default=None, help="default: img/ beside --out")
+    ap.add_argument("--runs", type=Path, default=None, help="the study folders' parent (default: runs/studies/)")
+    return ap
