@@ -64,7 +64,8 @@ def c_driveline(tmp: Path):
     plan = Plan(system)
     P = dict(zip(plan.names, plan.P))
     kin, gap, K, con = P["mesh"][0], P["mesh"][1], P["mesh"][2], P["mesh"][3]
-    eng, cl, ins = P["engine"], P["clutch"], P["input_shaft"]
+    eng, cl, ins = P["engine"][0], P["clutch"], P["input_shaft"]  # the TorqueSource's harmonics: (tau0, A1, om1, p1, ...)
+    assert P["engine"][1] == 0, "the C yardstick is written for the harmonic TorqueSource"
     consts = {
         "STEP": system.step, "EVERY": round(system.output_interval / system.step),
         "T_SETTLE": system.info["t_settle"],
@@ -78,6 +79,8 @@ def c_driveline(tmp: Path):
         "ME_NPAIRS": K[8], "ME_GAMMA": con[2],
     }
     assert K[0] == 2 and con[0] == 1 and con[1] == 0.0, "the C yardstick is written for Cai + Hunt-Crossley"
+    bad = [k for k, v in consts.items() if not isinstance(v, (int, float))]
+    assert not bad, f"the C yardstick reads numbers; {bad} are not (a kernel's parameter layout changed)"
     (tmp / "params.h").write_text("".join(f"#define {k} ({v!r})\n" if isinstance(v, float) else f"#define {k} {v}\n"
                                           for k, v in consts.items()))
     exe = tmp / "driveline"
