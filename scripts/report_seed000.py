@@ -18,8 +18,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (arguments, NAN, check, fmt, img, load_tables, missing, rows_where, run_studies,  # noqa: E402
-                       summary_line, values, verdict)
+from systems.studies.report import (arguments, write_report as _write, NAN, check, fmt, img, missing, rows_where, run_studies,  # noqa: E402
+                       values, verdict)
 
 import matplotlib  # noqa: E402
 
@@ -388,15 +388,8 @@ paper's step (ours is 1e-6 s).
 
 
 def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
-    img_dir.mkdir(parents=True, exist_ok=True)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out, "seed": "seed000", "geo": geometry()}
-    sections = [(title, fn(ctx)) for title, fn in FIGURES]
-    text = HEADER + "\n".join(summary_line(t, b) for t, b in sections if "model choices" not in t) + "\n"
-    for title, body in sections:
-        text += f"\n## {title}\n\n{body.strip()}\n"
-    out.write_text(text)
-    return out
+    return _write(FIGURES, HEADER, data_dir, out, img_dir, "studies/seed000", "python scripts/report_seed000.py",
+                  unsummarised=("model choices",), extra={"seed": "seed000", "geo": geometry()})
 
 
 def main(argv=None):

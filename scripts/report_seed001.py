@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from systems.studies.report import (arguments,   # noqa: E402  (the helpers every report shares)
-    NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, run_studies, val, values, verdict)
+    NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, run_studies, values, verdict)
 
 STATES = (("share_drive_double", "+2 double tooth, drive", "tab:blue"),
           ("share_drive_single", "+1 single tooth, drive", "tab:cyan"),

@@ -20,8 +20,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (arguments, NAN, check, fmt, img, load_tables, mean, nanmax, rows_where,  # noqa: E402
-                           run_studies, summary_line, values, verdict)
+from systems.studies.report import (arguments, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,  # noqa: E402
+                           run_studies, values, verdict)
 
 import matplotlib  # noqa: E402
 
@@ -346,19 +346,9 @@ rb6 (theta6 - mean motion) with the means removed; for Fig. 5 also gear 6's late
 
 
 def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
-    img_dir.mkdir(parents=True, exist_ok=True)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    timing_file = data_dir / "timing.json"
     crossings = data_dir / "campbell.json"
-    ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out,
-           "campbell": json.loads(crossings.read_text()) if crossings.exists() else [],
-           "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}}
-    sections = [(title, fn(ctx)) for title, fn in FIGURES]
-    text = HEADER + "\n".join(summary_line(t, b) for t, b in sections if "Speed" not in t) + "\n"
-    for title, body in sections:
-        text += f"\n## {title}\n\n{body.strip()}\n"
-    out.write_text(text)
-    return out
+    return _write(FIGURES, HEADER, data_dir, out, img_dir, "studies/seed003", "python scripts/report_seed003.py",
+                  extra={"campbell": json.loads(crossings.read_text()) if crossings.exists() else []})
 
 
 def main(argv=None):

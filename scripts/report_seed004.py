@@ -11,7 +11,6 @@ with numbers, every number read from the tables.
 """
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
@@ -20,8 +19,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (arguments, NAN, check, fmt, grid_table, img, load_tables, mean, missing, nanmax, nanmin,  # noqa: E402
-                       plot_lines, rows_where, run_studies, summary_line, val, values, verdict)
+from systems.studies.report import (arguments, write_report as _write, NAN, check, fmt, grid_table, img, mean, missing, nanmax, nanmin,  # noqa: E402
+                       plot_lines, rows_where, run_studies, val, values, verdict)
 
 import matplotlib  # noqa: E402
 
@@ -584,17 +583,7 @@ window (`systems/analysis/metrics.py`), in brackets. Windows: 1-2 s for Fig. 6a 
 
 
 def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
-    img_dir.mkdir(parents=True, exist_ok=True)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    timing_file = data_dir / "timing.json"
-    ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out,
-           "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}}
-    sections = [(title, fn(ctx)) for title, fn in FIGURES]
-    text = HEADER + "\n".join(summary_line(t, b) for t, b in sections if "Speed" not in t) + "\n"
-    for title, body in sections:
-        text += f"\n## {title}\n\n{body.strip()}\n"
-    out.write_text(text)
-    return out
+    return _write(FIGURES, HEADER, data_dir, out, img_dir, "studies/seed004", "python scripts/report_seed004.py")
 
 
 def main(argv=None):

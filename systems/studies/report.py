@@ -212,13 +212,14 @@ def summary_line(title, body):
 
 
 def write_report(figures, header, data_dir: Path, out: Path, img_dir: Path, studies: str, command: str,
-                 unsummarised=("Speed",)) -> Path:
-    """header + a summary line per figure + a section per figure; figures: [(title, fn(ctx))]."""
+                 unsummarised=("Speed",), extra=None) -> Path:
+    """header + a summary line per figure + a section per figure; figures: [(title, fn(ctx))];
+    extra: what a report's figures read besides the tables and the timing (into ctx)."""
     img_dir.mkdir(parents=True, exist_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     timing_file = data_dir / "timing.json"
     ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out, "studies": studies, "command": command,
-           "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}}
+           "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}, **(extra or {})}
     sections = [(title, fn(ctx)) for title, fn in figures]
     text = header + "\n".join(summary_line(t, b) for t, b in sections
                               if not any(u in t for u in unsummarised)) + "\n"
