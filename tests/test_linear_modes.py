@@ -20,16 +20,7 @@ from scipy.linalg import eigh
 from systems.analysis.campbell import campbell
 from systems.analysis.modes import modes
 from systems.topologies import antibacklash, driveline, powersplit
-
-
-def stiffness(n, elements):
-    K = np.zeros((n, n))
-    for k, levers in elements:
-        a = np.zeros(n)
-        for i, lever in levers.items():
-            a[i] = lever
-        K += k * np.outer(a, a)
-    return K
+from hand_matrices import stiffness  # tests/hand_matrices.py: the hand assembly both modal tests use
 
 
 def hand_hz(M, K):

@@ -21,19 +21,8 @@ from scipy.linalg import eigh
 
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.topologies import antibacklash, driveline, powersplit
+from hand_matrices import stiffness  # tests/hand_matrices.py: the hand assembly both modal tests use
 
-
-
-def stiffness(n, elements):
-    """K from (k, {dof: lever}) elements: each adds k a a^T, a the lever vector of its
-    deflection (a mesh: rb_a on the pinion, -rb_b on the gear; a shaft: -1, +1)."""
-    K = np.zeros((n, n))
-    for k, levers in elements:
-        a = np.zeros(n)
-        for i, lever in levers.items():
-            a[i] = lever
-        K += k * np.outer(a, a)
-    return K
 
 
 def fitted_frequencies(runs, dofs, h):
