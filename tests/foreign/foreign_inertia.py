@@ -8,16 +8,8 @@ multiply-add) to round as Python does.
 """
 from __future__ import annotations
 
-import re
-import shutil
-import subprocess
-import tempfile
-import zipfile
-from datetime import datetime, timezone
+import importlib.util
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
-
-import fmpy
 
 MODEL_IDENTIFIER = "ForeignInertia"
 SOURCE = Path(__file__).resolve().parent / "inertia.c"
@@ -52,110 +44,25 @@ UNITS = {
 }
 
 
-def _guid() -> str:
-    match = re.search(r'#define\s+FI_GUID\s+"([^"]+)"', SOURCE.read_text())
-    if not match:
-        raise RuntimeError(f"no FI_GUID in {SOURCE}")
-    return match.group(1)
+def _shared():
+    """tests/foreign/c_fmu.py, loaded by path like this module."""
+    spec = importlib.util.spec_from_file_location("c_fmu", Path(__file__).resolve().parent / "c_fmu.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def _model_description() -> str:
-    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-    lines = [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        '<fmiModelDescription',
-        '  fmiVersion="2.0"',
-        f'  modelName="{MODEL_IDENTIFIER}"',
-        f'  guid="{_guid()}"',
-        '  description="Rotational inertia with six torque inputs (hand-written C, foreign to the library)"',
-        '  author="tests/foreign"',
-        '  version="1.0"',
-        '  generationTool="hand-written C, tests/foreign/foreign_inertia.py"',
-        f'  generationDateAndTime="{stamp}"',
-        '  variableNamingConvention="flat"',
-        '  numberOfEventIndicators="0">',
-        f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}"',
-        '    canHandleVariableCommunicationStepSize="true"',
-        '    canInterpolateInputs="false"',
-        '    maxOutputDerivativeOrder="0"',
-        '    canRunAsynchronuously="false"',
-        '    canBeInstantiatedOnlyOncePerProcess="false"',
-        '    canNotUseMemoryManagementFunctions="false"',
-        '    canGetAndSetFMUstate="true"',
-        '    canSerializeFMUstate="true"',
-        '    providesDirectionalDerivative="true">',
-        '    <SourceFiles>',
-        f'      <File name="{SOURCE.name}"/>',
-        '    </SourceFiles>',
-        '  </CoSimulation>',
-        '  <UnitDefinitions>',
-    ]
-    for unit, exponents in UNITS.items():
-        attrs = " ".join(f'{k}="{v}"' for k, v in exponents.items())
-        lines += [f'    <Unit name="{unit}">', f'      <BaseUnit {attrs}/>', '    </Unit>']
-    lines += [
-        '  </UnitDefinitions>',
-        '  <LogCategories>',
-        '    <Category name="logStatusError" description="Calls that return fmi2Error"/>',
-        '    <Category name="logCalls" description="Life-cycle calls"/>',
-        '  </LogCategories>',
-        '  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>',
-        '  <ModelVariables>',
-    ]
-    for index, (name, vr, causality, unit, description, start) in enumerate(VARIABLES, start=1):
-        if causality == "parameter":
-            head = 'causality="parameter" variability="fixed" initial="exact"'
-        elif causality == "input":
-            head = 'causality="input" variability="continuous"'
-        else:
-            head = 'causality="output" variability="continuous" initial="calculated"'
-        real = f'<Real unit="{unit}"' + ("" if start is None else f' start="{start!r}"')
-        if name == "inertia":
-            real += ' min="0"'
-        lines += [
-            f'    <!-- index {index} -->',
-            f'    <ScalarVariable name="{name}" valueReference="{vr}" description={quoteattr(description)} {head}>',
-            f'      {real}/>',
-            '    </ScalarVariable>',
-        ]
-    index = {v[0]: i for i, v in enumerate(VARIABLES, start=1)}
-    deps = lambda names: " ".join(str(index[n]) for n in names)  # noqa: E731
-    lines += ['  </ModelVariables>', '  <ModelStructure>', '    <Outputs>']
-    # angle and speed depend on no input: a master reads them first, and no loop closes through a damper
-    lines += [f'      <Unknown index="{index[o]}" dependencies="{deps(d[0])}"/>' for o, d in DEPENDENCIES.items()]
-    lines += ['    </Outputs>', '    <InitialUnknowns>']
-    lines += [f'      <Unknown index="{index[o]}" dependencies="{deps(d[1])}"/>' for o, d in DEPENDENCIES.items()]
-    lines += ['    </InitialUnknowns>', '  </ModelStructure>', '</fmiModelDescription>', '']
-    return "\n".join(lines)
+    c = _shared()
+    return c.model_description(MODEL_IDENTIFIER, c.guid(SOURCE, "FI_GUID"),
+                               "Rotational inertia with six torque inputs (hand-written C, foreign to the library)",
+                               "hand-written C, tests/foreign/foreign_inertia.py", SOURCE, UNITS, VARIABLES, DEPENDENCIES,
+                               bounded=("inertia",))
 
 
 def build_foreign_inertia(dest_dir) -> Path:
     """Compile and package ForeignInertia; return the path of dest_dir/ForeignInertia.fmu."""
-    dest_dir = Path(dest_dir)
-    dest_dir.mkdir(parents=True, exist_ok=True)
-    headers = Path(fmpy.__file__).parent / "c-code"
-    compiler = shutil.which("cc")
-    if compiler is None:
-        raise RuntimeError("no C compiler 'cc' on PATH")
-    with tempfile.TemporaryDirectory(prefix="foreign_inertia_") as tmp:
-        root = Path(tmp)
-        binary = root / "binaries" / "linux64" / f"{MODEL_IDENTIFIER}.so"
-        binary.parent.mkdir(parents=True)
-        cmd = [compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-Wall", "-Wextra",
-               "-I", str(headers), "-o", str(binary), str(SOURCE)]
-        result = subprocess.run(cmd, capture_output=True, text=True)
-        if result.returncode != 0:
-            raise RuntimeError(f"compiling {SOURCE.name} failed:\n{' '.join(cmd)}\n{result.stdout}{result.stderr}")
-        (root / "sources").mkdir()
-        shutil.copy2(SOURCE, root / "sources" / SOURCE.name)
-        (root / "modelDescription.xml").write_text(_model_description(), encoding="utf-8")
-
-        fmu = dest_dir / f"{MODEL_IDENTIFIER}.fmu"
-        with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
-            for path in sorted(root.rglob("*")):
-                if path.is_file():
-                    z.write(path, path.relative_to(root).as_posix())
-    return fmu
+    return _shared().package(MODEL_IDENTIFIER, SOURCE, _model_description(), dest_dir)
 
 
 if __name__ == "__main__":
