@@ -47,7 +47,9 @@ class Gear:
             if v0 * v1 < 0:
                 rho = brentq(f, r0, r1, xtol=1e-15)
                 P = self.flank(k, rho, angle, side)
-                T = self.flank(k, rho * (1 + 1e-7), angle, side) - self.flank(k, rho * (1 - 1e-7), angle, side)
+                # the flank begins at the base circle: a crossing there (small pinions) has a one-sided tangent
+                T = self.flank(k, rho * (1 + 1e-7), angle, side) - self.flank(k, max(rho * (1 - 1e-7), self.rb),
+                                                                               angle, side)
                 return float(d @ (P - p0)), P, T / np.linalg.norm(T)
         return None
 

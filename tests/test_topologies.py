@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from components.units import DEG
+from involute_plane import Pair, pairs_at, two_pair_zones  # noqa: E402  (tests/: the plane construction)
 from systems.engines.cosim import run_cosim
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.topologies import antibacklash, base_radii, driveline, powersplit
@@ -202,25 +203,30 @@ def test_antibacklash_friction_work_closes_the_energy_balance(fmu_dir, mu_model)
 @pytest.mark.parametrize("reverse", [0, 1])
 def test_antibacklash_mesh_phase_from_the_geometry(fmu_dir, reverse):
     """Seed 000 §4.2-4.3: g1-g2 runs on its back flank, g1-g3 on its drive flank, both at the pinion's
-    angle.  Their stiffness follows the pairs the involute geometry puts on each line of action, in
-    positive rotation and in reversal alike (nothing to swap when angles keep one convention)."""
-    from components.mesh.geometry import GearPair
-
+    angle.  Their stiffness follows the pairs in contact on each line of action in the plane
+    construction of tests/involute_plane.py (the textbook tooth drawn with its tip circle, no project
+    code), in positive rotation and in reversal alike (nothing to swap when angles keep one
+    convention).  The mesh's s = 0 is the plane's entry angle: a pair enters drive contact where the
+    gear's tip circle cuts the drive line."""
     s = antibacklash.build(reverse=reverse, stop=0.006, output_interval=1e-6)
     s.record += ["mesh12.s", "mesh13.s", "g1.phi", "mesh12.side", "mesh13.side"]
     r = run_cosim(s, fmu_dir).after(0.002)  # the teeth start centred in the gap; the preload closes it in 1.5 ms
     p = antibacklash.DEFAULTS
-    g = GearPair(p["m"][0], p["z1"][0], p["z2"][0], p["alpha"][0])
+    m, z1, z2, alpha = p["m"][0], p["z1"][0], p["z2"][0], p["alpha"][0]
+    plane = Pair(m, z1, z2, alpha, ra_a=0.5 * m * z1 + m, ra_b=0.5 * m * z2 + m)  # full-depth teeth
+    zones = {line: two_pair_zones(plane, line) for line in (+1, -1)}
+    assert [n for _, n in zones[+1]] == [1, 2] and [n for _, n in zones[-1]] in ([1, 2], [2, 1])
     k_s, k_d = p["k_s"][0], p["k_d"][0]
-    theta0 = (g.u_P - g.u_A) / g.rb_a  # GearPair's theta = 0 is a drive flank at the pitch point
+    T = 2 * math.pi / z1
     bad = checked = 0
     for phi, k12, k13, s12, s13 in zip(r["g1.phi"], r["mesh12.k_mesh"], r["mesh13.k_mesh"], r["mesh12.side"],
                                        r["mesh13.side"]):
         assert s12 <= 0 and s13 >= 0  # the preload holds g2 on the back flank, g3 on the drive flank
+        f = (phi / T) % 1.0
         if s12 == -1:
             checked += 1
-            bad += k12 != (k_d if g.back_pairs(phi - theta0) == 2 else k_s)
+            bad += k12 != (k_d if pairs_at(zones[-1], f) == 2 else k_s)
         if s13 == 1:
             checked += 1
-            bad += k13 != (k_d if g.drive_pairs(phi - theta0) == 2 else k_s)
+            bad += k13 != (k_d if pairs_at(zones[+1], f) == 2 else k_s)
     assert checked > 1.8 * len(r.time) and bad <= 0.002 * checked  # only samples that straddle a switch
