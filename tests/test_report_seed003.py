@@ -63,7 +63,7 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     data, out = tmp_path / "data", tmp_path / "doc" / "seed003.md"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     subprocess.run([sys.executable, str(ROOT / "scripts" / "report_seed003.py"), "--run", "--studies", str(studies),
-                    "--data", str(data), "--out", str(out)], cwd=tmp_path, env=env, check=True,
+                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs")], cwd=tmp_path, env=env, check=True,
                    capture_output=True, text=True, timeout=300)
     text = out.read_text()
     heads = re.findall(r"^## (Fig\. \d)", text, flags=re.M)
