@@ -62,3 +62,17 @@ def test_load_torque_and_power(load):
         ld.set(w=w)
         assert ld.get("tau") == pytest.approx(-(3.0 + 0.2 * w))
         assert ld.get("P") == pytest.approx((3.0 + 0.2 * w) * w)
+
+
+def test_load_energy_is_its_power_held_over_each_step(load):
+    """E_diss = sum_n P_n h_n with P_n = (T_load + d_load w_n) w_n at each step's start
+    (docs/components.md, Sources), over unequal steps and a speed that changes sign."""
+    T, d = 3.0, 0.2
+    ld = load("Load", T_load=T, d_load=d)
+    t, E = 0.0, 0.0
+    for w, h in zip((4.0, -2.0, 10.0, 0.5, -7.0), (1e-3, 3e-3, 5e-4, 2e-3, 1e-3)):
+        ld.set(w=w)
+        ld.do_step(t, h)
+        t += h
+        E += (T + d * w) * w * h
+        assert ld.get("E_diss") == pytest.approx(E, rel=1e-12, abs=1e-15)

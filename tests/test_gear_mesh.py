@@ -106,6 +106,20 @@ def test_cai_helical_stiffness_against_hand_values(load, gear):
     assert 0.06 < (k.max() - k.min()) / k.mean() < 0.09
 
 
+def test_cai_shape_with_a_mild_exponent(load):
+    """docs/components.md: with C_a = -1 instead of -20 the pairs would enter at 84-86 % of their peak
+    and the total would vary by a third peak to peak (33-34 %, seed 004 pairs 1 and 3), far from
+    the near-sinusoidal 6-9 % of Fig. 2b; the block follows eq. (5)-(7) written here there too."""
+    z_a, C_a, k_p = 19, -1.0, 1.0e8
+    for gear, (lo, hi) in ((1, (0.33, 0.34)), (3, (0.335, 0.345))):
+        eps, eps_alpha = SEED004_TABLE1[gear][5], EPS_ALPHA_BY_HAND[gear]
+        mesh = load("GearMesh", f"mesh{gear}", z_a=z_a, k_model=2, cai_pair=gear, k_p=k_p, C_a=C_a)
+        s, k = _sweep_period(mesh, z_a)
+        np.testing.assert_allclose(k, cai_reference(s, eps, eps_alpha, C_a, k_p), rtol=1e-3)
+        assert 0.84 < math.exp(C_a * abs(eps / 2 / (1.125 * eps_alpha)) ** 3) < 0.87  # a pair at its entry
+        assert lo < (k.max() - k.min()) / k.mean() < hi
+
+
 def test_cai_mean_is_calibrated_to_table_1(load):
     """Without k_p the block calibrates the peak so that the mean is the Table 1 stiffness (a
     definition, not a check of eq. 5-7: that is the test above)."""

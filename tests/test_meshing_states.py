@@ -214,7 +214,7 @@ def test_back_side_rattle_is_the_references_period_one_orbit(fmu_dir):
     for n in (N, 2 * N):
         h = 1.0 / (f * n)
         y_orb = orbit(f, (-6.77e-5, 0.261), s0=s0, h=h)
-        sec, share, impacts = reference(f, y_orb, 2, s0=s0, h=h, window=1)
+        _, share, impacts = reference(f, y_orb, 2, s0=s0, h=h, window=1)
         s = pair_on(f, periods=30, y0=y_orb, n=n, s0=s0)
         r = run_fmu_compiled(s, fmu_dir)
         x, v = poincare(r, s, skip_periods=20)

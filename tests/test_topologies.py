@@ -5,9 +5,9 @@ import math
 
 import numpy as np
 import pytest
+from involute_plane import Pair, pairs_at, two_pair_zones  # tests/: the plane construction
 
 from components.units import DEG
-from involute_plane import Pair, pairs_at, two_pair_zones  # noqa: E402  (tests/: the plane construction)
 from systems.engines.cosim import run_cosim
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.topologies import antibacklash, base_radii, driveline, powersplit
