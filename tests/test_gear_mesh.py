@@ -429,3 +429,34 @@ def test_contacts_are_counted_and_the_unresolved_ones_named(fmu_dir, steps_per_c
     r = run_cosim(s, fmu_dir)
     assert r["mesh.impacts"][-1] == 1 and r["mesh.short_contacts"][-1] == short
     assert abs(int(np.sum(r["mesh.side"] != 0)) - steps_per_contact) <= 1  # the duration the formula gives
+
+
+def test_ten_steps_per_contact_keep_the_restitution(fmu_dir):
+    """Why n_resolve = 10 (docs/components.md, Contacts): a Hunt-Crossley drop test against scipy's
+    restitution, the contact entered at four phases within a step.  At 10 steps per contact the
+    worst phase loses under 6e-3 of the restitution (measured 3.4e-3; the docs' table 5.5e-3), at 5
+    steps it loses over 1e-2 (2.2e-2; the table 2.95e-2), at 2 the rebound is meaningless."""
+    from systems.engines.cosim import run_cosim
+    from systems.model import System
+
+    J_a, J_b, v, b, k, gamma = 1e-3, 4e-3, 0.1, 1e-4, 2e8, 0.5
+    m_e = 1.0 / (RB_A**2 / J_a + RB_B**2 / J_b)
+    e_ref = _reference_restitution(m_e, k, v, lambda p, pd: k * p * (1 + 1.5 * gamma * pd))
+    worst = {}
+    for n, phases in ((10, (0.0, 0.25, 0.5, 0.75)), (5, (0.0, 0.25, 0.5, 0.75)), (2, (0.0,))):
+        h = np.pi * np.sqrt(m_e / k) / n
+        errs = []
+        for frac in phases:  # the pinion starts frac of a step's travel closer
+            s = System("drop", {
+                "p": {"type": "Inertia", "params": {"J": J_a, "w_start": v / RB_A, "phi_start": frac * v * h / RB_A}},
+                "g": {"type": "Inertia", "params": {"J": J_b}},
+                "mesh": {"type": "GearMesh", "params": {"rb_a": RB_A, "rb_b": RB_B, "b": b, "k": k, "contact": 1,
+                                                        "gamma": gamma}}},
+                ["p.phi -> mesh.phi_a", "p.w -> mesh.w_a", "g.phi -> mesh.phi_b", "g.w -> mesh.w_b",
+                 "mesh.tau_a -> p.tau_a", "mesh.tau_b -> g.tau_a"],
+                record=["mesh.side", "mesh.x_dot"], step=h, stop=b / 2 / v + 4 * n * h, output_interval=h)
+            r = run_cosim(s, fmu_dir)
+            assert r["mesh.side"][-1] == 0  # parted
+            errs.append(abs(-r["mesh.x_dot"][-1] / v - e_ref))
+        worst[n] = max(errs)
+    assert worst[10] < 6e-3 and worst[5] > 1e-2 and worst[2] > 0.3, worst
