@@ -143,7 +143,8 @@ start = keep_start  # nothing to take from the first inputs
 # -- the step (kernels) ------------------------------------------------------------------------
 @kernel
 def evaluate(P, S, t, u):
-    kin, gap, K, con, back, fric = P[0], P[1], P[2], P[3], P[4], P[5]
+    kin, gap, K, con, fric = P[0], P[1], P[2], P[3], P[5]
+    use_back, mirror, back_offset = P[4]
     side_c, vd_c, vb_c, E_fric_c, E_damp_c, has_prev, pa0, pb0, fa0, fb0, x0, Fd0 = (
         S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8], S[9], S[10], S[11])
     phi_a, w_a, phi_b, w_b, da = u
@@ -155,9 +156,9 @@ def evaluate(P, S, t, u):
     p_b = -x - half_b
     k_b = k
     sb = s
-    if p_b > 0.0 and back[0]:
-        sb = fl.back_position(back[2], s)
-        if back[1]:
+    if p_b > 0.0 and use_back:
+        sb = fl.back_position(back_offset, s)
+        if mirror:
             k_b = st.stiffness(K, sb)
     side = fl.side_of(p_d, p_b)
     law, c, gamma, chi, v_floor, always, clip = con
@@ -196,7 +197,9 @@ def evaluate(P, S, t, u):
     if has_prev:
         E_fric -= fa0 * (phi_a - pa0) + fb0 * (phi_b - pb0)
         E_damp += Fd0 * (x - x0)
-    state = fl.meshing_state(side, st.pairs_in_contact(K, s if side == fl.DRIVE else sb))
+    # the pairs of the stiffness model's zones: on the back flank at s* only where k_back mirrors them
+    # (sb is also the friction's place, which k_back = 0 does not make the stiffness's)
+    state = fl.meshing_state(side, st.pairs_in_contact(K, sb if (side == fl.BACK and mirror) else s))
     y = (tau_a, tau_b, F, x, x_dot, k, side, s, v_minus, 2.0 * half_b, E_fric, state, E_fric + E_damp,
          int(S[13]), int(S[14]))
     return y, (side, vd, vb, fa, fb, F - elastic, E_damp)
@@ -204,8 +207,6 @@ def evaluate(P, S, t, u):
 
 @kernel
 def update(P, S, t, h, u, y, z):
-    if not P[6]:
-        return S
     side, vd, vb, fa, fb, F_damp, E_damp = z
     n_in, impacts, short = fl.count_contacts(S[0], side, S[12], S[13], S[14], P[7])
     return (side, vd, vb, y[10], E_damp, 1.0, u[0], u[2], fa, fb, y[3], F_damp, n_in, impacts, short)
@@ -230,7 +231,8 @@ def _breakpoint(n, s_i, v, active):
 
 @kernel
 def switches(P, S, t, u):
-    kin, gap, K, con, back = P[0], P[1], P[2], P[3], P[4]
+    kin, gap, K, con = P[0], P[1], P[2], P[3]
+    _, mirror, back_offset = P[4]
     side_c, vd_c, vb_c = S[0], S[1], S[2]
     phi_a, w_a, phi_b, w_b, da = u
     x, x_dot, s = fl.kinematics(kin, phi_a, w_a, phi_b, w_b)
@@ -239,19 +241,20 @@ def switches(P, S, t, u):
     p_b = -x - half_b
     on_d = side_c == fl.DRIVE or side_c == fl.WEDGED
     on_b = side_c == fl.BACK or side_c == fl.WEDGED
-    law, c, gamma, chi, clipped = con[0], con[1], con[2], con[3], (con[6] != 0 and con[5] == 0)
+    law, c, gamma, chi, _v_floor, always, clip = con
+    clipped = clip and not always
     johnson = law == ct.JOHNSON
     k = st.stiffness(K, s)
     k_b = k
-    if back[0] and back[1]:
-        k_b = st.stiffness(K, fl.back_position(back[2], s))
+    if mirror:
+        k_b = st.stiffness(K, fl.back_position(back_offset, s))
     clip_d = ct.clip_margin(law, k, p_d, x_dot, c, chi / vd_c if johnson else gamma) if (on_d and clipped) else 1.0
     clip_b = ct.clip_margin(law, k_b, p_b, -x_dot, c, chi / vb_c if johnson else gamma) if (on_b and clipped) else 1.0
     (n1, s1), (n2, s2) = st.breakpoints(K)
     v = fl.mesh_coordinate(kin[0], kin[3], phi_a)
     vb = v
-    if back[0] and back[1]:
-        vb = back[2] - v  # the back flank's mesh position before wrapping (flanks.back_position)
+    if mirror:
+        vb = back_offset - v  # the back flank's mesh position before wrapping (flanks.back_position)
     return (p_d, p_b, clip_d, clip_b, _breakpoint(n1, s1, v, on_d), _breakpoint(n2, s2, v, on_d),
             _breakpoint(n1, s1, vb, on_b), _breakpoint(n2, s2, vb, on_b))
 

@@ -302,12 +302,14 @@ def test_mirrored_back_flank_stiffness(thin_a, ra_b):
     assert hits == {1.5e8, 2.5e8}
 
 
-def test_same_back_flank_stiffness_without_the_mirror():
-    """k_back = 0 (seed 004): the back flank sees k(s) itself."""
-    P = prep(k_model="rectangular", eps_alpha=1.5)
-    for s in (0.2, 0.7):
+@pytest.mark.parametrize("mu_model", ["off", "constant"])
+def test_same_back_flank_stiffness_without_the_mirror(mu_model):
+    """k_back = 0 (seed 004): the back flank sees k(s) itself, and the meshing state counts the pairs of
+    that zone, with friction (which places its pairs at s*) as without."""
+    P = prep(k_model="rectangular", eps_alpha=1.5, mu_model=mu_model)
+    for s in (0.2, 0.4, 0.7, 0.9):  # s* = frac(2.2135 - s) = 0.0135, 0.8135, 0.5135, 0.3135
         y, _ = ev(P, u_at(s, -6e-5))
-        assert y[5] == (2.5e8 if s < 0.5 else 1.5e8) and y[11] == (-2 if s < 0.5 else -1)
+        assert y[5] == (2.5e8 if s < 0.5 else 1.5e8) and y[11] == (-2 if s < 0.5 else -1), s
 
 
 # -- tooth friction ------------------------------------------------------------------------------
@@ -434,10 +436,14 @@ def test_switches_of_a_rectangular_viscous_mesh():
 def test_switches_without_mirror_clip_or_breakpoints():
     """k_back = 0: the back flank's breakpoints at v itself; clip off or damping always: no clip
     surface; constant k: no breakpoint; Johnson: 1 + chi p_dot / v_minus, Hunt-Crossley 1 + 1.5 gamma p_dot."""
-    P = prep(k_model="rectangular", eps_alpha=1.6, c=1e3)
-    d = mesh.switches(P, memory(P, -1), 0.0, u_at(0.3, -6e-5, 0.01))
-    assert d[6] == pytest.approx(math.sin(math.pi * 3.3), rel=1e-9)
-    assert d[3] == pytest.approx(2.5e8 * 1e-5 - 10.0, rel=1e-6)
+    for mu_model in ("off", "dowson"):  # friction places its pairs at s*, the stiffness stays at s
+        P = prep(k_model="rectangular", eps_alpha=1.6, c=1e3, mu_model=mu_model)
+        d = mesh.switches(P, memory(P, -1), 0.0, u_at(0.3, -6e-5, 0.01))
+        assert d[6] == pytest.approx(math.sin(math.pi * 3.3), rel=1e-9)
+        assert d[7] == pytest.approx(math.sin(math.pi * 2.7), rel=1e-9)
+        assert d[3] == pytest.approx(2.5e8 * 1e-5 - 10.0, rel=1e-6)  # k(0.3) = k_d; k(s* = 0.91) would be k_s
+        d = mesh.switches(P, memory(P, 0), 0.0, u_at(0.3, 0.0, 0.01))  # gap committed: no clip, no breakpoint
+        assert d[2:] == (1.0,) * 6
     P = prep(c=1e3, clip="off")
     assert mesh.switches(P, memory(P, 2), 0.0, u_at(0.3, 6e-5, 0.01))[2:] == (1.0,) * 6
     P = prep(c=1e3, clip="off", damping="always")
@@ -561,7 +567,85 @@ def test_rules_between_parameters(params, name, text):
     refused(params, name, text)
 
 
-@pytest.mark.parametrize("params", [dict(internal=1, z_b=21), dict(zeta=0.1, c=10.0), dict(zeta=0.1, J_a=1, J_b=1),
+@pytest.mark.parametrize("params", [dict(internal=1, z_b=21), dict(zeta=0.1, c=0.5), dict(zeta=0.1, J_a=1, J_b=1),
                                     dict(damping=1, clip=0), dict(mu_model=1), dict(k_back=1)])
 def test_rules_accept_what_fits(params):
     mesh.SPEC.checked(params)
+
+
+# -- the declared ranges: each parameter's physical limit, refused just outside ------------------
+# (name, a value just outside, the range the message must state).  Why these limits: tooth counts
+# are whole teeth (>= 1); module, stiffnesses, restitution and the Johnson floor are divisors or
+# magnitudes that must be > 0; the pressure angle of an involute lies strictly between 0 and 90 deg;
+# radii, backlash, damping, inertias, thinning and friction coefficients are sizes (>= 0, 0 meaning
+# "from the geometry" or "off" where the docs say so); s0 is a place in one mesh period [0, 1);
+# seed 004's Table 1 has pairs 1..5 (0: none); a contact lasts at least one step.
+RANGES = [
+    ("z_a", 0, "[1, +inf) 1"), ("z_b", 0, "[1, +inf) 1"), ("m", 0.0, "(0.0, +inf) m"),
+    ("alpha", 0.0, "(0.0, 1.5707963267948966) rad"), ("alpha", math.pi / 2, "(0.0, 1.5707963267948966) rad"),
+    ("rb_a", -1e-9, "[0.0, +inf) m"), ("rb_b", -1e-9, "[0.0, +inf) m"), ("b", -1e-12, "[0.0, +inf) m"),
+    ("k", 0.0, "(0.0, +inf) N/m"), ("k_s", 0.0, "(0.0, +inf) N/m"), ("k_d", 0.0, "(0.0, +inf) N/m"),
+    ("eps_alpha", -1e-9, "[0.0, +inf) 1"), ("eps", -1e-9, "[0.0, +inf) 1"), ("k_p", -1.0, "[0.0, +inf) N/m"),
+    ("cai_pair", 6, "[0, 5] 1"), ("cai_pair", -1, "[0, 5] 1"), ("s0", 1.0, "[0.0, 1.0) 1"),
+    ("s0", -1e-9, "[0.0, 1.0) 1"), ("ce", 0.0, "(0.0, 1.0] 1"), ("ce", 1.0 + 1e-9, "(0.0, 1.0] 1"),
+    ("n_resolve", 0, "[1, +inf) 1"), ("v_floor", 0.0, "(0.0, +inf) m/s"), ("c", -1e-9, "[0.0, +inf) N.s/m"),
+    ("zeta", -1e-9, "[0.0, +inf) 1"), ("J_a", -1e-9, "[0.0, +inf) kg.m2"), ("J_b", -1e-9, "[0.0, +inf) kg.m2"),
+    ("gamma", -1e-9, "[0.0, +inf) s/m"), ("ra_a", -1e-9, "[0.0, +inf) m"), ("ra_b", -1e-9, "[0.0, +inf) m"),
+    ("thin_a", -1e-9, "[0.0, +inf) m"), ("mu0", -1e-9, "[0.0, +inf) 1"), ("mu_max", -1e-9, "[0.0, +inf) 1"),
+    ("kappa", -1e-9, "[0.0, +inf) 1"),
+    ("internal", 2, "'external' (0) or 'internal' (1)"),
+    ("k_model", 5, "'constant' (0) or 'rectangular' (1) or 'cai' (2) or 'fourier' (3) or 'table' (4)"),
+    ("contact", 4, "'viscous' (0) or 'hunt_crossley' (1) or 'johnson' (2) or 'elasto_backlash' (3)"),
+    ("damping", 2, "'contact' (0) or 'always' (1)"), ("clip", 2, "'off' (0) or 'on' (1)"),
+    ("ce_form", 2, "'lankarani' (0) or 'exact' (1)"), ("k_back", 2, "'same' (0) or 'mirror' (1)"),
+    ("mu_model", 3, "'off' (0) or 'constant' (1) or 'dowson' (2)"),
+]
+
+
+@pytest.mark.parametrize("name, value, allowed", RANGES)
+def test_each_parameter_is_refused_outside_its_range(name, value, allowed):
+    with pytest.raises(ParameterError) as e:
+        mesh.SPEC.checked({name: value})
+    assert str(e.value) == f"GearMesh: parameter {name} = {value!r} is out of range; allowed: {allowed}"
+
+
+@pytest.mark.parametrize("name, value", [("z_a", 1), ("b", 0.0), ("s0", 0.999), ("ce", 1.0), ("cai_pair", 5),
+                                         ("n_resolve", 1), ("alpha", 1e-3), ("m", 1e-6), ("eps", 0.0)])
+def test_the_edges_inside_are_accepted(name, value):
+    assert mesh.SPEC.checked({name: value, **({"eps_alpha": 1.5} if name in ("z_a", "alpha", "m") else {})})[name] \
+        == value
+
+
+def test_integer_parameters_take_whole_numbers():
+    for name in ("z_a", "z_b", "cai_pair", "n_resolve"):
+        with pytest.raises(ParameterError, match=f"parameter {name} = 2.5 .*an integer"):
+            mesh.SPEC.checked({name: 2.5})
+
+
+def test_the_harmonics_declared_are_the_ones_the_laws_read():
+    """Fourier stiffness harmonics 1..4 (kc_n, ks_n) and STE harmonics 2..6 (e_n, e_phase_n) beside e1,
+    e_phase (docs/components.md): no more, no fewer, and each reaches the law."""
+    names = [v.name for v in mesh.SPEC.parameters]
+    assert [n for n in names if n[:2] in ("kc", "ks") and n[2:].isdigit()] == \
+        ["kc1", "ks1", "kc2", "ks2", "kc3", "ks3", "kc4", "ks4"]
+    assert [n for n in names if n[0] == "e" and n[1:].isdigit()] == ["e0", "e1", "e2", "e3", "e4", "e5", "e6"]
+    assert [n for n in names if n.startswith("e_phase")] == ["e_phase"] + [f"e_phase{n}" for n in range(2, 7)]
+    for n in range(2, 7):  # e_n sin(n z phi + e_phase_n) alone, at phi_a = 0.01: x = rb_a phi_a - e
+        P = prep(b=1.0, **{f"e{n}": 1e-6, f"e_phase{n}": 0.2})
+        y, _ = ev(P, (0.01, 0.0, 0.0, 0.0, 0.0))
+        assert y[3] == pytest.approx(RB_A * 0.01 - 1e-6 * math.sin(n * 20 * 0.01 + 0.2), rel=1e-12), n
+
+
+def test_defaults_are_the_documented_ones():
+    """The defaults docs/components.md (GearMesh, "Defaults") states, with their sources: ISO 53's
+    20 deg, seed 001's ce = 0.8, seed 000's mu_max = 0.08, the n_resolve table, C_a's reasoning."""
+    documented = dict(z_a=20, z_b=40, m=3e-3, alpha=20.0 * DEG, rb_a=0.0, rb_b=0.0, internal=0, b=1e-4,
+                      k_model=0, k=2e8, k_s=1.5e8, k_d=2.5e8, k_table="", eps_alpha=0.0, eps=2.75, C_a=-20.0,
+                      k_p=0.0, cai_pair=0, s0=0.0, contact=0, damping=0, clip=1, ce=0.8, ce_form=1, n_resolve=10,
+                      v_floor=1e-3, c=0.0, zeta=0.0, J_a=0.0, J_b=0.0, gamma=0.0, e0=0.0, e1=0.0, e_phase=0.0,
+                      k_back=0, ra_a=0.0, ra_b=0.0, thin_a=0.0, mu_model=0, mu0=0.05, mu_max=0.08, kappa=0.3,
+                      **{f"k{t}{n}": 0.0 for n in range(1, 5) for t in "cs"},
+                      **{f"{v}{n}": 0.0 for n in range(2, 7) for v in ("e", "e_phase")})
+    assert mesh.SPEC.defaults() == documented
+    for name, v in mesh.SPEC.defaults().items():
+        assert type(v) is type(documented[name]), name
