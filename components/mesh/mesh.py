@@ -58,7 +58,6 @@ from . import stiffness as st
 from .geometry import GearPair, base_radius, inv, transverse_contact_ratio
 
 TWO_PI = 2.0 * math.pi
-N_OUT = 13
 
 
 # -- preparation (Python, once per block) ----------------------------------------------------
@@ -70,10 +69,12 @@ def radii(p):
 
 def stiffness_inputs(p):
     """(eps_alpha, eps, k) the stiffness law is built from: the involute contact ratio where
-    eps_alpha = 0, and seed 004's Table 1 pair where cai_pair names one."""
+    eps_alpha = 0 (with the tip radii ra_a, ra_b where given, as the back flanks and the friction
+    arms have them), and seed 004's Table 1 pair where cai_pair names one."""
     eps_alpha, eps, k = p["eps_alpha"], p["eps"], p["k"]
     if eps_alpha == 0.0:
-        eps_alpha = transverse_contact_ratio(p["m"], p["z_a"], p["z_b"], p["alpha"], internal=bool(p["internal"]))
+        eps_alpha = transverse_contact_ratio(p["m"], p["z_a"], p["z_b"], p["alpha"], internal=bool(p["internal"]),
+                                             ra_a=p["ra_a"] or None, ra_b=p["ra_b"] or None)
     if p["k_model"] == st.CAI and p["cai_pair"]:
         preset = st.seed004_pair(p["cai_pair"])
         eps, eps_alpha, k = preset["eps"], preset["eps_alpha"], preset["k_mean"]
@@ -86,13 +87,15 @@ def prepare_stiffness(p):
     return st.prepare(p["k_model"], k, p["k_s"], p["k_d"], eps_alpha, eps, p["C_a"], p["k_p"], harmonics, p["k_table"])
 
 
-def pair(p, thin_a=0.0):
+def pair(p):
+    """The involute pair of the back flanks and the friction arms (thinning moves the back flanks'
+    phase only, not the path of contact the arms are measured on)."""
     return GearPair(p["m"], p["z_a"], p["z_b"], p["alpha"], ra_a=p["ra_a"] or None, ra_b=p["ra_b"] or None,
-                    thin_a=thin_a)
+                    thin_a=p["thin_a"])
 
 
 def prepare(p):
-    """P = (kin, gap, stiffness, contact, back, friction, memory, n_resolve), each part's constants."""
+    """P = (kin, gap, stiffness, contact, back, friction, n_resolve), each part's constants."""
     rb_a, rb_b = radii(p)
     internal = bool(p["internal"])
     K = prepare_stiffness(p)
@@ -114,19 +117,18 @@ def prepare(p):
     mirror = bool(p["k_back"])
     back = (mirror or bool(p["mu_model"]), mirror, 0.0)
     if back[0]:
-        g = pair(p, p["thin_a"])
+        g = pair(p)
         s_P = (g.u_P - g.u_A) / g.pb  # the pitch point's place, s = 0 at a pair entering contact
         back = (True, mirror, 2.0 * s_P + g.theta_back * p["z_a"] / TWO_PI)
     friction = (p["mu_model"], p["mu0"], p["mu_max"], p["kappa"], 0.0, 0.0, 0.0, 0.0)
     if p["mu_model"]:
         g = pair(p)
         friction = friction[:4] + (g.u_A, g.u_B, g.pb, g.a * math.sin(g.alpha_w))
-    # every mesh has memory: the committed side, the contact counts, the work integrals
-    return (kin, gap, K, contact, back, friction, True, float(p["n_resolve"]))
+    return (kin, gap, K, contact, back, friction, float(p["n_resolve"]))
 
 
 def has_memory(P):
-    return P[6]
+    return True  # every mesh has memory: the committed side, the contact counts, the work integrals
 
 
 def initial(P):
@@ -156,7 +158,7 @@ def evaluate(P, S, t, u):
     p_b = -x - half_b
     k_b = k
     sb = s
-    if p_b > 0.0 and use_back:
+    if use_back:  # where the back flanks' pairs are (used only while p_b > 0)
         sb = fl.back_position(back_offset, s)
         if mirror:
             k_b = st.stiffness(K, sb)
@@ -181,14 +183,13 @@ def evaluate(P, S, t, u):
     mu_model = fric[0]
     if mu_model:
         mu0, mu_max, kappa, u_A, u_B, pb_, L = fric[1], fric[2], fric[3], fric[4], fric[5], fric[6], fric[7]
-        if F_d > 0.0:
-            ta, tb, _ = fr.torques(mu_model, F_d, s, w_a, w_b, u_A, u_B, pb_, L, mu0, mu_max, kappa)
-            fa += ta
-            fb += tb
-        if F_bk > 0.0:
-            ta, tb, _ = fr.torques(mu_model, F_bk, sb, w_a, w_b, u_A, u_B, pb_, L, mu0, mu_max, kappa)
-            fa += ta
-            fb += tb
+        # each flank's normal force on its own pairs (torques gives 0 for a flank not pushing, F_n <= 0)
+        ta, tb, _ = fr.torques(mu_model, F_d, s, w_a, w_b, u_A, u_B, pb_, L, mu0, mu_max, kappa)
+        fa += ta
+        fb += tb
+        ta, tb, _ = fr.torques(mu_model, F_bk, sb, w_a, w_b, u_A, u_B, pb_, L, mu0, mu_max, kappa)
+        fa += ta
+        fb += tb
         tau_a += fa
         tau_b += fb
     # work of what was held over the last step, along the motion that step made
@@ -208,7 +209,7 @@ def evaluate(P, S, t, u):
 @kernel
 def update(P, S, t, h, u, y, z):
     side, vd, vb, fa, fb, F_damp, E_damp = z
-    n_in, impacts, short = fl.count_contacts(S[0], side, S[12], S[13], S[14], P[7])
+    n_in, impacts, short = fl.count_contacts(S[0], side, S[12], S[13], S[14], P[6])
     return (side, vd, vb, y[10], E_damp, 1.0, u[0], u[2], fa, fb, y[3], F_damp, n_in, impacts, short)
 
 
@@ -393,8 +394,10 @@ SPEC = BlockSpec(
             param(f"e_phase{n}", "rad", f"Static transmission error, phase of harmonic {n}", 0.0))],
         param("k_back", "1", "Back-flank stiffness: 0 same k(s) as the drive flank (seed 004), 1 mirrored phase "
               "from involute geometry (seed 002 eq. 5-9)", 0, options={"same": 0, "mirror": 1}),
-        param("ra_a", "m", "Tip radius of gear a (k_back = 1 and friction geometry); 0: r + m", 0.0, min=0.0),
-        param("ra_b", "m", "Tip radius of gear b (k_back = 1 and friction geometry); 0: r + m", 0.0, min=0.0),
+        param("ra_a", "m", "Tip radius of gear a (contact ratio where eps_alpha = 0, k_back = 1 and friction "
+              "geometry); 0: r + m", 0.0, min=0.0),
+        param("ra_b", "m", "Tip radius of gear b (contact ratio where eps_alpha = 0, k_back = 1 and friction "
+              "geometry); 0: r + m (internal: r - m)", 0.0, min=0.0),
         param("thin_a", "m", "Thinning of gear a's circular tooth thickness (sets the back flanks' phase)", 0.0,
               min=0.0),
         param("mu_model", "1", "Tooth friction: 0 off, 1 constant mu0 changing sign at the pitch point, 2 Dowson-type "

@@ -108,6 +108,19 @@ def test_rectangular_wave_switches_at_the_involute_contact_ratio():
     assert ev(P, u_at(0.29, 0.0))[0][5] == 2.5e8 and ev(P, u_at(0.31, 0.0))[0][5] == 1.5e8
 
 
+def test_contact_ratio_from_given_tip_radii():
+    """ra_a = 32.5 mm, ra_b = 62.5 mm (shortened addenda): eps_alpha = [sqrt(ra_a^2 - rb_a^2) +
+    sqrt(ra_b^2 - rb_b^2) - a sin(alpha)] / p_b = 1.3956, the tips the back flanks and the friction
+    arms use as well."""
+    eps = (math.sqrt(0.0325 ** 2 - RB_A ** 2) + math.sqrt(0.0625 ** 2 - RB_B ** 2) - 0.09 * math.sin(ALPHA)) / PB
+    assert eps == pytest.approx(1.3956, abs=1e-4)
+    P = prep(k_model="rectangular", ra_a=0.0325, ra_b=0.0625)
+    assert ev(P, u_at(eps - 1 - 1e-4, 0.0))[0][5] == 2.5e8 and ev(P, u_at(eps - 1 + 1e-4, 0.0))[0][5] == 1.5e8
+    P = prep(k_model="rectangular", ra_a=0.0325)  # ra_b = r_b + m = 63 mm
+    eps = (math.sqrt(0.0325 ** 2 - RB_A ** 2) + math.sqrt(0.063 ** 2 - RB_B ** 2) - 0.09 * math.sin(ALPHA)) / PB
+    assert ev(P, u_at(eps - 1 - 1e-4, 0.0))[0][5] == 2.5e8 and ev(P, u_at(eps - 1 + 1e-4, 0.0))[0][5] == 1.5e8
+
+
 def test_internal_pair_contact_ratio_seed_001():
     """Seed 001's internal pair (21/84 teeth, m = 5 mm, 0.35 rad): eps_alpha = 1.884
     (components/mesh/geometry.py docstring), so the double-tooth zone ends at s = 0.884."""
@@ -137,8 +150,9 @@ def test_cai_pair_1_of_table_1():
 
 
 def test_cai_pair_applies_to_the_cai_model_only():
-    """cai_pair with k_model = constant leaves k = 1e8; with cai and cai_pair = 0 eps = 2.2 is used."""
+    """cai_pair with k_model = constant or fourier leaves k = 1e8; with cai and cai_pair = 0 eps = 2.2 is used."""
     assert ev(prep(cai_pair=1, k=1e8), u_at(0.3, 0.0))[0][5] == 1e8
+    assert ev(prep(k_model="fourier", cai_pair=1, k=1e8), u_at(0.3, 0.0))[0][5] == 1e8
     P = prep(k_model="cai", k=1e8, eps=2.2, eps_alpha=1.5)
     k1, k2 = ev(P, u_at(0.1, 0.0))[0][5], ev(P, u_at(0.6, 0.0))[0][5]
     assert k1 / k2 == pytest.approx(cai_shape(0.1, 2.2, 1.5) / cai_shape(0.6, 2.2, 1.5), rel=1e-12)
@@ -188,12 +202,14 @@ def test_dynamic_backlash_seed_003(internal):
 def test_wedged_teeth_push_on_both_flanks():
     """da = -0.2 mm closes the 0.1 mm backlash (b_eff ~ 1e-4 - 2 * 2e-4 sin 20 deg < 0): at x = 1 um both
     flanks penetrate; F = k p_d - k p_b = 2 k x, side 2, state 9, k_mesh the drive k."""
-    P = prep(b=1e-4)
-    y, z = ev(P, u_at(0.3, 1e-6, x_dot=0.0, da=-2e-4))
+    P = prep(b=1e-4, v_floor=0.01)
+    y, z = ev(P, u_at(0.3, 1e-6, x_dot=0.3, da=-2e-4))
     assert y[9] < 0.0
     assert y[6] == 2 and y[11] == 9 and y[5] == 2e8
     assert y[2] == pytest.approx(2 * 2e8 * 1e-6, rel=1e-6)
-    assert z[0] == 2
+    # both contacts begin now: the drive flank closes at 0.3 m/s, the back one opens (floor 0.01);
+    # v_minus reports the drive flank's
+    assert z[0] == 2 and z[1] == pytest.approx(0.3) and z[2] == 0.01 and y[8] == pytest.approx(0.3)
 
 
 def test_explain_names_the_centre_distance_limit():
@@ -232,6 +248,11 @@ def test_clip_keeps_the_viscous_contact_from_pulling():
     ub = u_at(0.3, -5e-5 - 1e-5, 0.5)  # the back flank opening as fast
     assert ev(prep(c=1e4), ub)[0][2] == 0.0
     assert ev(prep(c=1e4, clip="off"), ub)[0][2] == pytest.approx(3000.0, rel=1e-9)
+    # in the gap (1 um from either flank) no flank pushes however fast it closes: k p + c v would be
+    # -2e8 * 1e-6 + 1e4 * 0.5 = 4800 N
+    for clip in ("on", "off"):
+        assert ev(prep(c=1e4, clip=clip), u_at(0.3, 4.9e-5, 0.5))[0][2] == 0.0
+        assert ev(prep(c=1e4, clip=clip), u_at(0.3, -4.9e-5, -0.5))[0][2] == 0.0
 
 
 def test_hunt_crossley_uses_the_penetration_rate_on_both_flanks():
@@ -258,6 +279,14 @@ def test_johnson_force_with_the_approach_speed_memory():
     y, z = ev(P, u_at(0.3, -6e-5, -0.1), S=memory(P, -1, vb=0.5))  # back flank, closing at 0.1
     assert y[2] == pytest.approx(-2e3 * (1 + 0.27 * 0.2), rel=1e-12) and y[8] == 0.5
     assert mesh.initial(P)[1] == 0.002 and mesh.initial(P)[2] == 0.002
+    u = u_at(0.3, 6e-5, 0.4)
+    y, z = ev(P, u)
+    S = mesh.update(P, mesh.initial(P), 0.0, 1e-5, u, y, z)  # committed: the next step holds 0.4
+    assert S[0] == 1 and S[1] == pytest.approx(0.4) and S[2] == 0.002
+    assert ev(P, u_at(0.3, 6e-5, 0.1), S)[0][2] == pytest.approx(2e3 * (1 + 0.27 * 0.25), rel=1e-12)
+    u = u_at(0.3, -6e-5, -0.3)
+    S = mesh.update(P, S, 1e-5, 1e-5, u, *ev(P, u, S))  # now the back flank's contact begins at 0.3
+    assert S[0] == -1 and S[2] == pytest.approx(0.3)
     # ce = 1: chi = 0 in both forms, the elastic force alone
     assert ev(prep(contact="johnson", ce=1.0), u_at(0.3, 6e-5, 0.4))[0][2] == pytest.approx(2e3, rel=1e-12)
 
@@ -344,6 +373,26 @@ def test_constant_friction_on_the_drive_flank(s):
     assert (z[3], z[4]) == pytest.approx((ta, tb), rel=1e-9)
 
 
+@pytest.mark.parametrize("s, clipped", [(0.2, True), (0.9, False)])
+def test_dowson_friction_on_the_drive_flank(s, clipped):
+    """mu = clip(kappa v_s / |v_r|, +-mu_max) with kappa = 0.3, mu_max = 0.08, mu0 = 0.05 (unused by law 2),
+    w_a = 100, w_b = 50 rad/s: at s = 0.2 the two pairs slide fast enough to clip (|mu| 0.3 * 0.99 and
+    0.3 * 0.38 > 0.08), at s = 0.9 the one pair has mu = 0.3 * 0.057 / 1.035 = 0.0165."""
+    P = prep(mu_model="dowson", kappa=0.3, mu_max=0.08, mu0=0.05)
+
+    def mu(vs, vr):
+        return max(-0.08, min(0.08, 0.3 * vs / abs(vr)))
+    seen = []
+
+    def mu_seen(vs, vr):
+        seen.append(abs(0.3 * vs / vr) > 0.08)
+        return mu(vs, vr)
+    y, z = ev(P, u_at(s, 6e-5, 0.0, w_a=100.0))
+    ta, tb, n = friction_hand(mu_seen, 2e3, s, 100.0, 50.0)
+    assert all(seen) if clipped else not any(seen)
+    assert y[0] == pytest.approx(-RB_A * 2e3 + ta, rel=1e-9) and y[1] == pytest.approx(RB_B * 2e3 + tb, rel=1e-9)
+
+
 def test_dowson_friction_on_the_back_flank_at_the_mirrored_position():
     """mu = clip(0.3 v_s / |v_r|, +-0.08); on the back flank the pairs sit at s* = frac(offset - s)
     (k_back = 0 keeps k(s)); at s = 0.5 s* = 0.7135: one pair, rho_a = u_A + s* p_b."""
@@ -387,6 +436,21 @@ def test_work_of_friction_and_damping_held_over_a_step():
     assert z1[6] == pytest.approx(E_damp, rel=1e-9)
     S2 = mesh.update(P, S1, 1e-5, 1e-5, u1, y1, z1)
     assert S2[3] == y1[10] and S2[4] == z1[6]
+    # the teeth part (1 um into the gap): no force, no damping force held, no friction
+    u2 = u_at(0.82, 4.9e-5, 0.02, w_a=w_a)
+    y2, z2 = ev(P, u2, S2)
+    assert y2[2] == 0.0 and z2[3] == 0.0 and z2[4] == 0.0 and z2[5] == 0.0
+    S3 = mesh.update(P, S2, 2e-5, 1e-5, u2, y2, z2)
+    y3, z3 = ev(P, u_at(0.83, 4.8e-5, 0.02, w_a=w_a), S3)
+    assert y3[10] == y2[10] and y3[12] == y2[12]  # nothing held, no work in the gap
+
+
+def test_damping_part_on_the_back_flank():
+    """F_damp = F - elastic, elastic = k p_d - k p_b: on the back flank F = -(k p_b + c v), so F_damp = -c v."""
+    P = prep(c=300.0)
+    y, z = ev(P, u_at(0.3, -6e-5, -0.02))
+    assert y[2] == pytest.approx(-(2e8 * 1e-5 + 300.0 * 0.02), rel=1e-12)
+    assert z[5] == pytest.approx(-300.0 * 0.02, rel=1e-9)
 
 
 def test_contacts_counted_at_the_committed_steps():
@@ -523,6 +587,7 @@ def test_cai_rule_reads_the_table_1_pair():
 
 
 @pytest.mark.parametrize("table, text", [("1e8, abc", "numbers separated"), ("1e8", "at least two"),
+                                         ("1e8, 1e999", "finite"),  # 1e999 reads as inf
                                          ("1e8, 0", "at least two"), ("1e8, -2e8", "at least two")])
 def test_table_rule(table, text):
     refused(dict(k_model="table", k_table=table), "k_table", text)
@@ -649,3 +714,11 @@ def test_defaults_are_the_documented_ones():
     assert mesh.SPEC.defaults() == documented
     for name, v in mesh.SPEC.defaults().items():
         assert type(v) is type(documented[name]), name
+
+
+def test_the_fourier_amplitudes_say_which_is_the_cosine():
+    """kc_n multiplies cos(2 pi n s), ks_n sin(2 pi n s) (the law above): the descriptions say so."""
+    for n in range(1, 5):
+        assert "cosine amplitude of harmonic %d" % n in mesh.SPEC.var(f"kc{n}").description
+        assert "sine amplitude of harmonic %d" % n in mesh.SPEC.var(f"ks{n}").description
+        assert "cosine" not in mesh.SPEC.var(f"ks{n}").description
