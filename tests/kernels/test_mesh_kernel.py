@@ -601,6 +601,7 @@ def test_fourier_stiffness_must_stay_positive():
     """k = 1e8 (1 + cos 2 pi s) touches 0 at s = 1/2: refused naming the harmonics; 0.999e8 stays > 0."""
     refused(dict(k_model="fourier", k=1e8, kc1=1e8), "kc1", "lowest now 0.0 N/m", "ks4")
     mesh.SPEC.checked(dict(k_model="fourier", k=1e8, kc1=0.999e8))
+    mesh.SPEC.checked(dict(k_model="fourier", k=1e8, kc1=1e8 - 0.5))  # lowest k(1/2) = 0.5 N/m, still > 0
     refused(dict(k_model="fourier", k=1e8, ks4=-1.2e8), "kc1", "k(s) > 0")
 
 
@@ -633,8 +634,10 @@ def test_rules_between_parameters(params, name, text):
 
 
 @pytest.mark.parametrize("params", [dict(internal=1, z_b=21), dict(zeta=0.1, c=0.5), dict(zeta=0.1, J_a=1, J_b=1),
-                                    dict(damping=1, clip=0), dict(mu_model=1), dict(k_back=1)])
+                                    dict(damping=1, clip=0), dict(mu_model=1), dict(k_back=1),
+                                    dict(eps_alpha=2.5), dict(C_a=1.0), dict(eps=5.0), dict(k_table="x")])
 def test_rules_accept_what_fits(params):
+    """... and a stiffness model's rules leave the other models alone (constant k here)."""
     mesh.SPEC.checked(params)
 
 
