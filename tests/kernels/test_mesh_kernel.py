@@ -567,6 +567,8 @@ def test_rectangular_rule_reads_the_involute_contact_ratio():
 @pytest.mark.parametrize("params, name, text", [
     (dict(eps=1.0, eps_alpha=1.0), "eps", "(1, 3)"),
     (dict(eps=3.0, eps_alpha=1.5), "eps", "(1, 3)"),
+    (dict(eps=0.5, eps_alpha=0.5), "eps", "(1, 3)"),
+    (dict(eps=3.5, eps_alpha=1.5), "eps", "(1, 3)"),
     (dict(eps=2.5, eps_alpha=0.99), "eps_alpha", "[1, eps] with eps = 2.5"),
     (dict(eps=2.5, eps_alpha=2.51), "eps_alpha", "eps_alpha in use 2.51"),
     (dict(eps=2.5, eps_alpha=1.5, C_a=0.01), "C_a", "(-inf, 0]"),
@@ -622,6 +624,7 @@ def test_tips_unchecked_where_nothing_reads_them():
 
 @pytest.mark.parametrize("params, name, text", [
     (dict(internal=1, z_b=20), "z_b", "z_b > z_a"),
+    (dict(internal=1, z_b=15), "z_b", "z_b > z_a"),  # a ring smaller than its pinion
     (dict(zeta=0.1, J_b=1e-3), "J_a", "(0, inf) kg.m2"),
     (dict(zeta=0.1, J_a=1e-3), "J_b", "(0, inf) kg.m2"),
     (dict(mu_model=2, internal=1, z_b=84), "mu_model", "0 for an internal pair"),
@@ -725,3 +728,24 @@ def test_the_fourier_amplitudes_say_which_is_the_cosine():
         assert "cosine amplitude of harmonic %d" % n in mesh.SPEC.var(f"kc{n}").description
         assert "sine amplitude of harmonic %d" % n in mesh.SPEC.var(f"ks{n}").description
         assert "cosine" not in mesh.SPEC.var(f"ks{n}").description
+
+
+def test_switches_follow_s0_and_the_unwrapped_pinion_angle():
+    """v = z_a phi_a / (2 pi) + s0: with s0 = 0.25 and e0 = 1 um the rectangular wave's breakpoints sit at
+    sin(pi v), sin(pi (v - 0.6)), v = 3.3 + 0.25 (e0 moves x, not v)."""
+    P = prep(k_model="rectangular", eps_alpha=1.6, s0=0.25, e0=1e-6)
+    d = mesh.switches(P, memory(P, 1), 0.0, u_at(0.3, 6e-5, 0.0))
+    assert d[0] == pytest.approx(6e-5 - 1e-6 - 5e-5, rel=1e-6)
+    assert d[4] == pytest.approx(math.sin(math.pi * 3.55), rel=1e-9)
+    assert d[5] == pytest.approx(math.sin(math.pi * (3.55 - 0.6)), rel=1e-9)
+
+
+def test_work_counted_from_a_step_committed_at_phi_a_zero():
+    """The held damping force counts over the next step even when the committed pinion angle was 0:
+    E_damp = c x_dot0 (x1 - x0) = 300 * 0.02 * 1e-6."""
+    P = prep(c=300.0)
+    u0 = (0.0, 0.0, -6e-5 / RB_B, -0.02 / RB_B, 0.0)  # x = 6e-5, x_dot = 0.02
+    y0, z0 = ev(P, u0)
+    S1 = mesh.update(P, mesh.initial(P), 0.0, 1e-5, u0, y0, z0)
+    y1, _ = ev(P, (0.0, 0.0, -6.1e-5 / RB_B, -0.02 / RB_B, 0.0), S1)
+    assert y1[12] == pytest.approx(300.0 * 0.02 * 1e-6, rel=1e-6)
