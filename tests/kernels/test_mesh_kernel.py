@@ -160,7 +160,7 @@ def test_cai_pair_applies_to_the_cai_model_only():
 
 def test_fourier_harmonics_in_their_order():
     """k(s) = k + sum_n kc_n cos(2 pi n s) + ks_n sin(2 pi n s), each amplitude on its own harmonic."""
-    amp = dict(kc1=1e7, ks1=2e7, kc2=3e6, ks2=4e6, kc3=5e6, ks3=6e6, kc4=7e6, ks4=8e6)
+    amp = {"kc1": 1e7, "ks1": 2e7, "kc2": 3e6, "ks2": 4e6, "kc3": 5e6, "ks3": 6e6, "kc4": 7e6, "ks4": 8e6}
     P = prep(k_model="fourier", k=2e8, **amp)
     for s in (0.1, 0.37):
         k = 2e8 + sum(amp[f"kc{n}"] * math.cos(TWO_PI * n * s) + amp[f"ks{n}"] * math.sin(TWO_PI * n * s)
@@ -191,7 +191,7 @@ def test_dynamic_backlash_seed_003(internal):
     sign = -1.0 if internal else 1.0
     assert ev(P, u_at(0.3, 0.0, rb_b=rb_b))[0][9] == 2e-4
     da = 3e-5
-    inv = lambda a: math.tan(a) - a  # noqa: E731
+    inv = lambda a: math.tan(a) - a
     alpha_w = math.acos(R / (R / math.cos(ALPHA) + da))
     b_eff = 2e-4 + sign * 2 * R * (inv(alpha_w) - inv(ALPHA))
     y, _ = ev(P, u_at(0.3, 0.0, da=da, rb_b=rb_b))
@@ -387,8 +387,8 @@ def test_dowson_friction_on_the_drive_flank(s, clipped):
     def mu_seen(vs, vr):
         seen.append(abs(0.3 * vs / vr) > 0.08)
         return mu(vs, vr)
-    y, z = ev(P, u_at(s, 6e-5, 0.0, w_a=100.0))
-    ta, tb, n = friction_hand(mu_seen, 2e3, s, 100.0, 50.0)
+    y, _z = ev(P, u_at(s, 6e-5, 0.0, w_a=100.0))
+    ta, tb, _n = friction_hand(mu_seen, 2e3, s, 100.0, 50.0)
     assert all(seen) if clipped else not any(seen)
     assert y[0] == pytest.approx(-RB_A * 2e3 + ta, rel=1e-9) and y[1] == pytest.approx(RB_B * 2e3 + tb, rel=1e-9)
 
@@ -441,7 +441,7 @@ def test_work_of_friction_and_damping_held_over_a_step():
     y2, z2 = ev(P, u2, S2)
     assert y2[2] == 0.0 and z2[3] == 0.0 and z2[4] == 0.0 and z2[5] == 0.0
     S3 = mesh.update(P, S2, 2e-5, 1e-5, u2, y2, z2)
-    y3, z3 = ev(P, u_at(0.83, 4.8e-5, 0.02, w_a=w_a), S3)
+    y3, _z3 = ev(P, u_at(0.83, 4.8e-5, 0.02, w_a=w_a), S3)
     assert y3[10] == y2[10] and y3[12] == y2[12]  # nothing held, no work in the gap
 
 
@@ -526,13 +526,15 @@ def test_switches_without_mirror_clip_or_breakpoints():
 
 
 def test_switches_of_a_table_and_of_the_dynamic_backlash():
-    """A table of N = 3 values kinks at s = j/3: sin(3 pi v); da widens the gap the contact surfaces see."""
+    """A table of N = 3 values kinks at s = j/3: sin(3 pi v), v = 3.2 (sin(9.6 pi) = -0.951); da widens
+    the gap the contact surfaces see."""
     P = prep(k_model="table", k_table="1e8, 2e8, 3e8", b=1e-4)
-    d = mesh.switches(P, memory(P, 1), 0.0, u_at(0.3, 6e-5, 0.0, da=1e-5))
-    b_eff = ev(P, u_at(0.3, 0.0, da=1e-5))[0][9]
+    d = mesh.switches(P, memory(P, 1), 0.0, u_at(0.2, 6e-5, 0.0, da=1e-5))
+    b_eff = ev(P, u_at(0.2, 0.0, da=1e-5))[0][9]
     assert b_eff == pytest.approx(1e-4 + 2e-5 * math.sin(ALPHA), rel=1e-3)
     assert d[0] == pytest.approx(6e-5 - b_eff / 2, rel=1e-9)
-    assert d[4] == pytest.approx(math.sin(3 * math.pi * 3.3), rel=1e-9) and d[5] == 1.0
+    assert d[4] == pytest.approx(math.sin(3 * math.pi * 3.2), rel=1e-9) and d[5] == 1.0
+    assert d[4] == pytest.approx(-0.9511, abs=1e-4)
 
 
 # -- parameter rules -----------------------------------------------------------------------------
@@ -547,7 +549,7 @@ def refused(params, name, *texts):
 
 @pytest.mark.parametrize("eps_alpha, ok", [(1.0, True), (1.999, True), (2.0, False), (0.999, False)])
 def test_rectangular_wave_needs_one_to_two_pairs(eps_alpha, ok):
-    params = dict(k_model="rectangular", eps_alpha=eps_alpha)
+    params = {"k_model": "rectangular", "eps_alpha": eps_alpha}
     if ok:
         mesh.SPEC.checked(params)
     else:
@@ -558,87 +560,87 @@ def test_rectangular_rule_reads_the_involute_contact_ratio():
     """eps_alpha = 0: 12/12 teeth at 20 deg have eps in [1, 2); 100/100 teeth at 15 deg have 2.27,
     more than the wave's two pairs: refused with the ratio in use."""
     assert 1.0 <= involute_eps(3e-3, 12, 12, ALPHA) < 2.0
-    mesh.SPEC.checked(dict(k_model="rectangular", z_a=12, z_b=12))
+    mesh.SPEC.checked({"k_model": "rectangular", "z_a": 12, "z_b": 12})
     eps = involute_eps(3e-3, 100, 100, 15 * DEG)
     assert eps == pytest.approx(2.27, abs=0.01)
-    refused(dict(k_model="rectangular", z_a=100, z_b=100, alpha=15 * DEG), "eps_alpha", f"in use {eps:.6}")
+    refused({"k_model": "rectangular", "z_a": 100, "z_b": 100, "alpha": 15 * DEG}, "eps_alpha", f"in use {eps:.6}")
 
 
 @pytest.mark.parametrize("params, name, text", [
-    (dict(eps=1.0, eps_alpha=1.0), "eps", "(1, 3)"),
-    (dict(eps=3.0, eps_alpha=1.5), "eps", "(1, 3)"),
-    (dict(eps=0.5, eps_alpha=0.5), "eps", "(1, 3)"),
-    (dict(eps=3.5, eps_alpha=1.5), "eps", "(1, 3)"),
-    (dict(eps=2.5, eps_alpha=0.99), "eps_alpha", "[1, eps] with eps = 2.5"),
-    (dict(eps=2.5, eps_alpha=2.51), "eps_alpha", "eps_alpha in use 2.51"),
-    (dict(eps=2.5, eps_alpha=1.5, C_a=0.01), "C_a", "(-inf, 0]"),
+    ({"eps": 1.0, "eps_alpha": 1.0}, "eps", "(1, 3)"),
+    ({"eps": 3.0, "eps_alpha": 1.5}, "eps", "(1, 3)"),
+    ({"eps": 0.5, "eps_alpha": 0.5}, "eps", "(1, 3)"),
+    ({"eps": 3.5, "eps_alpha": 1.5}, "eps", "(1, 3)"),
+    ({"eps": 2.5, "eps_alpha": 0.99}, "eps_alpha", "[1, eps] with eps = 2.5"),
+    ({"eps": 2.5, "eps_alpha": 2.51}, "eps_alpha", "eps_alpha in use 2.51"),
+    ({"eps": 2.5, "eps_alpha": 1.5, "C_a": 0.01}, "C_a", "(-inf, 0]"),
 ])
 def test_cai_ranges(params, name, text):
     refused(dict(k_model="cai", **params), name, text)
 
 
-@pytest.mark.parametrize("params", [dict(eps=1.001, eps_alpha=1.0), dict(eps=2.999, eps_alpha=2.999),
-                                    dict(eps=2.5, eps_alpha=1.0, C_a=0.0)])
+@pytest.mark.parametrize("params", [{"eps": 1.001, "eps_alpha": 1.0}, {"eps": 2.999, "eps_alpha": 2.999},
+                                    {"eps": 2.5, "eps_alpha": 1.0, "C_a": 0.0}])
 def test_cai_edges_accepted(params):
     mesh.SPEC.checked(dict(k_model="cai", **params))
 
 
 def test_cai_rule_reads_the_table_1_pair():
     """cai_pair = 3 brings eps = 2.7565, eps_alpha 2.304: valid although eps = 5 is given."""
-    mesh.SPEC.checked(dict(k_model="cai", cai_pair=3, eps=5.0, eps_alpha=0.5))
+    mesh.SPEC.checked({"k_model": "cai", "cai_pair": 3, "eps": 5.0, "eps_alpha": 0.5})
 
 
 @pytest.mark.parametrize("table, text", [("1e8, abc", "numbers separated"), ("1e8", "at least two"),
                                          ("1e8, 1e999", "finite"),  # 1e999 reads as inf
                                          ("1e8, 0", "at least two"), ("1e8, -2e8", "at least two")])
 def test_table_rule(table, text):
-    refused(dict(k_model="table", k_table=table), "k_table", text)
+    refused({"k_model": "table", "k_table": table}, "k_table", text)
 
 
 def test_table_of_two_positive_values_accepted():
-    mesh.SPEC.checked(dict(k_model="table", k_table="1e8, 1"))
+    mesh.SPEC.checked({"k_model": "table", "k_table": "1e8, 1"})
 
 
 def test_fourier_stiffness_must_stay_positive():
     """k = 1e8 (1 + cos 2 pi s) touches 0 at s = 1/2: refused naming the harmonics; 0.999e8 stays > 0."""
-    refused(dict(k_model="fourier", k=1e8, kc1=1e8), "kc1", "lowest now 0.0 N/m", "ks4")
-    mesh.SPEC.checked(dict(k_model="fourier", k=1e8, kc1=0.999e8))
-    mesh.SPEC.checked(dict(k_model="fourier", k=1e8, kc1=1e8 - 0.5))  # lowest k(1/2) = 0.5 N/m, still > 0
-    refused(dict(k_model="fourier", k=1e8, ks4=-1.2e8), "kc1", "k(s) > 0")
+    refused({"k_model": "fourier", "k": 1e8, "kc1": 1e8}, "kc1", "lowest now 0.0 N/m", "ks4")
+    mesh.SPEC.checked({"k_model": "fourier", "k": 1e8, "kc1": 0.999e8})
+    mesh.SPEC.checked({"k_model": "fourier", "k": 1e8, "kc1": 1e8 - 0.5})  # lowest k(1/2) = 0.5 N/m, still > 0
+    refused({"k_model": "fourier", "k": 1e8, "ks4": -1.2e8}, "kc1", "k(s) > 0")
 
 
 @pytest.mark.parametrize("params, name", [
-    (dict(k_back=1, ra_a=RB_A), "ra_a"),  # the tip on the base circle: no involute flank
-    (dict(mu_model=1, ra_b=RB_B * 0.99), "ra_b"),
-    (dict(ra_a=0.025), "ra_a"),  # eps_alpha = 0 reads the tips too
-    (dict(rb_a=0.03, k_back=1, ra_a=0.0299), "ra_a"),  # the base radius in use
+    ({"k_back": 1, "ra_a": RB_A}, "ra_a"),  # the tip on the base circle: no involute flank
+    ({"mu_model": 1, "ra_b": RB_B * 0.99}, "ra_b"),
+    ({"ra_a": 0.025}, "ra_a"),  # eps_alpha = 0 reads the tips too
+    ({"rb_a": 0.03, "k_back": 1, "ra_a": 0.0299}, "ra_a"),  # the base radius in use
 ])
 def test_tips_above_the_base_circles(params, name):
     refused(params, name, "above the base radius")
 
 
 def test_tips_unchecked_where_nothing_reads_them():
-    mesh.SPEC.checked(dict(eps_alpha=1.5, ra_a=0.02))
-    mesh.SPEC.checked(dict(k_back=1, ra_a=RB_A * 1.001, ra_b=RB_B * 1.001))
+    mesh.SPEC.checked({"eps_alpha": 1.5, "ra_a": 0.02})
+    mesh.SPEC.checked({"k_back": 1, "ra_a": RB_A * 1.001, "ra_b": RB_B * 1.001})
 
 
 @pytest.mark.parametrize("params, name, text", [
-    (dict(internal=1, z_b=20), "z_b", "z_b > z_a"),
-    (dict(internal=1, z_b=15), "z_b", "z_b > z_a"),  # a ring smaller than its pinion
-    (dict(zeta=0.1, J_b=1e-3), "J_a", "(0, inf) kg.m2"),
-    (dict(zeta=0.1, J_a=1e-3), "J_b", "(0, inf) kg.m2"),
-    (dict(mu_model=2, internal=1, z_b=84), "mu_model", "0 for an internal pair"),
-    (dict(k_back=1, internal=1, z_b=84), "k_back", "0 for an internal pair"),
-    (dict(damping=1, contact=1, clip=0), "damping", "'contact' (0) unless"),
-    (dict(damping=1, clip=1), "clip", "'off' (0)"),
+    ({"internal": 1, "z_b": 20}, "z_b", "z_b > z_a"),
+    ({"internal": 1, "z_b": 15}, "z_b", "z_b > z_a"),  # a ring smaller than its pinion
+    ({"zeta": 0.1, "J_b": 1e-3}, "J_a", "(0, inf) kg.m2"),
+    ({"zeta": 0.1, "J_a": 1e-3}, "J_b", "(0, inf) kg.m2"),
+    ({"mu_model": 2, "internal": 1, "z_b": 84}, "mu_model", "0 for an internal pair"),
+    ({"k_back": 1, "internal": 1, "z_b": 84}, "k_back", "0 for an internal pair"),
+    ({"damping": 1, "contact": 1, "clip": 0}, "damping", "'contact' (0) unless"),
+    ({"damping": 1, "clip": 1}, "clip", "'off' (0)"),
 ])
 def test_rules_between_parameters(params, name, text):
     refused(params, name, text)
 
 
-@pytest.mark.parametrize("params", [dict(internal=1, z_b=21), dict(zeta=0.1, c=0.5), dict(zeta=0.1, J_a=1, J_b=1),
-                                    dict(damping=1, clip=0), dict(mu_model=1), dict(k_back=1),
-                                    dict(eps_alpha=2.5), dict(C_a=1.0), dict(eps=5.0), dict(k_table="x")])
+@pytest.mark.parametrize("params", [{"internal": 1, "z_b": 21}, {"zeta": 0.1, "c": 0.5}, {"zeta": 0.1, "J_a": 1, "J_b": 1},
+                                    {"damping": 1, "clip": 0}, {"mu_model": 1}, {"k_back": 1},
+                                    {"eps_alpha": 2.5}, {"C_a": 1.0}, {"eps": 5.0}, {"k_table": "x"}])
 def test_rules_accept_what_fits(params):
     """... and a stiffness model's rules leave the other models alone (constant k here)."""
     mesh.SPEC.checked(params)
@@ -725,8 +727,8 @@ def test_defaults_are_the_documented_ones():
 def test_the_fourier_amplitudes_say_which_is_the_cosine():
     """kc_n multiplies cos(2 pi n s), ks_n sin(2 pi n s) (the law above): the descriptions say so."""
     for n in range(1, 5):
-        assert "cosine amplitude of harmonic %d" % n in mesh.SPEC.var(f"kc{n}").description
-        assert "sine amplitude of harmonic %d" % n in mesh.SPEC.var(f"ks{n}").description
+        assert f"cosine amplitude of harmonic {n}" in mesh.SPEC.var(f"kc{n}").description
+        assert f"sine amplitude of harmonic {n}" in mesh.SPEC.var(f"ks{n}").description
         assert "cosine" not in mesh.SPEC.var(f"ks{n}").description
 
 
