@@ -15,6 +15,7 @@ InitialUnknowns that PythonFMU leaves out.
 from __future__ import annotations
 
 import math
+import struct
 import traceback
 from xml.etree.ElementTree import Element, SubElement
 
@@ -26,6 +27,18 @@ from ..units import BASE_ORDER, DISPLAY, UNITS
 
 
 _NOWHERE = (None, None)
+
+# The slave's real inputs and outputs live in one bytearray that the FMU's binary
+# (native/pyfmu.c) reads and writes directly, so that in the stepping state fmi2SetReal of inputs
+# and fmi2GetReal of outputs already evaluated make no Python call.  Its layout, which pyfmu.c
+# repeats: SHARED_HEAD bytes of flags, then the inputs, then the outputs, native doubles.
+# Y_ALL: every output is evaluated at the current time and inputs (the tuple self._y and the
+# doubles agree); Y_STATE: the outputs that depend on no input (depends=()) are; STEPPING: the
+# instance is in the stepping state (where the binary may answer by itself).
+SHARED_HEAD = 8
+STEPPING_FLAG, Y_ALL, Y_STATE = 0, 1, 2
+# the kinds of Real value references the binary is told about (any other goes to get_real/set_real)
+VR_INPUT, VR_STATE_OUTPUT, VR_OUTPUT = 1, 2, 3
 
 # The FMI 2.0 co-simulation states (FMI 2.0 section 4.2.4, Fig. 8); ERROR is where every
 # fmi2Error leaves the instance: from there only fmi2Reset and fmi2FreeInstance are allowed, so
@@ -54,11 +67,20 @@ class BlockSlave(Fmi2Slave):
         self.description = spec.description
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=spec.stop_time, step_size=spec.step_size)
         self._params = spec.defaults()
-        self._u = [v.start for v in spec.inputs]
-        self._y = None
+        n_in, n_out = len(spec.inputs), len(spec.outputs)
+        self._mem = bytearray(SHARED_HEAD + 8 * (n_in + n_out))
+        view = memoryview(self._mem)
+        self._flags = view[:SHARED_HEAD]
+        self._u = view[SHARED_HEAD:SHARED_HEAD + 8 * n_in].cast("d")  # the inputs, in spec order
+        for i, v in enumerate(spec.inputs):
+            self._u[i] = v.start
+        self._inputs = struct.Struct(f"={n_in}d").unpack_from  # (mem, SHARED_HEAD) -> the inputs as a tuple
+        self._put_outputs = struct.Struct(f"={n_out}d").pack_into
+        self._y_at = SHARED_HEAD + 8 * n_in
+        self._y = None  # the outputs as the block returned them, valid while self._flags[Y_ALL]
         self._t = 0.0
         self._block = None
-        self._state = INSTANTIATED
+        self._enter(INSTANTIATED)
         self._error = ""
         self._out_index = {}
         for v in spec.variables:
@@ -80,14 +102,39 @@ class BlockSlave(Fmi2Slave):
         # (phi index, w index) of each flange whose angle and speed come in as inputs
         self._flanges = [(names.index(n), names.index("w" + n[3:])) for n in names
                          if n.startswith("phi") and ("w" + n[3:]) in names]
+        # A node's angle and speed (and a block's outputs that are all states) are read by a
+        # Gauss-Seidel master right after doStep, before any input is set: doStep evaluates them
+        # then, so that the read needs no call into Python.
+        real_out = [v for v in spec.outputs if v.type == "Real"]
+        self._eager = bool(real_out) and (spec.node is not None or all(v.depends == () for v in real_out))
+
+    def _pyfmu_shared(self):
+        """For the binary, once per instance: (the shared bytearray, offset of the inputs, offset
+        of the outputs, {value reference: (VR_* kind, index)} of the Real inputs and outputs)."""
+        table = {}
+        for vr, (kind, key) in self._real_at.items():
+            if kind == 1:
+                table[vr] = (VR_INPUT, key)
+            elif kind == 2:
+                state = self.spec.outputs[key].depends == ()
+                table[vr] = (VR_STATE_OUTPUT if state else VR_OUTPUT, key)
+        return self._mem, SHARED_HEAD, self._y_at, table
+
+    def _enter(self, state):
+        self._state = state
+        self._flags[STEPPING_FLAG] = state is STEPPING
+
+    def _stale(self):
+        """Inputs or parameters changed, or the block's memory moved: no output is known."""
+        self._flags[Y_ALL] = self._flags[Y_STATE] = 0
 
     # -- the state machine -----------------------------------------------------------
     def _fail(self, call, msg):
         """fmi2Error: log the message (block, instance, call), enter the error state, raise."""
         if self._state != ERROR:
             self._error = f"{call}: {msg}"
-        self._state = ERROR
-        self._y = None
+        self._enter(ERROR)
+        self._stale()
         text = f"{self.spec.name} '{self.instance_name}': {call}: {msg}"
         self.log(text, Fmi2Status.error)
         raise FmuCallError(text)
@@ -143,17 +190,17 @@ class BlockSlave(Fmi2Slave):
     def _set_param(self, name, value):
         self._params[name] = value
         self._block = None  # rebuilt (and checked) at exitInitializationMode
-        self._y = None
+        self._stale()
 
     def _set_input(self, i, value):
         self._u[i] = value
-        self._y = None
+        self._stale()
 
-    def _output(self, j, call="fmi2GetReal"):
-        if self._y is None:
+    def _output(self, j=0, call="fmi2GetReal"):
+        if not self._flags[Y_ALL]:
             if self._state == INSTANTIATED:
                 self._fail(call, "outputs are known from fmi2EnterInitializationMode on")
-            u = tuple(self._u)
+            u = self._inputs(self._mem, SHARED_HEAD)
             try:
                 if self._block is None:
                     self._block = self.spec.build(**self._params)
@@ -161,14 +208,23 @@ class BlockSlave(Fmi2Slave):
             except Exception as e:  # a bad parameter (in initialization mode) or a kernel that cannot evaluate
                 self._fail(call, f"outputs at t = {self._t:.9g} s with inputs "
                                  f"{dict(zip((v.name for v in self.spec.inputs), self._u))}: {e}")
-            for name, value in zip(self._out_index, y):
+            total = sum(y)  # not finite if any output is not (and, rarely, if finite ones overflow)
+            for name, value in zip(self._out_index, y) if total - total != 0.0 else ():
                 if not math.isfinite(value):
                     why = self._block.explain(self._t, u)
                     self._fail(call, f"output {name} = {value} at t = {self._t:.9g} s "
                                + (f"({why})" if why else
                                   f"(inputs {dict(zip((v.name for v in self.spec.inputs), self._u))})"))
-            self._y = y
+            self._keep(y)
         return self._y[j]
+
+    def _keep(self, y):
+        self._y = y
+        self._put_outputs(self._mem, self._y_at, *y)
+        self._flags[Y_ALL] = self._flags[Y_STATE] = 1
+
+    # the binary's fmi2GetReal of outputs not yet evaluated: evaluate them (or fail as get_real)
+    _pyfmu_fill = _output
 
     def get_real(self, vrs):
         """PythonFMU's get_real without a getter call per variable: outputs from one evaluation."""
@@ -181,11 +237,9 @@ class BlockSlave(Fmi2Slave):
             except KeyError:
                 self._variable("fmi2GetReal", vr, "Real")
             if kind == 2:
-                y = self._y
-                if y is None:
+                if not self._flags[Y_ALL]:
                     self._output(0)
-                    y = self._y
-                out.append(y[key])
+                out.append(self._y[key])
             elif kind == 1:
                 out.append(float(self._u[key]))
             else:
@@ -205,7 +259,7 @@ class BlockSlave(Fmi2Slave):
             # values stored before it can no longer be read
             self._may_set("fmi2SetReal", self._variable("fmi2SetReal", vr, "Real"), value)
             self._set_param(key, value)
-        self._y = None
+        self._stale()
 
     def _get(self, call, type_, vrs, convert):
         self._require(call, INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED)
@@ -266,23 +320,23 @@ class BlockSlave(Fmi2Slave):
 
     def enter_initialization_mode(self):
         self._require("fmi2EnterInitializationMode", INSTANTIATED)
-        self._state = INITIALIZATION
+        self._enter(INITIALIZATION)
 
     def exit_initialization_mode(self):
         self._require("fmi2ExitInitializationMode", INITIALIZATION)
         try:
             self._block = self.spec.build(**self._params)
         except Exception as e:  # a bad parameter: the message says which and why
-            self._state = ERROR
+            self._enter(ERROR)
             self._error = f"fmi2ExitInitializationMode: {e}"
             self.log(f"{self.spec.name} '{self.instance_name}': {e}", Fmi2Status.error)
             raise FmuCallError(str(e)) from None
-        self._y = None
-        self._state = STEPPING
+        self._stale()
+        self._enter(STEPPING)
 
     def terminate(self):
         self._require("fmi2Terminate", STEPPING)
-        self._state = TERMINATED
+        self._enter(TERMINATED)
 
     def do_step(self, current_time, step_size):
         if self._state is not STEPPING:
@@ -292,11 +346,13 @@ class BlockSlave(Fmi2Slave):
                                      "allowed: a finite number > 0 s")
         if current_time - current_time != 0.0:
             self._fail("fmi2DoStep", f"currentCommunicationPoint = {current_time!r} is not finite")
+        mem = self._mem
+        u = self._inputs(mem, SHARED_HEAD)
         try:
             # at the FMU's own clock, where the outputs were just evaluated: the host's current_time is
             # the same instant but may differ in the last bit ((n-1) h + h against n h), which would
             # evaluate the block again for nothing (no kernel's update depends on t)
-            self._block.step(self._t, step_size, tuple(self._u))
+            self._block.step(self._t, step_size, u)
         except Exception as e:
             self._fail("fmi2DoStep", f"the step at t = {current_time:.9g} s with inputs "
                                      f"{dict(zip((v.name for v in self.spec.inputs), self._u))} failed: {e}\n"
@@ -307,10 +363,27 @@ class BlockSlave(Fmi2Slave):
         # reads (and overwrites this); a Jacobi master (libcosim, fmpy's SSP runner) reads right
         # after doStep and would otherwise get torques one step late: a lag that makes a stiff
         # undamped coupling grow by (omega h)^2 / 2 per step.
-        u = self._u
-        for i, j in self._flanges:
-            u[i] += u[j] * step_size
-        self._y = None
+        if self._flanges:
+            v = self._u
+            for i, j in self._flanges:
+                v[i] += v[j] * step_size
+            u = self._inputs(mem, SHARED_HEAD)
+        flags = self._flags
+        if self._eager:
+            # the outputs at the end of the step, kept if they are finite numbers; otherwise the
+            # next fmi2GetReal evaluates again and reports why (the same function of the same
+            # state: a failure belongs to the call that reads)
+            try:
+                y = self._block.outputs(self._t, u)
+                total = sum(y)  # not finite if any is
+                if total - total == 0.0:
+                    self._y = y
+                    self._put_outputs(mem, self._y_at, *y)
+                    flags[Y_ALL] = flags[Y_STATE] = 1
+                    return True
+            except Exception:
+                pass
+        flags[Y_ALL] = flags[Y_STATE] = 0
         return True
 
     # -- modelDescription -----------------------------------------------------------

@@ -27,6 +27,7 @@
 
 #include <dlfcn.h>
 #include <locale.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,11 +50,25 @@ static char *utf8_dup(PyObject *s)
     return out;
 }
 
+/* The memory the slave shares with this binary (components/fmi/slave.py, SHARED_HEAD): flag bytes,
+   then the Real inputs and the outputs as doubles.  The slave keeps them up to date; in the
+   stepping state fmi2SetReal of inputs and fmi2GetReal of outputs already evaluated are answered
+   here from that memory, without the GIL or a Python call.  Everything else goes to the slave. */
+enum { F_STEPPING = 0, F_Y_ALL = 1, F_Y_STATE = 2 };          /* flag bytes */
+enum { VR_OTHER = 0, VR_INPUT = 1, VR_STATE_OUTPUT = 2, VR_OUTPUT = 3 }; /* kinds of value reference */
+#define MAX_SHARED_VR 65536 /* our FMUs number their variables from 0; a larger one disables this */
+
 typedef struct {
     PyObject *cls;      /* the slave class */
     PyObject *slave;    /* the slave instance */
     /* looked up once at instantiation: the per-step calls then make no attribute look-ups */
-    PyObject *queue, *m_get_real, *m_set_real, *m_get_integer, *m_do_step;
+    PyObject *queue, *m_get_real, *m_set_real, *m_get_integer, *m_do_step, *m_fill;
+    PyObject *shared;        /* the slave's bytearray (a reference held, so the pointers stay valid) */
+    unsigned char *flags;    /* into shared; NULL: no shared memory, every call goes to the slave */
+    char *u, *y;             /* the inputs and outputs in shared */
+    size_t n_vr;             /* vr_kind and vr_index cover value references 0..n_vr-1 */
+    unsigned char *vr_kind;
+    int *vr_index;
     fmi2CallbackFunctions cb;
     char *name;
     char *resources;
@@ -278,18 +293,90 @@ static PyObject *new_slave(Component *c)
     return slave;
 }
 
+static void unbind_shared(Component *c)
+{
+    c->flags = NULL;
+    c->u = c->y = NULL;
+    Py_CLEAR(c->shared);
+    free(c->vr_kind); c->vr_kind = NULL;
+    free(c->vr_index); c->vr_index = NULL;
+    c->n_vr = 0;
+}
+
+/* The slave's shared memory and its table of Real value references, from slave._pyfmu_shared():
+   (bytearray, offset of the inputs, offset of the outputs, {vr: (kind, index)}).  Anything
+   unexpected leaves the instance without it (every call then goes to the slave).  GIL held. */
+static void bind_shared(Component *c)
+{
+    unbind_shared(c);
+    PyObject *r = PyObject_CallMethod(c->slave, "_pyfmu_shared", NULL);
+    PyObject *mem = NULL, *table = NULL;
+    Py_ssize_t size = 0, pos = 0;
+    long off_u = -1, off_y = -1;
+    if (r == NULL || !PyTuple_Check(r) || PyTuple_Size(r) != 4) goto done;
+    mem = PyTuple_GetItem(r, 0);
+    off_u = PyLong_AsLong(PyTuple_GetItem(r, 1));
+    off_y = PyLong_AsLong(PyTuple_GetItem(r, 2));
+    table = PyTuple_GetItem(r, 3);
+    if (PyErr_Occurred() || !PyByteArray_Check(mem) || !PyDict_Check(table)) goto done;
+    size = PyByteArray_Size(mem);
+    if (off_u < 3 || off_y < off_u || off_y > size) goto done;
+    PyObject *key, *value;
+    size_t n_vr = 0;
+    while (PyDict_Next(table, &pos, &key, &value)) {
+        unsigned long vr = PyLong_AsUnsignedLong(key);
+        if (PyErr_Occurred() || vr >= MAX_SHARED_VR) goto done;
+        if (vr + 1 > n_vr) n_vr = vr + 1;
+    }
+    c->vr_kind = (unsigned char *)calloc(n_vr ? n_vr : 1, 1);
+    c->vr_index = (int *)calloc(n_vr ? n_vr : 1, sizeof(int));
+    if (c->vr_kind == NULL || c->vr_index == NULL) goto done;
+    pos = 0;
+    while (PyDict_Next(table, &pos, &key, &value)) {
+        unsigned long vr = PyLong_AsUnsignedLong(key);
+        long kind = -1, index = -1;
+        if (PyTuple_Check(value) && PyTuple_Size(value) == 2) {
+            kind = PyLong_AsLong(PyTuple_GetItem(value, 0));
+            index = PyLong_AsLong(PyTuple_GetItem(value, 1));
+        }
+        if (PyErr_Occurred() || kind < VR_INPUT || kind > VR_OUTPUT || index < 0) goto done;
+        long end = (kind == VR_INPUT ? off_u : off_y) + 8 * (index + 1);
+        if ((kind == VR_INPUT && end > off_y) || end > size) goto done; /* outside its part of the memory */
+        c->vr_kind[vr] = (unsigned char)kind;
+        c->vr_index[vr] = (int)index;
+    }
+    c->n_vr = n_vr;
+    c->shared = mem;
+    Py_INCREF(mem);
+    char *base = PyByteArray_AsString(mem);
+    c->u = base + off_u;
+    c->y = base + off_y;
+    c->flags = (unsigned char *)base;
+done:
+    if (c->flags == NULL) {
+        free(c->vr_kind); c->vr_kind = NULL;
+        free(c->vr_index); c->vr_index = NULL;
+        c->n_vr = 0;
+    }
+    Py_XDECREF(r);
+    PyErr_Clear();
+}
+
 /* Look up, once per slave, what every step calls: the bound methods and the log queue (the
    slave keeps that list and empties it in place; it never replaces it).  GIL held. */
 static void bind_slave(Component *c)
 {
     Py_CLEAR(c->queue); Py_CLEAR(c->m_get_real); Py_CLEAR(c->m_set_real); Py_CLEAR(c->m_get_integer);
-    Py_CLEAR(c->m_do_step);
+    Py_CLEAR(c->m_do_step); Py_CLEAR(c->m_fill);
     c->queue = PyObject_GetAttrString(c->slave, "log_queue");
     c->m_get_real = PyObject_GetAttrString(c->slave, "get_real");
     c->m_set_real = PyObject_GetAttrString(c->slave, "set_real");
     c->m_get_integer = PyObject_GetAttrString(c->slave, "get_integer");
     c->m_do_step = PyObject_GetAttrString(c->slave, "do_step");
+    c->m_fill = PyObject_GetAttrString(c->slave, "_pyfmu_fill");
     PyErr_Clear(); /* a missing one falls back to a look-up per call */
+    if (c->m_fill != NULL) bind_shared(c);
+    else unbind_shared(c);
 }
 
 #define ENTER(c) Component *c = (Component *)(comp); if (c == NULL) return fmi2Error; \
@@ -374,7 +461,8 @@ void fmi2FreeInstance(fmi2Component comp)
     if (c == NULL) return;
     PyGILState_STATE gil = PyGILState_Ensure();
     Py_CLEAR(c->queue); Py_CLEAR(c->m_get_real); Py_CLEAR(c->m_set_real); Py_CLEAR(c->m_get_integer);
-    Py_CLEAR(c->m_do_step);
+    Py_CLEAR(c->m_do_step); Py_CLEAR(c->m_fill);
+    unbind_shared(c);
     Py_CLEAR(c->slave);
     Py_CLEAR(c->cls);
     PyGILState_Release(gil);
@@ -452,32 +540,33 @@ static PyObject *call_slave(Component *c, PyObject *cached, const char *method, 
 }
 
 /* get_<kind>(vrs) -> list (any sequence is copied into one); convert each item with conv. */
-#define GETTER(FN, METHOD, CACHED, CTYPE, CONV)                                              \
+#define GETTER(FN, METHOD, CACHED, CTYPE, CONV) GETTER_NAMED(FN, #FN, METHOD, CACHED, CTYPE, CONV)
+#define GETTER_NAMED(FN, WHERE, METHOD, CACHED, CTYPE, CONV)                                 \
     fmi2Status FN(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, CTYPE value[]) \
     {                                                                                        \
         ENTER(c)                                                                             \
         PyObject *vrs = vr_list(vr, nvr);                                                   \
         PyObject *r = vrs ? call_slave(c, CACHED, METHOD, vrs, NULL) : NULL;                 \
         Py_XDECREF(vrs);                                                                     \
-        if (r == NULL) FAIL(#FN)                                                             \
+        if (r == NULL) FAIL(WHERE)                                                             \
         PyObject *seq = PyList_Check(r) ? (Py_INCREF(r), r) : PySequence_List(r);            \
         Py_DECREF(r);                                                                        \
-        if (seq == NULL) FAIL(#FN)                                                           \
+        if (seq == NULL) FAIL(WHERE)                                                           \
         if ((size_t)PyList_Size(seq) != nvr) {                                               \
             Py_DECREF(seq);                                                                  \
             PyErr_SetString(PyExc_ValueError, "getter returned the wrong number of values"); \
-            FAIL(#FN)                                                                        \
+            FAIL(WHERE)                                                                        \
         }                                                                                    \
         for (size_t i = 0; i < nvr; i++) {                                                   \
             PyObject *item = PyList_GetItem(seq, (Py_ssize_t)i); /* borrowed */              \
             CONV;                                                                            \
         }                                                                                    \
         Py_DECREF(seq);                                                                      \
-        if (PyErr_Occurred()) FAIL(#FN)                                                      \
+        if (PyErr_Occurred()) FAIL(WHERE)                                                      \
         LEAVE()                                                                              \
     }
 
-GETTER(fmi2GetReal, "get_real", c->m_get_real, fmi2Real, value[i] = PyFloat_AsDouble(item))
+static GETTER_NAMED(slave_get_real, "fmi2GetReal", "get_real", c->m_get_real, fmi2Real, value[i] = PyFloat_AsDouble(item))
 GETTER(fmi2GetInteger, "get_integer", c->m_get_integer, fmi2Integer, value[i] = (fmi2Integer)PyLong_AsLong(item))
 GETTER(fmi2GetBoolean, "get_boolean", NULL, fmi2Boolean, value[i] = PyObject_IsTrue(item) ? fmi2True : fmi2False)
 
@@ -502,28 +591,78 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
     LEAVE()
 }
 
-#define SETTER(FN, METHOD, CACHED, CTYPE, MAKE)                                                    \
+#define SETTER(FN, METHOD, CACHED, CTYPE, MAKE) SETTER_NAMED(FN, #FN, METHOD, CACHED, CTYPE, MAKE)
+#define SETTER_NAMED(FN, WHERE, METHOD, CACHED, CTYPE, MAKE)                                       \
     fmi2Status FN(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const CTYPE value[]) \
     {                                                                                              \
         ENTER(c)                                                                                   \
         PyObject *vrs = vr_list(vr, nvr);                                                         \
         PyObject *vals = PyList_New((Py_ssize_t)nvr);                                              \
-        if (vrs == NULL || vals == NULL) { Py_XDECREF(vrs); Py_XDECREF(vals); FAIL(#FN) }          \
+        if (vrs == NULL || vals == NULL) { Py_XDECREF(vrs); Py_XDECREF(vals); FAIL(WHERE) }          \
         for (size_t i = 0; i < nvr; i++) {                                                         \
             PyObject *v__ = MAKE;                                                                  \
             if (v__ == NULL || PyList_SetItem(vals, (Py_ssize_t)i, v__) != 0) {                     \
-                Py_DECREF(vrs); Py_DECREF(vals); FAIL(#FN)                                         \
+                Py_DECREF(vrs); Py_DECREF(vals); FAIL(WHERE)                                         \
             }                                                                                      \
         }                                                                                          \
         PyObject *r = call_slave(c, CACHED, METHOD, vrs, vals);                                   \
         Py_DECREF(vrs);                                                                            \
         Py_DECREF(vals);                                                                           \
-        if (r == NULL) FAIL(#FN)                                                                   \
+        if (r == NULL) FAIL(WHERE)                                                                   \
         Py_DECREF(r);                                                                              \
         LEAVE()                                                                                    \
     }
 
-SETTER(fmi2SetReal, "set_real", c->m_set_real, fmi2Real, PyFloat_FromDouble(value[i]))
+static SETTER_NAMED(slave_set_real, "fmi2SetReal", "set_real", c->m_set_real, fmi2Real, PyFloat_FromDouble(value[i]))
+
+/* fmi2GetReal and fmi2SetReal in the stepping state, answered from the shared memory when every
+   value reference is an input or an output: no GIL, no Python call, except one to evaluate the
+   outputs (slave._pyfmu_fill) when those asked for are not known at the current inputs.  Anything
+   else (a parameter, an unknown reference, a value that is not finite, another state) goes to
+   the slave, whose checks and messages are the FMI's. */
+fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    Component *c = (Component *)comp;
+    if (c == NULL) return fmi2Error;
+    if (c->flags == NULL || !c->flags[F_STEPPING] || (nvr > 0 && vr == NULL) || value == NULL)
+        return slave_get_real(comp, vr, nvr, value);
+    int fill = 0;
+    for (size_t i = 0; i < nvr; i++) {
+        unsigned kind = vr[i] < c->n_vr ? c->vr_kind[vr[i]] : VR_OTHER;
+        if (kind == VR_OTHER) return slave_get_real(comp, vr, nvr, value);
+        if ((kind == VR_OUTPUT && !c->flags[F_Y_ALL]) || (kind == VR_STATE_OUTPUT && !c->flags[F_Y_STATE])) fill = 1;
+    }
+    if (fill) {
+        PyGILState_STATE gil = PyGILState_Ensure();
+        PyObject *r = PyObject_CallObject(c->m_fill, NULL);
+        fmi2Status st = fmi2OK;
+        if (r == NULL) st = py_error(c, "fmi2GetReal");
+        else { Py_DECREF(r); flush_log(c); }
+        PyGILState_Release(gil);
+        if (st != fmi2OK) return st;
+        if (!c->flags[F_Y_ALL]) return slave_get_real(comp, vr, nvr, value); /* not kept: ask the slave */
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        unsigned kind = c->vr_kind[vr[i]];
+        memcpy(&value[i], (kind == VR_INPUT ? c->u : c->y) + 8 * (size_t)c->vr_index[vr[i]], sizeof(double));
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+{
+    Component *c = (Component *)comp;
+    if (c == NULL) return fmi2Error;
+    if (c->flags == NULL || !c->flags[F_STEPPING] || (nvr > 0 && (vr == NULL || value == NULL)))
+        return slave_set_real(comp, vr, nvr, value);
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] >= c->n_vr || c->vr_kind[vr[i]] != VR_INPUT || !isfinite(value[i]))
+            return slave_set_real(comp, vr, nvr, value);
+    for (size_t i = 0; i < nvr; i++)
+        memcpy(c->u + 8 * (size_t)c->vr_index[vr[i]], &value[i], sizeof(double));
+    c->flags[F_Y_ALL] = 0; /* the outputs that depend on no input stay known */
+    return fmi2OK;
+}
 SETTER(fmi2SetInteger, "set_integer", NULL, fmi2Integer, PyLong_FromLong(value[i]))
 SETTER(fmi2SetBoolean, "set_boolean", NULL, fmi2Boolean, PyBool_FromLong(value[i]))
 SETTER(fmi2SetString, "set_string", NULL, fmi2String, PyUnicode_FromString(value[i] ? value[i] : ""))
