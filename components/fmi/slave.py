@@ -8,6 +8,14 @@ evaluates outputs lazily after inputs change (so force elements are direct
 feedthrough: set phi/w, get tau at the same communication point), and
 hands doStep to the physics.
 
+The Real inputs and the outputs live in memory shared with our FMU binary
+(native/pyfmu.c), with flags saying which outputs are evaluated and whether
+the instance is stepping: there fmi2SetReal of inputs and fmi2GetReal of
+evaluated outputs need no Python call, and a node's doStep evaluates its
+angle and speed for the read that follows it.  The Python methods below stay
+the reference for every call; the binary answers alone only where they would
+answer fmi2OK with the same numbers.
+
 modelDescription.xml is completed from the declarations: units with SI base
 exponents, min/max, descriptions, a default experiment and the
 InitialUnknowns that PythonFMU leaves out.
