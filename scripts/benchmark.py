@@ -4,7 +4,7 @@
                                 [--no-compile-times] [--no-memory] [--fmu-only] [--fmus DIR]
 
 --fmu-only: the FMU figures alone (baseline, fmpy master, C master); --fmu-only --fmus A --against B
-[--repeat 5]: the C master on two builds of the FMUs, alternately in one process, best of each.
+[--repeat 5]: both masters on two builds of the FMUs, alternately in one process, best of each.
 
 Per topology: the FMU co-simulation (our fmpy master, Gauss-Seidel; and the same master's loop
 in C, the compiled FMU master) in microseconds per FMU-step, the compiled engine (components' kernels in one numba loop) in nanoseconds per whole
@@ -129,14 +129,15 @@ def child(script, *args, env=None):
 
 def fmu_only(args):
     """The FMU co-simulation figures alone: per FMU-step, our fmpy master and the C master.  With
-    --against B, the C master on both builds, alternately in one process, best of --repeat runs each
+    --against B, each master on both builds, alternately in one process, best of --repeat runs each
     in process CPU time (the machines are noisy and shared), and their ratio."""
     base = baseline(args.fmus)
     print(f"FMUs {args.fmus}\nbaseline: one Inertia FMU, setReal + doStep: {1e6 / base:.2f} us per FMU-step")
     if args.against:
-        print(f"C master, us of CPU per FMU-step, best of {args.repeat}, A and B in turn first: "
+        print(f"us of CPU per FMU-step, best of {args.repeat}, A and B in turn first: "
               f"A = {args.fmus}, B = {args.against}")
-        print(f"{'topology':13s} {'blocks':>6s} {'A':>8s} {'B':>8s} {'A/B':>6s}")
+        print(f"{'topology':13s} {'blocks':>6s} {'fmpy A':>8s} {'fmpy B':>8s} {'A/B':>6s} {'C A':>8s} {'C B':>8s} "
+              f"{'A/B':>6s}")
     else:
         print(f"{'topology':13s} {'blocks':>6s} {'fmpy us/FMU-step':>16s} {'C master':>9s}")
     for name in args.topologies:
@@ -149,11 +150,14 @@ def fmu_only(args):
             return (clock() - t0) / steps * 1e6
 
         if args.against:
-            a, b = [], []
-            for i in range(args.repeat):  # in turn first: whichever runs second in a pair gained ~10 % here
-                for fmus, out in ((args.fmus, a), (args.against, b))[:: 1 if i % 2 == 0 else -1]:
-                    out.append(timed(run_fmu_compiled, fmus, time.process_time))
-            print(f"{name:13s} {len(system.blocks):6d} {min(a):8.2f} {min(b):8.2f} {min(a) / min(b):6.3f}")
+            line = f"{name:13s} {len(system.blocks):6d}"
+            for run in (run_cosim, run_fmu_compiled):
+                a, b = [], []
+                for i in range(args.repeat):  # in turn first: whichever runs second in a pair gained ~10 % here
+                    for fmus, out in ((args.fmus, a), (args.against, b))[:: 1 if i % 2 == 0 else -1]:
+                        out.append(timed(run, fmus, time.process_time))
+                line += f" {min(a):8.2f} {min(b):8.2f} {min(a) / min(b):6.3f}"
+            print(line)
         else:
             us_fmu, us_cm = timed(run_cosim, args.fmus), timed(run_fmu_compiled, args.fmus)
             print(f"{name:13s} {len(system.blocks):6d} {us_fmu:16.2f} {us_cm:9.2f}")
@@ -162,7 +166,8 @@ def fmu_only(args):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sim-time", type=float, default=0.05, help="simulated seconds per topology for the FMU path")
-    ap.add_argument("--topologies", nargs="*", default=list(topologies.NAMES))
+    # internal_pair's horizon is a number of mesh periods, not a stop time: not benchmarked here
+    ap.add_argument("--topologies", nargs="*", default=["driveline", "antibacklash", "powersplit"])
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus")
     ap.add_argument("--no-compile-times", action="store_true")
     ap.add_argument("--no-memory", action="store_true")
