@@ -9,6 +9,7 @@ against the kernels themselves.
 from __future__ import annotations
 
 import itertools
+import math
 
 import pytest
 
@@ -99,3 +100,22 @@ def test_outputs_declared_as_states_do_not_react_to_inputs(name):
         t += h
     seen = [tuple(block.outputs(t, _inputs(spec, scale))[j] for j in states) for scale in (0.0, 1.0, -2.5)]
     assert seen[0] == seen[1] == seen[2], (name, [spec.outputs[j].name for j in states], seen)
+
+
+def test_steps_without_a_call_into_python_keep_the_clock(load):
+    """A block without memory read at its inputs steps in the binary alone (pyfmu.c: the clock and
+    phi += w h); the next evaluation must still be at the FMU's clock t_n = t_{n-1} + h:
+    TorqueSource's default torque 2 + 0.5 sin(2 pi 25 t), read after each step."""
+    f = load("TorqueSource", "engine")
+    tau, phi = f.vr("tau"), f.vr("phi")
+    h, t = 1.7e-3, 0.0
+    for n in range(12):
+        f.set_reals([phi], [0.1 * n])
+        assert f.get_reals([tau]) == [pytest.approx(2.0 + 0.5 * math.sin(2.0 * math.pi * 25.0 * t), rel=1e-13)], n
+        f.do_step(t, h)
+        t = t + h  # the FMU's own clock: the host's time plus the step, as it was given
+    assert f.get_reals([tau]) == [pytest.approx(2.0 + 0.5 * math.sin(2.0 * math.pi * 25.0 * t), rel=1e-13)]
+    f.do_step(t, h)
+    f.do_step(t + h, h)  # two steps with no read between: the second is the slave's own, at the clock set
+    t = (t + h) + h
+    assert f.get_reals([tau]) == [pytest.approx(2.0 + 0.5 * math.sin(2.0 * math.pi * 25.0 * t), rel=1e-13)]

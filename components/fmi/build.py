@@ -81,7 +81,9 @@ def compile_binaries(tmp: Path):
     if sys.version_info < (3, 8):
         raise SystemExit("building the FMUs needs CPython 3.8 or newer")
     loader = _cc(NATIVE / "loader.c", tmp / "loader.so", "-ldl")
-    impl = _cc(NATIVE / "pyfmu.c", tmp / "pyfmu_impl.so", f"-I{sysconfig.get_paths()['include']}", "-ldl")
+    # -ffp-contract=off: the doStep pyfmu.c does itself must round phi += w h as Python does
+    impl = _cc(NATIVE / "pyfmu.c", tmp / "pyfmu_impl.so", f"-I{sysconfig.get_paths()['include']}", "-ffp-contract=off",
+               "-ldl")
     return loader, impl
 
 

@@ -30,6 +30,7 @@ from xml.etree.ElementTree import Element, SubElement
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
+from ..kernel import keep_update
 from ..ports import INPUT, OUTPUT, PARAMETER, BlockSpec
 from ..units import BASE_ORDER, DISPLAY, UNITS
 
@@ -118,7 +119,14 @@ class BlockSlave(Fmi2Slave):
 
     def _pyfmu_shared(self):
         """For the binary, once per instance: (the shared bytearray, offset of the inputs, offset
-        of the outputs, {value reference: (VR_* kind, index)} of the Real inputs and outputs)."""
+        of the outputs, {value reference: (VR_* kind, index)} of the Real inputs and outputs,
+        whether a doStep at outputs just evaluated may be done by the binary, the flanges).
+
+        That doStep changes nothing but the clock and the flange angles when the block has no
+        memory (its update is keep_update: Block.step then only reads the evaluation it has
+        cached) and evaluates nothing for the next read (not eager): the binary carries
+        phi += w h in the shared inputs itself and sets self._t = t + h before its next call
+        into this slave, the same arithmetic as do_step."""
         table = {}
         for vr, (kind, key) in self._real_at.items():
             if kind == 1:
@@ -126,7 +134,8 @@ class BlockSlave(Fmi2Slave):
             elif kind == 2:
                 state = self.spec.outputs[key].depends == ()
                 table[vr] = (VR_STATE_OUTPUT if state else VR_OUTPUT, key)
-        return self._mem, SHARED_HEAD, self._y_at, table
+        defer = self.spec.kernel.update is keep_update and not self._eager
+        return self._mem, SHARED_HEAD, self._y_at, table, defer, tuple(self._flanges)
 
     def _enter(self, state):
         self._state = state

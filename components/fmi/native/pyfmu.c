@@ -69,6 +69,12 @@ typedef struct {
     size_t n_vr;             /* vr_kind and vr_index cover value references 0..n_vr-1 */
     unsigned char *vr_kind;
     int *vr_index;
+    /* a doStep the binary may do itself (slave._pyfmu_shared): the flanges' (phi, w) input
+       indices to carry, and the slave's clock not yet told (pending: set slave._t first) */
+    int defer_step, n_flanges;
+    int *flanges;
+    int pending;
+    double pending_t;
     fmi2CallbackFunctions cb;
     char *name;
     char *resources;
@@ -231,6 +237,7 @@ static const char LOADER_SRC[] =
 
 static PyObject *loader_fn = NULL;
 static PyObject *kept_strings = NULL; /* keeps the bytes behind returned fmi2String alive */
+static PyObject *t_name = NULL;       /* "_t", the slave's clock (catch_up) */
 
 static PyObject *load_class(const char *resources, const char *modname)
 {
@@ -259,6 +266,7 @@ __attribute__((visibility("default"))) void pyfmu_release(void)
     PyGILState_STATE gil = PyGILState_Ensure();
     Py_CLEAR(loader_fn);
     Py_CLEAR(kept_strings);
+    Py_CLEAR(t_name);
     PyGILState_Release(gil);
 }
 
@@ -300,7 +308,22 @@ static void unbind_shared(Component *c)
     Py_CLEAR(c->shared);
     free(c->vr_kind); c->vr_kind = NULL;
     free(c->vr_index); c->vr_index = NULL;
+    free(c->flanges); c->flanges = NULL;
     c->n_vr = 0;
+    c->defer_step = c->n_flanges = c->pending = 0;
+}
+
+/* Tell the slave the clock of the doSteps the binary did itself, before any call into it: 0, or
+   -1 with the Python exception set (no memory for a float), the clock still pending.  GIL held. */
+static int catch_up(Component *c)
+{
+    if (!c->pending) return 0;
+    if (t_name == NULL) t_name = PyUnicode_InternFromString("_t");
+    PyObject *t = t_name ? PyFloat_FromDouble(c->pending_t) : NULL;
+    int ok = t != NULL && PyObject_SetAttr(c->slave, t_name, t) == 0;
+    Py_XDECREF(t);
+    if (ok) c->pending = 0;
+    return ok ? 0 : -1;
 }
 
 /* The slave's shared memory and its table of Real value references, from slave._pyfmu_shared():
@@ -313,7 +336,7 @@ static void bind_shared(Component *c)
     PyObject *mem = NULL, *table = NULL;
     Py_ssize_t size = 0, pos = 0;
     long off_u = -1, off_y = -1;
-    if (r == NULL || !PyTuple_Check(r) || PyTuple_Size(r) != 4) goto done;
+    if (r == NULL || !PyTuple_Check(r) || PyTuple_Size(r) != 6) goto done;
     mem = PyTuple_GetItem(r, 0);
     off_u = PyLong_AsLong(PyTuple_GetItem(r, 1));
     off_y = PyLong_AsLong(PyTuple_GetItem(r, 2));
@@ -345,6 +368,20 @@ static void bind_shared(Component *c)
         c->vr_kind[vr] = (unsigned char)kind;
         c->vr_index[vr] = (int)index;
     }
+    PyObject *fl = PyTuple_GetItem(r, 5);
+    if (!PyTuple_Check(fl)) goto done;
+    c->n_flanges = (int)PyTuple_Size(fl);
+    c->flanges = (int *)calloc(2 * (size_t)c->n_flanges + 1, sizeof(int));
+    if (c->flanges == NULL) goto done;
+    for (int k = 0; k < c->n_flanges; k++) {
+        PyObject *pair = PyTuple_GetItem(fl, k);
+        for (int m = 0; m < 2; m++) {
+            long i = (PyTuple_Check(pair) && PyTuple_Size(pair) == 2) ? PyLong_AsLong(PyTuple_GetItem(pair, m)) : -1;
+            if (PyErr_Occurred() || i < 0 || off_u + 8 * (i + 1) > off_y) goto done;
+            c->flanges[2 * k + m] = (int)i;
+        }
+    }
+    c->defer_step = PyObject_IsTrue(PyTuple_GetItem(r, 4)) == 1;
     c->n_vr = n_vr;
     c->shared = mem;
     Py_INCREF(mem);
@@ -356,7 +393,9 @@ done:
     if (c->flags == NULL) {
         free(c->vr_kind); c->vr_kind = NULL;
         free(c->vr_index); c->vr_index = NULL;
+        free(c->flanges); c->flanges = NULL;
         c->n_vr = 0;
+        c->defer_step = c->n_flanges = 0;
     }
     Py_XDECREF(r);
     PyErr_Clear();
@@ -380,7 +419,8 @@ static void bind_slave(Component *c)
 }
 
 #define ENTER(c) Component *c = (Component *)(comp); if (c == NULL) return fmi2Error; \
-    PyGILState_STATE gil__ = PyGILState_Ensure(); fmi2Status st__ = fmi2OK;
+    PyGILState_STATE gil__ = PyGILState_Ensure(); fmi2Status st__ = fmi2OK; \
+    if (catch_up(c) != 0) FAIL("setting the slave's clock")
 #define LEAVE() flush_log(c); PyGILState_Release(gil__); return st__;
 #define FAIL(where) { st__ = py_error(c, where); PyGILState_Release(gil__); return st__; }
 
@@ -634,7 +674,7 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
     }
     if (fill) {
         PyGILState_STATE gil = PyGILState_Ensure();
-        PyObject *r = PyObject_CallObject(c->m_fill, NULL);
+        PyObject *r = catch_up(c) == 0 ? PyObject_CallObject(c->m_fill, NULL) : NULL;
         fmi2Status st = fmi2OK;
         if (r == NULL) st = py_error(c, "fmi2GetReal");
         else { Py_DECREF(r); flush_log(c); }
@@ -670,6 +710,24 @@ SETTER(fmi2SetString, "set_string", NULL, fmi2String, PyUnicode_FromString(value
 fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
     (void)noSetFMUStatePriorToCurrentPoint;
+    Component *c0 = (Component *)comp;
+    /* a block without memory whose outputs are evaluated at these inputs: what do_step would do
+       (its checks passed: a finite time, a finite step > 0) is the clock and phi += w h */
+    if (c0 != NULL && c0->flags != NULL && c0->defer_step && c0->flags[F_STEPPING] && c0->flags[F_Y_ALL]
+        && h > 0.0 && isfinite(h) && isfinite(t)) {
+        for (int k = 0; k < c0->n_flanges; k++) {
+            double phi, w;
+            char *at_phi = c0->u + 8 * (size_t)c0->flanges[2 * k], *at_w = c0->u + 8 * (size_t)c0->flanges[2 * k + 1];
+            memcpy(&phi, at_phi, sizeof phi);
+            memcpy(&w, at_w, sizeof w);
+            phi += w * h; /* built with -ffp-contract=off: rounded as Python rounds it, no fused multiply-add */
+            memcpy(at_phi, &phi, sizeof phi);
+        }
+        c0->flags[F_Y_ALL] = c0->flags[F_Y_STATE] = 0;
+        c0->pending_t = t + h;
+        c0->pending = 1;
+        return fmi2OK;
+    }
     ENTER(c)
     PyObject *pt = PyFloat_FromDouble(t), *ph = PyFloat_FromDouble(h);
     PyObject *r = (pt && ph) ? call_slave(c, c->m_do_step, "do_step", pt, ph) : NULL;
