@@ -16,7 +16,9 @@ scheme, so the numbers are the same bit for bit.  What the FMU path does and thi
 
 The loop is generated as Python source from the system (one statement per connection), written
 to a file named by its hash in the kernels' cache folder and compiled with numba's disk cache,
-so a second process compiles nothing.  It runs in chunks: between two chunks Python writes the
+so a second process compiles nothing.  Between chunks the blocks' parameters, memory and inputs
+live in one float array (Plan.W0; the layout below says why), and the loop's body has no branch
+per block, so that numba's compile time grows slowly with the blocks.  It runs in chunks: between two chunks Python writes the
 CSV rows, moves the progress bar and lets Ctrl-C through, keeping every row recorded so far.
 """
 from __future__ import annotations
@@ -33,7 +35,7 @@ import time
 import numpy as np
 
 from components.catalog import SPECS
-from components.kernel import keep_start
+from components.kernel import keep_start, keep_update
 
 from ..analysis.results import Results
 from .rows import Rows
@@ -63,6 +65,107 @@ def compilable(system) -> str | None:
     return None
 
 
+# -- the layout: every block's numbers in one float array ------------------------------------------
+# Between chunks each block's parameters P, memory S and inputs u are float64 leaves of one array W
+# (block b's from base[b]: P | S | u).  Integer and Boolean leaves are exact in a float64
+# (|i| < 2**53, checked), so a tuple rebuilt from W holds the same numbers in the same numba types
+# as the one prepare() and initial() gave.  The blocks whose layout (type and tuple shapes) is shared
+# with others are rebuilt by one small function per layout at the start of a chunk (unpack_*) and
+# written back at its end (pack_*); a block alone in its layout comes in as the chunk's arguments.
+# Why: as arguments numba unboxes every nested tuple of every block in the chunk's C wrapper and
+# types and lowers each one apart, and that, beside LLVM's work on them, grew the compile time with
+# the blocks (the power split's 24 blocks are 8 meshes, 9 inertias, 4 shafts of 5 types).  Inside
+# the loop nothing changes: P is loop-invariant, S, y, z are values, so the run time is the same.
+def _kind(value, what):
+    if isinstance(value, bool):
+        return "b"
+    if isinstance(value, int):
+        if abs(value) >= 2 ** 53:
+            raise NotCompilable(f"{what}: the integer {value} is too large for the compiled engine's float64 store")
+        return "i"
+    if isinstance(value, float):
+        return "f"
+    raise NotCompilable(f"{what}: a {type(value).__name__} ({value!r}); the compiled engine stores numbers only")
+
+
+def _shape(value, what):
+    """The nested tuple structure of value with its leaves' kinds ('f', 'i', 'b')."""
+    if isinstance(value, tuple):
+        return tuple(_shape(v, what) for v in value)
+    return _kind(value, what)
+
+
+def _count(shape):
+    return sum(_count(s) for s in shape) if isinstance(shape, tuple) else 1
+
+
+def _flat(value):
+    if isinstance(value, tuple):
+        return [x for v in value for x in _flat(v)]
+    return [float(value)]
+
+
+def _unflat(shape, values, i=0):
+    """(value, next index): the Python value of shape from the float leaves values[i:]."""
+    if isinstance(shape, tuple):
+        out = []
+        for s in shape:
+            v, i = _unflat(s, values, i)
+            out.append(v)
+        return tuple(out), i
+    x = float(values[i])
+    return (x if shape == "f" else int(x) if shape == "i" else x != 0.0), i + 1
+
+
+def _tuple(items):
+    return "(" + ", ".join(items) + ("," if len(items) == 1 else "") + ")"
+
+
+def _rebuild(shape, at):
+    """Source of the tuple of shape whose leaves are W[o + at], W[o + at + 1], ..."""
+    pos = [at]
+
+    def go(s):
+        if isinstance(s, tuple):
+            return _tuple([go(x) for x in s])
+        k = pos[0]
+        pos[0] += 1
+        leaf = f"W[o + {k}]"
+        return leaf if s == "f" else f"int({leaf})" if s == "i" else f"({leaf} != 0.0)"
+    return go(shape)
+
+
+def _stores(shape, value, at):
+    """Statements that write the leaves of value (of shape) to W[o + at], ..."""
+    out = []
+
+    def go(s, expr):
+        if isinstance(s, tuple):
+            for j, x in enumerate(s):
+                go(x, f"{expr}[{j}]")
+            return
+        k = at + len(out)
+        out.append(f"W[o + {k}] = {expr}" if s != "b" else f"W[o + {k}] = 1.0 if {expr} else 0.0")
+    go(shape, value)
+    return out
+
+
+class Layout:
+    """Where one block's numbers sit in its part of W, and their shapes (one per type and shapes)."""
+
+    def __init__(self, type_, kernel, P, S, n_u, real_outputs, flanges):
+        self.type = type_
+        self.P, self.S = P, S
+        self.nP, self.nS, self.nu = _count(P), _count(S), n_u
+        self.oS = self.nP
+        self.ou = self.oS + self.nS
+        self.size = self.ou + self.nu
+        self.real_outputs, self.flanges = real_outputs, flanges
+        self.key = (type_, P, S, n_u)
+        self.has_start = kernel.start is not keep_start
+        self.has_update = kernel.update is not keep_update
+
+
 # -- the plan: everything the generated code needs, as indices -------------------------------------
 class Plan:
     def __init__(self, system):
@@ -81,7 +184,6 @@ class Plan:
         self.inputs = [[v.name for v in s.inputs] for s in self.specs]
         self.outputs = [[v.name for v in s.outputs] for s in self.specs]
         self.u0 = [tuple(float(v.start) for v in s.inputs) for s in self.specs]
-        self.input_offsets = [sum(len(x) for x in self.u0[:b]) for b in range(len(self.u0))]
         deps = {}
         for n, s in zip(self.names, self.specs):
             every = {v.name for v in s.inputs}
@@ -92,6 +194,8 @@ class Plan:
         # the flange-angle carry of the FMU wrapper: (phi index, w index) per block
         self.flanges = [[(names.index(n), names.index("w" + n[3:])) for n in names
                          if n.startswith("phi") and ("w" + n[3:]) in names] for names in self.inputs]
+        self.real_outputs = [[j for j, v in enumerate(s.outputs) if v.type == "Real"] for s in self.specs]
+        self._lay_out()
         self.record = []
         for ref in system.record:
             block, port = ref.split(".", 1)
@@ -110,25 +214,73 @@ class Plan:
             e, nd = self.index[bond.element], self.index[bond.node]
             self.bond_taps.append((e, self.outputs[e].index(bond.torque), nd, self.outputs[nd].index(bond.speed),
                                    self.outputs[nd].index(bond.angle)))
-        self.real_outputs = [[j for j, v in enumerate(s.outputs) if v.type == "Real"] for s in self.specs]
         # recorded signals whose mean square over every step is kept per output interval (the
         # rattle index from all the step's samples beside the one from the recorded ones)
         self.every_step = [system.record.index(name) for name in system.info.get("every_step", ())
                            if name in system.record]
         self.msq = []  # the run's per-chunk blocks of those mean squares
 
-    def anchors(self):
-        """(Y, Z): one evaluation of every block by its compiled kernel, at its initial memory and
-        start inputs; the generated loop takes them as its outputs' initial values (types only:
-        every one is overwritten before it is read)."""
+    def _lay_out(self):
+        """Each block's Layout (shared by the blocks of one type whose tuples have the same shapes)
+        and its base in W."""
+        self.layouts, self.layout, self.base = {}, [], []
+        at = 0
+        for b, (name, t, k, P, S, u) in enumerate(zip(self.names, self.types, self.kernels, self.P, self.S0, self.u0)):
+            what = f"block {name!r} ({t})"
+            lay = Layout(t, k, _shape(P, what), _shape(S, what), len(u), self.real_outputs[b], self.flanges[b])
+            lay = self.layouts.setdefault(lay.key, lay)
+            self.layout.append(lay)
+            self.base.append(at)
+            at += lay.size
+        self.size = at
+        # a layout of one block only comes in as the chunk's arguments P, S (numba unboxes them in
+        # C); the blocks of a shared layout from W, by one function compiled for all of them
+        count = {}
+        for lay in self.layout:
+            count[lay.key] = count.get(lay.key, 0) + 1
+        self.shared = {key for key, c in count.items() if c > 1}
+        self.alone = [b for b, lay in enumerate(self.layout) if lay.key not in self.shared]
+
+    def check_memory_types(self):
+        """After a compile: every start() and update() returned its memory in the types initial() gave
+        it, as W keeps it between chunks (numba would have unified an int that turned float inside
+        the loop, and the next chunk would have truncated it).  From the disk cache the kernels'
+        types are not loaded; they were checked when the loop was compiled."""
+        import numba
+
         from components.jit import compiled
 
-        YZ = [compiled(k.evaluate)(P, S, 0.0, u) for k, P, S, u in zip(self.kernels, self.P, self.S0, self.u0)]
-        return [y for y, _ in YZ], [z for _, z in YZ]
+        for name, k, S in zip(self.names, self.kernels, self.S0):
+            want = numba.typeof(S)
+            for f in (k.start, k.update):
+                for sig in (cres.signature for cres in compiled(f).overloads.values()):
+                    if sig.args[1] == want and sig.return_type != want:
+                        raise NotCompilable(f"block {name!r}: {f.__module__}.{f.__name__} returns its memory as "
+                                            f"{sig.return_type}, initial() gave {want}; the compiled engine keeps "
+                                            f"the memory's types from initial()")
 
-    def u_array(self):
-        """Every block's inputs at their start values, one float array (the loop's u)."""
-        return np.array([v for u in self.u0 for v in u] or [0.0], dtype=np.float64)
+    def alone_args(self, S):
+        return [x for b in self.alone for x in (self.P[b], S[b])]
+
+    def at_u(self, b, i):
+        return self.base[b] + self.layout[b].ou + i
+
+    def W0(self):
+        """The loop's store at the start: parameters, initial memory, start inputs, zero outputs
+        (every output is written before it is read)."""
+        W = np.zeros(max(self.size, 1))
+        for b, lay in enumerate(self.layout):
+            o = self.base[b]
+            W[o:o + lay.nP] = _flat(self.P[b])
+            W[o + lay.oS:o + lay.oS + lay.nS] = _flat(self.S0[b])
+            W[o + lay.ou:o + lay.ou + lay.nu] = self.u0[b]
+        return W
+
+    def memory(self, W, b):
+        """Block b's memory S and inputs u in W, as the kernels' tuples."""
+        lay, o = self.layout[b], self.base[b]
+        S, _ = _unflat(lay.S, W[o + lay.oS:o + lay.oS + lay.nS].tolist())
+        return S, tuple(W[o + lay.ou:o + lay.ou + lay.nu].tolist())
 
 
 # -- code generation -----------------------------------------------------------------------------
@@ -136,85 +288,113 @@ def _source(plan: Plan) -> str:
     nb = len(plan.names)
     L = []
     emit = L.append
-    types = sorted(set(plan.types))
     emit("import math")
     emit("import numba")
     emit("from components.catalog import SPECS")
     emit("from components.jit import compiled")
-    for t in types:
+    for t in sorted(set(plan.types)):
+        lay = plan.layout[plan.types.index(t)]
         emit(f"ev_{t} = compiled(SPECS[{t!r}].kernel.evaluate)")
         emit(f"up_{t} = compiled(SPECS[{t!r}].kernel.update)")
         emit(f"st_{t} = compiled(SPECS[{t!r}].kernel.start)")
-        outs = plan.real_outputs[plan.types.index(t)]
+        # small functions per type keep the branches out of the loop's body: numba's SSA pass and
+        # LLVM's work on the loop-carried tuples grow with the body's blocks times its variables
         emit("")
         emit("@numba.njit(cache=True)")
-        emit(f"def finite_{t}(y):")  # one small function per type keeps the loop's body short to type
-        emit("    return " + (" and ".join(f"math.isfinite(y[{j}])" for j in outs) or "True"))
-    args = ", ".join([f"P{b}" for b in range(nb)] + [f"S{b}" for b in range(nb)]
-                     + [f"Y{b}" for b in range(nb)] + [f"Z{b}" for b in range(nb)])
-    off = plan.input_offsets
+        emit(f"def finite_{t}(y, bad, b):")  # bad: the step's first block with a non-finite output
+        finite = " and ".join(f"math.isfinite(y[{j}])" for j in lay.real_outputs) or "True"
+        emit(f"    return b if (bad < 0 and not ({finite})) else bad")
+        if lay.has_start:
+            emit("")
+            emit("@numba.njit(cache=True)")
+            emit(f"def first_{t}(first, P, S, t, u):")
+            emit(f"    return st_{t}(P, S, t, u) if first else S")
+    base = plan.base
+    names = {}
+    for key, lay in plan.layouts.items():
+        name = names[key] = f"{lay.type}_{sum(1 for k in names if k[0] == lay.type)}"
+        if key not in plan.shared:
+            continue
+        emit("")
+        emit("@numba.njit(cache=True)")
+        emit(f"def unpack_{name}(W, o):")  # once per layout, not per block: numba unboxes no tuples
+        emit(f"    return {_rebuild(lay.P, 0)}, {_rebuild(lay.S, lay.oS)}")
+        if lay.nS:
+            emit("")
+            emit("@numba.njit(cache=True)")
+            emit(f"def pack_{name}(W, o, S):")
+            for x in _stores(lay.S, "S", lay.oS):
+                emit("    " + x)
+            emit("    return 0")
+    fn = [names[lay.key] for lay in plan.layout]
     emit("")
     emit("@numba.njit(cache=True)")
-    # the inputs live in one float array u (block b's at off[b]...): array elements, unlike
-    # locals, cost numba's SSA pass nothing, and that pass is most of the compile time
-    emit(f"def chunk(n0, n1, n_steps, h, every, rec, msq, acc, bonds, prev, u, {args}):")
+    # W: every block's parameters, memory and inputs (the layout above); P and S of the blocks
+    # alone in their layout also come as arguments, and their memory goes back as the result
+    args = "".join(f", P{b}, S{b}" for b in plan.alone)
+    emit(f"def chunk(n0, n1, n_steps, h, every, rec, msq, acc, bonds, prev, W{args}):")
     ind = "    "
-
-    def utuple(b):
-        return _tuple([f"u[{off[b] + i}]" for i in range(len(plan.inputs[b]))])
-
-    def ev(b, tvar="tev"):
-        return f"y{b}, z{b} = ev_{plan.types[b]}(P{b}, S{b}, {tvar}, {utuple(b)})"
-    # the outputs' type anchors come in as arguments (Y, Z: one evaluation made from Python by the
-    # same compiled kernel, so of the same types): an evaluate call here would be one more inlined
-    # copy of every block's kernel
+    I2 = ind * 2
+    # o: a zero numba cannot see as a constant, for the block numbers passed to finite_*: numba
+    # compiles a function once per value of a literal argument
+    emit(ind + "o = n0 - n0")
     for b in range(nb):
-        emit(ind + f"y{b}, z{b} = Y{b}, Z{b}")
+        if b not in plan.alone:
+            emit(ind + f"P{b}, S{b} = unpack_{fn[b]}(W, o + {base[b]})")
     nbond = len(plan.bond_taps)
     for k in range(nbond):
-        emit(ind + f"pt{k}, pw{k}, pp{k}, has{k} = prev[{k}, 0], prev[{k}, 1], prev[{k}, 2], n0 > 0")
-    emit(ind + "bad = -1")
+        emit(ind + f"pt{k}, pw{k}, pp{k} = prev[{k}, 0], prev[{k}, 1], prev[{k}, 2]")
+    emit(ind + "has = n0 > 0")
+    emit(ind + "bad = o - 1")  # -1: no block failed; not a literal either
     emit(ind + "n = n0")
     emit(ind + "while n < n1:")
-    I2 = ind * 2
     emit(I2 + "t = n * h")
-    emit(I2 + "tev = 0.0 if n == 0 else (n - 1) * h + h")
+    # the time the blocks' FMUs hold, t_{n-1} + h, and 0 at the start: (-h) + h is +0.0 exactly,
+    # and a branch would be two more blocks in the loop's body
+    emit(I2 + "tev = (n - 1) * h + h")
+    emit(I2 + "first = n == 0")
     started = set()
 
-    def evaluate(b, I):
-        if b not in started and plan.kernels[b].start is not keep_start:  # identity starts cost nothing
-            emit(I + "if n == 0:")
-            emit(I + ind + f"S{b} = st_{plan.types[b]}(P{b}, S{b}, tev, {utuple(b)})")
+    def utuple(b):
+        return _tuple([f"W[{plan.at_u(b, i)}]" for i in range(len(plan.inputs[b]))])
+
+    def evaluate(b):
+        t = plan.types[b]
+        # u{b}: the inputs of the block's last evaluation are those update() takes at the end of the step
+        emit(I2 + f"u{b} = {utuple(b)}")
+        if b not in started and plan.layout[b].has_start:  # start() before the block's first evaluation
+            emit(I2 + f"S{b} = first_{t}(first, P{b}, S{b}, tev, u{b})")
             started.add(b)
-        emit(I + ev(b))
+        emit(I2 + f"y{b}, z{b} = ev_{t}(P{b}, S{b}, tev, u{b})")
         if plan.real_outputs[b]:
-            # the step's first non-finite output is remembered and the step left once, after the
-            # transfers: one exit from the loop instead of one per evaluation keeps the number of
-            # merge points (and LLVM's work on the loop-carried tuples) linear in the blocks
-            emit(I + f"if bad < 0 and not finite_{plan.types[b]}(y{b}):")
-            emit(I + ind + f"bad = {b}")
+            emit(I2 + f"bad = finite_{t}(y{b}, bad, o + {b})")
 
     dirty = set(range(nb))
     for src, j, dst, i in plan.program:
         if src in dirty:
-            evaluate(src, I2)
+            evaluate(src)
             dirty.discard(src)
-        emit(I2 + f"u[{off[dst] + i}] = y{src}[{j}]")
+        emit(I2 + f"W[{plan.at_u(dst, i)}] = y{src}[{j}]")
         dirty.add(dst)
     # bonds: the element's torque and the node's speed and angle as the master read them
     for b in sorted(dirty):
-        evaluate(b, I2)
+        evaluate(b)
     dirty.clear()
+    # the step's first non-finite output: the step is left once, after the transfers
     emit(I2 + "if bad >= 0:")
     emit(I2 + ind + "break")
-    for k, (e, jt, nd, jw, jp) in enumerate(plan.bond_taps):
-        emit(I2 + f"if has{k}:")
-        emit(I2 + ind + f"bonds[{k}, 0] += pt{k} * pw{k} * h")
-        emit(I2 + ind + f"bonds[{k}, 1] += pt{k} * (y{nd}[{jp}] - pp{k})")
-        emit(I2 + f"pt{k}, pw{k}, pp{k}, has{k} = y{e}[{jt}], y{nd}[{jw}], y{nd}[{jp}], True")
+    if plan.bond_taps:
+        emit(I2 + "if has:")
+        for k, (e, jt, nd, jw, jp) in enumerate(plan.bond_taps):
+            emit(I2 + ind + f"bonds[{k}, 0] += pt{k} * pw{k} * h")
+            emit(I2 + ind + f"bonds[{k}, 1] += pt{k} * (y{nd}[{jp}] - pp{k})")
+        for k, (e, jt, nd, jw, jp) in enumerate(plan.bond_taps):
+            emit(I2 + f"pt{k}, pw{k}, pp{k} = y{e}[{jt}], y{nd}[{jw}], y{nd}[{jp}]")
+        emit(I2 + "has = True")
+
     def value(col):
         b, kind, j = plan.record[col]
-        return f"y{b}[{j}]" if kind == "y" else f"u[{off[b] + j}]"
+        return f"y{b}[{j}]" if kind == "y" else f"W[{plan.at_u(b, j)}]"
     for k, col in enumerate(plan.every_step):
         emit(I2 + f"acc[{k}] += {value(col)} * {value(col)}")
     emit(I2 + "if n % every == 0:")
@@ -229,18 +409,19 @@ def _source(plan: Plan) -> str:
     emit(I2 + ind + "n += 1")
     emit(I2 + ind + "break")
     for b in range(nb):
-        emit(I2 + f"S{b} = up_{plan.types[b]}(P{b}, S{b}, t, h, {utuple(b)}, y{b}, z{b})")
-        for ip, iw in plan.flanges[b]:
-            emit(I2 + f"u[{off[b] + ip}] += u[{off[b] + iw}] * h")
+        lay = plan.layout[b]
+        if lay.has_update:
+            emit(I2 + f"S{b} = up_{plan.types[b]}(P{b}, S{b}, t, h, u{b}, y{b}, z{b})")
+        for ip, iw in lay.flanges:  # the FMU wrapper's flange-angle carry to the end of the step
+            emit(I2 + f"W[{plan.at_u(b, ip)}] += W[{plan.at_u(b, iw)}] * h")
     emit(I2 + "n += 1")
     for k in range(nbond):
         emit(ind + f"prev[{k}, 0], prev[{k}, 1], prev[{k}, 2] = pt{k}, pw{k}, pp{k}")
-    emit(ind + "return (1 if bad >= 0 else 0), n, bad, -1, " + _tuple([f"S{b}" for b in range(nb)]))
+    for b in range(nb):  # the memory back into W, for the next chunk
+        if plan.layout[b].nS and b not in plan.alone:
+            emit(ind + f"pack_{fn[b]}(W, o + {base[b]}, S{b})")
+    emit(ind + "return (1 if bad >= 0 else 0), n, bad, " + _tuple([f"S{b}" for b in plan.alone]))
     return "\n".join(L) + "\n"
-
-
-def _tuple(items):
-    return "(" + ", ".join(items) + ("," if len(items) == 1 else "") + ")"
 
 
 def load(plan: Plan):
@@ -299,10 +480,10 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     nrec, nbond = len(plan.record), len(plan.bond_taps)
     bonds = np.zeros((max(nbond, 1), 2))
     prev = np.zeros((max(nbond, 1), 3))
-    Y, Z = plan.anchors()
     nms = len(plan.every_step)
     chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
-          plan.u_array(), *plan.P, *plan.S0, *Y, *Z)  # compile/load
+          plan.W0(), *plan.alone_args(plan.S0))  # compile/load
+    plan.check_memory_types()
     compile_s = time.perf_counter() - t0
     chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
     sink = Rows(system.record, plan.units, csv_path)
@@ -313,7 +494,7 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
         bar = tqdm(total=n_steps, unit="step", desc=system.name, mininterval=0.5)
     try:
         with _deferred_interrupts() as interrupted:
-            _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted, Y + Z)
+            _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted)
     except KeyboardInterrupt:
         sink.close()
         raise RunInterrupted(sink.results(_meta(plan, bonds, h, compile_s)), csv_path) from None
@@ -332,8 +513,9 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     return sink.results(_meta(plan, bonds, h, compile_s))
 
 
-def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted, anchors):
-    S, u = list(plan.S0), plan.u_array()
+def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted):
+    W = plan.W0()
+    S = list(plan.S0)  # of the blocks passed as arguments (Plan.alone); the others' memory is in W
     nms = len(plan.every_step)
     acc = np.zeros(max(nms, 1))
     n = 0
@@ -342,22 +524,23 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, i
         rows = (n1 - 1 - n) // every + 1
         rec, msq = np.empty((rows, len(plan.record))), np.empty((rows, nms))
         try:
-            status, n_end, bad, _, S_t = chunk(n, n1, n_steps, h, every, rec, msq, acc, bonds, prev, u, *plan.P, *S,
-                                               *anchors)
+            status, n_end, bad, S_alone = chunk(n, n1, n_steps, h, every, rec, msq, acc, bonds, prev, W,
+                                                *plan.alone_args(S))
+            for b, S_b in zip(plan.alone, S_alone):
+                S[b] = S_b
         except Exception as e:  # a kernel that raised (numba keeps the type and text, not the block)
             raise StepFailed("(one of the blocks)", "-", n * h,
                              f"the compiled loop raised {type(e).__name__}: {e} between t = {n * h:.9g} s and "
                              f"{min(n1, n_steps) * h:.9g} s; the rows before are kept, and the fmu engine names "
                              f"the block") from e
-        S = list(S_t)
         # rows of [n, n_end): n_end is the chunk's end, or the step that failed (not recorded)
         kept = (n_end - 1 - n) // every + 1 if n_end > n else 0
         sink.add(rec[:kept], n, every, h)
         plan.msq.append(msq[:kept].copy())
         if status:
             t = n_end * h
-            o = plan.input_offsets[bad]
-            y, _ = plan.kernels[bad].evaluate(plan.P[bad], S[bad], t, tuple(u[o:o + len(plan.inputs[bad])].tolist()))
+            S_bad, u = plan.memory(W, bad)
+            y, _ = plan.kernels[bad].evaluate(plan.P[bad], S[bad] if bad in plan.alone else S_bad, t, u)
             outs = plan.outputs[bad]
             which = [outs[j] for j in plan.real_outputs[bad] if not math.isfinite(y[j])] or [outs[0]]
             raise StepFailed(plan.names[bad], "/".join(which), t, f"output {which[0]} = {y[outs.index(which[0])]}")
