@@ -47,7 +47,6 @@ HARMONIC, ORDERS, TABLE = 0, 1, 2  # TorqueSource modes
 RAMP = 0  # SpeedSource mode (TABLE = 1 there: see SPEED_MODES)
 AGAINST = {"time": 0, "angle": 1}
 PERIODIC = {"no": 0, "yes": 1}
-NO_TABLE = ((0.0, 1.0), (0.0, 0.0), (0.0, 0.0), 0, 0.0, 1.0)  # a placeholder of the same type (numba)
 
 
 def parse_pairs(text):
@@ -87,6 +86,11 @@ def prepare_table(text, periodic):
     for i in range(len(xs) - 1):
         cum.append(cum[-1] + 0.5 * (vs[i] + vs[i + 1]) * (xs[i + 1] - xs[i]))  # exact for the linear interpolant
     return (xs, vs, tuple(cum), int(periodic), xs[0], xs[-1] - xs[0])
+
+
+# the table of a block that has none: a placeholder of the same type (numba types a tuple by its
+# items), made by the same function so that it cannot differ in type; its values are never read
+NO_TABLE = prepare_table("0 0; 1 0", PERIODIC["no"])
 
 
 @kernel
@@ -170,7 +174,7 @@ def torque_prepare(p):
     """P = (harmonics, mode, against, theta rate, orders (n, A, p, ...), table)."""
     harmonics = (p["tau0"],) + tuple(x for k in (1, 2, 3) for x in (p[f"A{k}"], TWO_PI * p[f"f{k}"], p[f"p{k}"]))
     mode = int(p["mode"])
-    orders = parse_orders(p["orders"]) if mode == ORDERS else (0.0, 0.0, 0.0)
+    orders = parse_orders(p["orders"] if mode == ORDERS else "0 0 0")  # a placeholder of the same type
     table = prepare_table(p["table"], p["periodic"]) if mode == TABLE else NO_TABLE
     return (harmonics, mode, int(p["against"]), p["speed"], orders, table)
 
