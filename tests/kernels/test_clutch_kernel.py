@@ -101,17 +101,19 @@ def test_memory_initial_and_start():
 
 
 def test_evaluate_and_update_by_hand():
-    """dtheta = 0.35 - 0.05 = 0.3, dtheta_dot = 3 - 1 = 2, from the committed (H, dtheta) = (0, 0):
+    """dtheta = 0.35 - 0.05 = 0.3, dtheta_dot = 3 - 0.5 = 2.5, from the committed (H, dtheta) = (0, 0):
     idle 0 .. 0.1: ramps 0.001 to 0.1, slips 0.099 at 0.1 (0.0099 J); drive 0.1 .. 0.3: ramps 0.008 to 0.9,
-    slips 0.192 at 0.9 (0.1728 J): H = 0.9, dE = 0.1827.  T_c = T_k + H + d dtheta_dot = 6.2 + 0.9 + 1 = 8.1,
-    tau = -T_c, phi_rel = -dtheta, w_rel = -dtheta_dot.  Update with h = 0.01: E += dE + d dw^2 h = 0.02."""
+    slips 0.192 at 0.9 (0.1728 J): H = 0.9, dE = 0.1827.  T_c = T_k + H + d dtheta_dot = 6.2 + 0.9 + 1.25
+    = 8.35, tau = -T_c, phi_rel = -dtheta, w_rel = -dtheta_dot.  Update with h = 0.01: E += dE + d dw^2 h,
+    d dw^2 h = 0.5 * 6.25 * 0.01 = 0.03125."""
     Pk = P()
-    y, z = c.evaluate(Pk, (0.0, 0.0, 0.25), 0.0, (0.35, 3.0, 0.05, 1.0))
-    assert y == (approx(-8.1), approx(8.1), approx(-8.1), approx(-0.3), approx(-2.0), approx(0.9), 1,
+    u = (0.35, 3.0, 0.05, 0.5)
+    y, z = c.evaluate(Pk, (0.0, 0.0, 0.25), 0.0, u)
+    assert y == (approx(-8.35), approx(8.35), approx(-8.35), approx(-0.3), approx(-2.5), approx(0.9), 1,
                  approx(0.25 + 0.1827))
-    assert z == (approx(0.3), approx(0.9), approx(0.1827), approx(2.0))
-    S = c.update(Pk, (0.0, 0.0, 0.25), 0.0, 0.01, (0.35, 3.0, 0.05, 1.0), y, z)
-    assert S == (approx(0.9), approx(0.3), approx(0.25 + 0.1827 + 0.02))
+    assert z == (approx(0.3), approx(0.9), approx(0.1827), approx(2.5))
+    S = c.update(Pk, (0.0, 0.0, 0.25), 0.0, 0.01, u, y, z)
+    assert S == (approx(0.9), approx(0.3), approx(0.25 + 0.1827 + 0.03125))
 
 
 def test_switching_functions_by_hand():
