@@ -216,11 +216,9 @@ def torque_evaluate(P, S, t, u):
 # -- SpeedSource ------------------------------------------------------------------------------
 def speed_prepare(p):
     """P = ((w0, dwdt, phi0), mode, against, table, the table's integral at the start)."""
-    ramp = (p["w0"], p["dwdt"], p["phi0"])
-    if int(p["mode"]) == RAMP:
-        return (ramp, RAMP, 0, NO_TABLE, 0.0)
-    table = prepare_table(p["table"], p["periodic"])
-    return (ramp, int(p["mode"]), int(p["against"]), table, table_integral(table, 0.0))
+    mode = int(p["mode"])
+    table = NO_TABLE if mode == RAMP else prepare_table(p["table"], p["periodic"])
+    return ((p["w0"], p["dwdt"], p["phi0"]), mode, int(p["against"]), table, table_integral(table, 0.0))
 
 
 @kernel

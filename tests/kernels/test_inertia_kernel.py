@@ -75,6 +75,18 @@ def test_oscillator_second_order_and_bounded_energy():
         assert 3.6 < e_coarse / e_fine < 4.4
 
 
+def test_memory_as_documented():
+    """The memory is the kernel's interface (components/kernel.py: FMU state, the compiled engine), laid
+    out as initial() documents it: phi, w_{n-1/2}, a_{n-1}, h_{n-1}, started (0/1); before the first step
+    there is no previous a or h.  has_memory: (phi, w) are motion states an integrator owns."""
+    P = inr.prepare({"J": 2.0, "phi_start": 0.3, "w_start": -1.5})
+    assert inr.initial(P) == (0.3, -1.5, 0.0, 0.0, 0.0)
+    y, z = inr.evaluate(P, inr.initial(P), 0.0, (1.0, 0.0, 0.0, 0.0, 0.0, 3.0))  # a = 2
+    S = inr.update(P, inr.initial(P), 0.0, 0.1, (1.0, 0.0, 0.0, 0.0, 0.0, 3.0), y, z)
+    assert S == (approx(0.3 - 0.14), approx(-1.4), 2.0, 0.1, 1.0)  # w_{1/2} = -1.5 + 2 * 0.05, phi += w_{1/2} h
+    assert inr.has_memory(P) is False
+
+
 def test_spec_defaults_and_range():
     """docs/ports.md: J = 0.001 kg.m2 (> 0), at rest at angle 0 by default."""
     assert inr.SPEC.defaults() == {"J": 1e-3, "phi_start": 0.0, "w_start": 0.0}

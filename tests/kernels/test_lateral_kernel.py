@@ -98,10 +98,16 @@ def test_bearing_damping_uses_the_synchronous_speed():
 
 
 def test_bearing_memory_layout():
-    """The monolithic reference overwrites (x, y, vx, vy) in this memory (systems/engines/monolithic.py)."""
+    """The memory is the kernel's interface, and the monolithic reference writes it by position
+    (systems/engines/monolithic.py: x, y, vx_half, vy_half, ax, ay, h, started)."""
     P = B.prepare(HAND)
-    assert B.initial(P)[:4] == (0.01, -0.02, 0.5, -0.25)
-    assert B.has_memory(P) is False
+    assert B.initial(P) == (0.01, -0.02, 0.5, -0.25, 0.0, 0.0, 0.0, 0.0)  # ... ax, ay, h of no step yet, not started
+    y, z = B.evaluate(P, B.initial(P), 0.0, U8)  # ax = 6, ay = -13.685 (above)
+    S = B.update(P, B.initial(P), 0.0, 0.1, U8, y, z)
+    # v_{1/2} = v0 + a h/2: 0.5 + 0.3 = 0.8, -0.25 - 0.68425; x += v_{1/2} h; started = 1 (monolithic sets it so)
+    assert S == (approx(0.01 + 0.08), approx(-0.02 - 0.093425), approx(0.8), approx(-0.93425), approx(6.0),
+                 approx(-13.685), 0.1, 1.0)
+    assert B.has_memory(P) is False  # (x, y, vx, vy) are motion states an integrator owns
 
 
 # -- LineOfAction ------------------------------------------------------------------------------
