@@ -92,6 +92,23 @@ def test_hysteresis_path_through_the_three_stages():
     assert c.hysteresis_path(0.9, 0.3, 0.0, TH, H1, H2, KH) == (approx(-0.1), approx(0.019 + 0.01))
 
 
+E9 = 1e-9  # 1 nrad
+
+
+@pytest.mark.parametrize("H, a, b, H_new, a_out, b_out", [
+    (-0.5, -0.102, -0.1, -0.3, -0.102, -0.1 - E9),  # up from coast onto -theta12: trial -0.5 + 100 * 0.002
+    (0.5, 0.102, 0.1, 0.3, 0.102, 0.1 + E9),        # down from drive onto +theta12
+    (0.5, 0.1, 0.102, 0.7, 0.1 + E9, 0.102),        # up from +theta12 into drive
+    (-0.5, -0.1, -0.102, -0.7, -0.1 - E9, -0.102),  # down from -theta12 into coast
+])
+def test_a_path_that_touches_theta12_is_the_limit_of_one_that_stays_outside(H, a, b, H_new, a_out, b_out):
+    """A step that starts or ends exactly on +-theta12 spends no angle in the idle stage, so the
+    drive/coast bounds hold all along (H is not clipped into idle's (-0.1, 0.1), nothing is released):
+    the same as the limit of a path that stays 1 nrad outside."""
+    assert c.hysteresis_path(H, a, b, TH, H1, H2, KH) == (approx(H_new), approx(0.0))
+    assert c.hysteresis_path(H, a_out, b_out, TH, H1, H2, KH) == (pytest.approx(H_new, abs=1e-6), approx(0.0))
+
+
 def test_memory_initial_and_start():
     """H starts at H_start; the committed angle is the first dtheta = phi_a - phi_b seen; E_diss at 0."""
     Pk = P(H_start=0.03)
@@ -130,6 +147,9 @@ def test_switching_functions_by_hand():
     # slipping on drive's lower bound -0.1 going back (trial = -0.1 - 100 * 0.01 = -1.1), dtheta_dot = -2
     assert c.switches(Pk, (-0.1, 0.21, 0.0), 0.0, (0.2, 1.0, 0.0, 3.0)) == (
         approx(0.1), approx(0.3), approx(-2.0), 1.0, 1.0, approx(-2.0))
+    # the angles relative to flange b: dtheta = 0.53 - 0.5, dtheta_dot = 4.5 - 1.5, as in the second case
+    assert c.switches(Pk, (0.1, 0.02, 0.0), 0.0, (0.53, 4.5, 0.5, 1.5)) == (
+        approx(-0.07), approx(0.13), -1.0, approx(1.2), approx(3.0), -1.0)
     # no loop (H1 = H2 = 0): bounds (0, 0), nothing slips, trial = 100 * 0.01 = 1
     assert c.switches(P(H1=0.0, H2=0.0), (0.0, 0.02, 0.0), 0.0, (0.03, 4.0, 0.0, 1.0)) == (
         approx(-0.07), approx(0.13), approx(1.0), approx(1.0), 1.0, -1.0)
