@@ -85,6 +85,10 @@ def test_hysteresis_path_through_the_three_stages():
     # only -theta12 crossed going down: 0.05 .. -0.1 from H = 0: ramps -0.001 to -0.1, slips -0.149 at -0.1
     # (0.0149 J); coast -0.1 .. -0.3 from -0.1: ramps 0.008 to -0.9, slips 0.192 at -0.9 (0.1728 J)
     assert c.hysteresis_path(0.0, 0.05, -0.3, TH, H1, H2, KH) == (approx(-0.9), approx(0.0149 + 0.1728))
+    # inside coast going up (-0.3 .. -0.2) from its lower bound: ramps 1.0/100 = 0.01 rad to 0.1, slips 0.09
+    # at 0.1; inside drive going down (0.3 .. 0.2), the mirror image
+    assert c.hysteresis_path(-0.9, -0.3, -0.2, TH, H1, H2, KH) == (approx(0.1), approx(0.009))
+    assert c.hysteresis_path(0.9, 0.3, 0.2, TH, H1, H2, KH) == (approx(-0.1), approx(0.009))
     # inside one stage (drive, 0.2 .. 0.3): H = 0.5 sticks for 0.004 rad to 0.9, slips 0.096 at 0.9
     assert c.hysteresis_path(0.5, 0.2, 0.3, TH, H1, H2, KH) == (approx(0.9), approx(0.0864))
     # down from drive into idle from H = 0.9: drive 0.3 .. 0.1, the slider sticks back (-0.1 - 0.9)/100 =
