@@ -250,6 +250,12 @@ def test_speed_table_against_time():
     assert speed(6.0, phi0=0.5, mode=1, table=TABLE) == (approx(0.5 + 8.5), approx(2.0), 0.0)
 
 
+def test_speed_table_that_starts_after_zero():
+    """L: 1 at t = 0.5 to 4 at t = 2, held at 1 before: int_0^1 L = 0.5 * 1 + 0.5 * (1 + 2)/2 = 1.25,
+    w(1) = 2, a = 2."""
+    assert speed(1.0, phi0=0.25, mode="table", table="0.5 1; 2 4") == (approx(1.5), approx(2.0), approx(2.0))
+
+
 def test_speed_fluctuation_against_mean_angle():
     """theta = w0 t = 2 * 0.75 = 1.5: w = w0 + L(1.5) = 2.5, phi = phi0 + theta + (F(1.5) - F(0))/w0
     = 0.5 + 1.5 - 0.125/2, a = w0 L'(1.5) = 6."""
