@@ -33,10 +33,13 @@ def coefficient(model, v_s, v_r, mu0, mu_max, kappa):
         return mu0 if v_s > 0.0 else (-mu0 if v_s < 0.0 else 0.0)
     # the slide-to-roll ratio over the rolling speed's size: in reverse (both gears turning backwards)
     # v_r < 0 and mu must still take the sign of v_s, so that friction opposes the sliding
-    if v_r < 0.0:
-        v_r = -v_r
+    v_r = abs(v_r)
     if v_r == 0.0:
-        return 0.0
+        # pure sliding, no rolling: the slide-to-roll ratio is infinite and the clip holds (the limit
+        # v_r -> 0 of the law), unless nothing slides or kappa = 0 makes mu vanish everywhere
+        if v_s == 0.0 or kappa == 0.0:
+            return 0.0
+        return mu_max if v_s > 0.0 else -mu_max
     mu = kappa * v_s / v_r
     if mu > mu_max:
         return mu_max
