@@ -145,10 +145,18 @@ def restitution_of(chi, n=600):
     return -V
 
 
+CE_MIN = 1e-4  # smallest ce inverted: chi = 1e4; near 1e5 the RK4 of restitution_of goes unstable
+
+
 def chi_for_restitution(ce, tol=1e-10):
-    """The chi that makes restitution_of(chi) = ce (bisection; e(chi) falls monotonically)."""
+    """The chi that makes restitution_of(chi) = ce (bisection; e(chi) falls monotonically).  Below
+    CE_MIN the bracket would grow past where restitution_of is stable (e ~ 1/chi; for ce = 1e-5 the
+    search never ended), so a smaller ce is refused."""
     if ce >= 1.0:
         return 0.0
+    if not ce >= CE_MIN:
+        raise ValueError(f"GearMesh: ce = {ce!r} is below {CE_MIN} (ce_form 'exact' inverts the restitution in "
+                         f"[{CE_MIN}, 1]; ce_form 'lankarani' takes any ce in (0, 1])")
     lo, hi = 0.0, 1.0
     while restitution_of(hi) > ce:
         hi *= 2.0
