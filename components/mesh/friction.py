@@ -13,7 +13,7 @@ Friction laws:
   CONSTANT  mu = mu0 sgn(v_s)
   DOWSON    mu = clip(kappa v_s / v_r, -mu_max, +mu_max), v_r = (w_a rho_a + w_b rho_b)/2 the
             rolling speed (its size, so reversed rotation mirrors forward): zero at the pitch point, growing with the slide-to-roll ratio, clipped
-            at +-0.08 as in seed 000 Fig. 11.  Seed 000's Appendix B (its Dowson formula) is lost
+            at +-0.08 as in seed 000 Fig. 11 (at v_r = 0 its limit mu_max sgn(v_s)).  Seed 000's Appendix B (its Dowson formula) is lost
             in the copy; this slide-to-roll form reproduces the behaviour the text describes and
             is a stand-in until the formula is recovered.
 
