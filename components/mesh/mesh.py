@@ -327,6 +327,11 @@ CROSS_CHECKS = (
     rule(("clip", "damping"), lambda p: p["damping"] == ct.CONTACT or not p["clip"],
          "'off' (0) when damping = 'always': F = k f(x) + c x_dot acts in the gap too, where no flank "
          "pushes, so there is nothing to clip"),
+    # chi_for_restitution inverts the restitution only down to CE_MIN (below, its RK4 goes unstable)
+    rule(("ce", "ce_form", "contact"),
+         lambda p: p["contact"] != ct.JOHNSON or p["ce_form"] == ct.CE_FORMS["lankarani"] or p["ce"] >= ct.CE_MIN,
+         f"[{ct.CE_MIN}, 1] when ce_form = 'exact' inverts the restitution of the Johnson law "
+         f"(ce_form 'lankarani' takes any ce in (0, 1])"),
     _stiffness_rules,
     _tip_rules,
 )

@@ -751,3 +751,15 @@ def test_work_counted_from_a_step_committed_at_phi_a_zero():
     S1 = mesh.update(P, mesh.initial(P), 0.0, 1e-5, u0, y0, z0)
     y1, _ = ev(P, (0.0, 0.0, -6.1e-5 / RB_B, -0.02 / RB_B, 0.0), S1)
     assert y1[12] == pytest.approx(300.0 * 0.02 * 1e-6, rel=1e-6)
+
+
+@pytest.mark.parametrize("ce, form, ok", [(1e-5, "exact", False), (1e-4, "exact", True), (1e-5, "lankarani", True)])
+def test_exact_restitution_is_refused_below_its_range(ce, form, ok):
+    """chi_for_restitution inverts ce only down to 1e-4 (contact.CE_MIN): the host's parameter check
+    says so before prepare, where the search used to run forever."""
+    params = {"contact": "johnson", "ce": ce, "ce_form": form}
+    if ok:
+        mesh.SPEC.checked(params)
+    else:
+        refused(params, "ce", "[0.0001, 1]", "ce_form 'lankarani'")
+    mesh.SPEC.checked({"contact": "viscous", "ce": 1e-5, "ce_form": "exact"})  # ce unused by the viscous law
