@@ -107,7 +107,8 @@ def test_rectangular_wave_and_its_mean():
 
 
 def test_constant():
-    K = st.prepare(st.CONSTANT, 2e8, 1e8, 3e8, 1.5, 2.5, -20.0, 0.0)
+    """k(s) = k, whatever the other models' parameters say (their wave would have the mean 2.2e8)."""
+    K = st.prepare(st.CONSTANT, 2e8, 1e8, 3e8, 1.6, 2.5, -20.0, 0.0)
     assert K[1] == 2e8 and [st.stiffness(K, s) for s in (0.0, 0.3, 0.99)] == [2e8] * 3
     assert st.breakpoints(K) == ((0, 0.0), (0, 0.0))
 
@@ -133,15 +134,15 @@ def test_parse_table_accepts_plain_numbers_only():
 
 
 def test_fourier_series_by_hand():
-    """k(s) = 10 + cos(2 pi s) + sin(4 pi s) - cos(6 pi s) - sin(8 pi s) (each harmonic with one of its
+    """k(s) = 10 + cos(2 pi s) + sin(4 pi s) - sin(6 pi s) - cos(8 pi s) (each harmonic with one of its
     two coefficients zero, the other +-1):
-    s = 1/8:  10 + sqrt2/2 + 1 + sqrt2/2 - 0 = 11 + sqrt2;
-    s = 1/12: 10 + sqrt3/2 + sqrt3/2 - 0 - sqrt3/2 = 10 + sqrt3/2;
-    s = 0:    10 + 1 + 0 - 1 - 0 = 10.  Without harmonics k(s) = k exactly."""
-    K = st.prepare(st.FOURIER, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0))
+    s = 1/8:  10 + sqrt2/2 + 1 - sqrt2/2 - (-1) = 12;
+    s = 1/12: 10 + sqrt3/2 + sqrt3/2 - 1 - (-1/2) = 9.5 + sqrt3;
+    s = 0:    10 + 1 + 0 - 0 - 1 = 10.  Without harmonics k(s) = k exactly."""
+    K = st.prepare(st.FOURIER, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (1.0, 0.0, 0.0, 1.0, 0.0, -1.0, -1.0, 0.0))
     assert K[1] == 10.0
-    assert st.stiffness(K, 1 / 8) == pytest.approx(11.0 + math.sqrt(2.0), abs=1e-13)
-    assert st.stiffness(K, 1 / 12) == pytest.approx(10.0 + math.sqrt(3.0) / 2, abs=1e-13)
+    assert st.stiffness(K, 1 / 8) == pytest.approx(12.0, abs=1e-13)
+    assert st.stiffness(K, 1 / 12) == pytest.approx(9.5 + math.sqrt(3.0), abs=1e-13)
     assert st.stiffness(K, 0.0) == pytest.approx(10.0, abs=1e-13)
     plain = st.prepare(st.FOURIER, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert plain[9] == (0.0,) * 2 * st.N_HARMONICS  # the default: four (cos, sin) pairs, all zero
