@@ -144,6 +144,7 @@ def test_meshing_state(side, pairs, state):
     (1, 0, 3.0, (0.0, 5.0, 3.0)),     # ends after 3 < 10 steps: short
     (-1, 0, 9.0, (0.0, 5.0, 3.0)),    # 9 < 10: short
     (1, 0, 10.0, (0.0, 5.0, 2.0)),    # 10 steps: resolved
+    (-1, 0, 15.0, (0.0, 5.0, 2.0)),   # 15 steps: resolved
     (0, 0, 0.0, (0.0, 5.0, 2.0)),     # still apart
 ])
 def test_count_contacts(side_c, side, n_in, out):
