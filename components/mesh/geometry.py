@@ -65,11 +65,22 @@ def inv(a):
 
 
 def _inv_inverse(y, a=0.5):
-    """The angle whose involute function is y (Newton)."""
+    """The angle in (0, pi/2) whose involute function is y > 0.  Newton from 0.5 rad converges up to
+    about 52 deg; beyond, its first step leaves (0, pi/2) and it wanders, so there the root is
+    bisected instead (inv rises monotonically from 0 to +inf on (0, pi/2))."""
     for _ in range(50):
         f = math.tan(a) - a - y
         a -= f / math.tan(a) ** 2
-    return a
+    if 0.0 < a < 0.5 * math.pi and abs(math.tan(a) - a - y) <= 1e-12 * y:
+        return a
+    lo, hi = 0.0, 0.5 * math.pi
+    for _ in range(100):  # 100 halvings of pi/2 reach the spacing of the floats
+        mid = 0.5 * (lo + hi)
+        if math.tan(mid) - mid < y:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 class GearPair:
@@ -109,6 +120,9 @@ class GearPair:
         # the backlash-free centre distance of the shifted pair: inv a' = inv a + 2 (x_a + x_b) tan a / (z_a + z_b)
         r_sum = self.r_b - self.r_a if internal else self.r_a + self.r_b
         inv_w = inv(alpha) + 2.0 * (x_a + x_b) * math.tan(alpha) / (z_a + z_b)
+        if not inv_w > 0.0:
+            raise ValueError(f"GearPair: profile shift x_a + x_b = {x_a + x_b!r} leaves no operating pressure angle; "
+                             f"allowed: x_a + x_b > {-(z_a + z_b) * inv(alpha) / (2.0 * math.tan(alpha))!r}")
         self.a0 = r_sum * math.cos(alpha) / math.cos(_inv_inverse(inv_w))
         self.a = self.a0 - dc
         self.alpha_w = math.acos(r_sum * math.cos(alpha) / self.a)  # operating pressure angle
