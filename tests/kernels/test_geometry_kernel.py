@@ -148,6 +148,16 @@ def test_short_path_has_one_zone_and_gaps():
     assert counts == {0, 1}
 
 
+def test_tips_too_short_for_a_path_of_contact():
+    """Tips 19.0 / 29.5 mm, inside the pitch circles: the pinion's tip cuts the line of action at
+    sqrt(19^2 - 18.794^2) = 2.79 mm from its tangency point, the gear's at 51 sin 20 - sqrt(29.5^2 -
+    29.131^2) = 17.44 - 4.65 = 12.79 mm, beyond it: no path of contact, no pair ever in contact."""
+    g = geo.GearPair(M, ZA, ZB, A20, ra_a=19.0e-3, ra_b=29.5e-3)
+    assert g.u_B - g.u_A == pytest.approx(2.79e-3 - 12.79e-3, abs=0.01e-3)
+    assert {g.drive_pairs(f * g.period) for f in (0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95)} == {0}
+    assert {g.back_pairs(f * g.period) for f in (0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95)} == {0}
+
+
 def test_thinned_pair_backlash():
     """Thinned 0.03 p (pinion) and 0.07 p (gear) at the reference centre distance: the circumferential
     backlash is the thickness removed, 0.1 p, and along the line of action 0.1 p cos 20; the back flank
