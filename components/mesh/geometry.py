@@ -64,23 +64,16 @@ def inv(a):
     return math.tan(a) - a
 
 
+ALPHA_W_MAX = 0.9  # rad (51.6 deg): _inv_inverse's Newton from 0.5 rad converges up to about 0.904 rad
+
+
 def _inv_inverse(y, a=0.5):
-    """The angle in (0, pi/2) whose involute function is y > 0.  Newton from 0.5 rad converges up to
-    about 52 deg; beyond, its first step leaves (0, pi/2) and it wanders, so there the root is
-    bisected instead (inv rises monotonically from 0 to +inf on (0, pi/2))."""
+    """The angle whose involute function is y (Newton), for 0 < y <= inv(ALPHA_W_MAX); beyond that the
+    first step leaves (0, pi/2) and the iteration does not come back."""
     for _ in range(50):
         f = math.tan(a) - a - y
         a -= f / math.tan(a) ** 2
-    if 0.0 < a < 0.5 * math.pi and abs(math.tan(a) - a - y) <= 1e-12 * y:
-        return a
-    lo, hi = 0.0, 0.5 * math.pi
-    for _ in range(100):  # 100 halvings of pi/2 reach the spacing of the floats
-        mid = 0.5 * (lo + hi)
-        if math.tan(mid) - mid < y:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    return a
 
 
 class GearPair:
@@ -120,9 +113,11 @@ class GearPair:
         # the backlash-free centre distance of the shifted pair: inv a' = inv a + 2 (x_a + x_b) tan a / (z_a + z_b)
         r_sum = self.r_b - self.r_a if internal else self.r_a + self.r_b
         inv_w = inv(alpha) + 2.0 * (x_a + x_b) * math.tan(alpha) / (z_a + z_b)
-        if not inv_w > 0.0:
-            raise ValueError(f"GearPair: profile shift x_a + x_b = {x_a + x_b!r} leaves no operating pressure angle; "
-                             f"allowed: x_a + x_b > {-(z_a + z_b) * inv(alpha) / (2.0 * math.tan(alpha))!r}")
+        if not 0.0 < inv_w <= inv(ALPHA_W_MAX):
+            per = (z_a + z_b) / (2.0 * math.tan(alpha))  # x_a + x_b per unit of inv(alpha_w) - inv(alpha)
+            raise ValueError(f"GearPair: alpha = {alpha!r} rad with profile shift x_a + x_b = {x_a + x_b!r} is out of "
+                             f"range; allowed: an operating pressure angle in (0, {ALPHA_W_MAX} rad], for this alpha "
+                             f"x_a + x_b in ({-per * inv(alpha)!r}, {per * (inv(ALPHA_W_MAX) - inv(alpha))!r}]")
         self.a0 = r_sum * math.cos(alpha) / math.cos(_inv_inverse(inv_w))
         self.a = self.a0 - dc
         self.alpha_w = math.acos(r_sum * math.cos(alpha) / self.a)  # operating pressure angle

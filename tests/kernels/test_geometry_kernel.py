@@ -40,7 +40,7 @@ def test_radii_pitches_and_involute():
     assert geo.base_pitch(M, A20) == pytest.approx(5.9042629e-3, rel=1e-7)
     assert geo.inv(0.5) == pytest.approx(0.0463025, rel=1e-6)
     assert geo.module_from_diametral_pitch(10.34) == pytest.approx(2.456480e-3, rel=1e-6)
-    for deg in (14.5, 20.0, 25.0, 30.0, 50.0, 55.0, 60.0, 75.0, 85.0):  # Newton up to ~52 deg, bisection beyond
+    for deg in (14.5, 20.0, 25.0, 30.0, 40.0, 45.0, 50.0, 51.5):  # up to 0.9 rad, the range GearPair admits
         a = math.radians(deg)
         assert geo._inv_inverse(inv(a)) == pytest.approx(a, rel=1e-13)
 
@@ -242,19 +242,23 @@ def test_drive_and_back_pairs_follow_the_plane_construction():
         assert g.back_pairs_at_drive_time(th) == len(plane.pinion_contacts(back - shift, -1)), f
 
 
-def test_large_profile_shift_and_too_negative_a_shift():
-    """x_a + x_b chosen so that inv(alpha_w) = inv 60 deg = tan 60 - pi/3 = 1.7320508 - 1.0471976 = 0.6848532:
-    x = (0.6848532 - 0.0149044) * 51 / (2 tan 20) = 46.93 modules (no real gear, but the involute
-    arithmetic must still hold): a0 = 51 mm cos 20 / cos 60 = 95.8486 mm.  A shift sum at or below
-    -(z_a + z_b) inv 20 / (2 tan 20) = -51 * 0.0149044 / 0.7279405 = -1.04421 leaves no angle: refused."""
-    x = (inv(math.pi / 3) - inv(A20)) * 51 / (2 * math.tan(A20))
-    assert x == pytest.approx(46.93, abs=0.01)
-    g = geo.GearPair(M, ZA, ZB, A20, x_a=x / 2, x_b=x / 2)
-    assert g.alpha_w == pytest.approx(math.pi / 3, rel=1e-12)
-    assert g.a0 == pytest.approx(95.8486e-3, rel=1e-6)
-    for x_a, x_b in ((-0.6, -0.5), (-1.0443, 0.0)):
-        with pytest.raises(ValueError, match=r"GearPair: profile shift x_a \+ x_b = .* allowed: x_a \+ x_b > -1\.0442"):
+def test_profile_shift_range():
+    """The shifted pair's operating angle comes from Newton, which converges up to about 0.904 rad; the
+    limit is 0.9 rad.  Sums of shift for 20/31 teeth at 20 deg: inv(alpha_w) = inv 20 + 2 x tan 20 / 51,
+    so x = (inv(alpha_w) - inv 20) 51 / (2 tan 20) = (inv(alpha_w) - 0.0149044) * 70.0607:
+    alpha_w = 0.9 rad (inv 0.9 = 1.2601582 - 0.9 = 0.3601582): x = 0.3452538 * 70.0607 = 24.1887;  alpha_w -> 0: x = -1.04421.
+    Inside: exact (x = 24.18 gives inv(alpha_w) by the formula); outside: refused, naming GearPair,
+    alpha, x_a + x_b and the allowed interval."""
+    assert (inv(0.9) - inv(A20)) * 51 / (2 * math.tan(A20)) == pytest.approx(24.1887, abs=1e-4)
+    for x in (24.18, -1.04):
+        g = geo.GearPair(M, ZA, ZB, A20, x_a=x / 2, x_b=x / 2)
+        assert inv(g.alpha_w) == pytest.approx(inv(A20) + 2 * x * math.tan(A20) / 51, rel=1e-10)
+        assert g.a0 == pytest.approx(51e-3 * math.cos(A20) / math.cos(g.alpha_w), rel=1e-13)
+    for x_a, x_b in ((-0.6, -0.5), (-1.0443, 0.0), (12.0, 12.2), (30.0, 0.0)):
+        with pytest.raises(ValueError, match=r"GearPair: alpha = 0\.349.* rad with profile shift x_a \+ x_b = .* out of "
+                                             r"range; allowed: .*\(0, 0\.9 rad\].* x_a \+ x_b in \(-1\.0442.*, 24\.1887"):
             geo.GearPair(M, ZA, ZB, A20, x_a=x_a, x_b=x_b)
-    near = geo.GearPair(M, ZA, ZB, A20, x_a=-0.52, x_b=-0.52)  # just above the limit: a small angle, still exact
-    assert 0.0 < near.alpha_w < math.radians(4.0)
-    assert inv(near.alpha_w) == pytest.approx(inv(A20) - 2 * 1.04 * math.tan(A20) / 51, rel=1e-10)
+    with pytest.raises(ValueError, match="GearPair: alpha = 1.0 rad"):  # a pressure angle beyond the limit
+        geo.GearPair(M, ZA, ZB, 1.0)
+
+
