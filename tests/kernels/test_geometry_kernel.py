@@ -240,6 +240,8 @@ def test_drive_and_back_pairs_follow_the_plane_construction():
         assert g.back_pairs(th) == len(plane.pinion_contacts(th - shift, -1)), f
         back = th - 0.1 * P * math.cos(A20) / (20e-3 * math.cos(A20))
         assert g.back_pairs_at_drive_time(th) == len(plane.pinion_contacts(back - shift, -1)), f
+    for f in (0.275, 0.665):  # where the back-line count would read the drive line's direction of travel
+        assert g.back_pairs(f * T) == len(plane.pinion_contacts(f * T - shift, -1)), f
 
 
 def test_profile_shift_range():
