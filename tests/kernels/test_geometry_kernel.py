@@ -260,6 +260,8 @@ def test_profile_shift_range():
         with pytest.raises(ValueError, match=r"GearPair: alpha = 0\.349.* rad with profile shift x_a \+ x_b = .* out of "
                                              r"range; allowed: .*\(0, 0\.9 rad\].* x_a \+ x_b in \(-1\.0442.*, 24\.1887"):
             geo.GearPair(M, ZA, ZB, A20, x_a=x_a, x_b=x_b)
+    with pytest.raises(ValueError, match=r"x_a \+ x_b = -1\.1 is out of range"):  # the sum named: -0.6 - 0.5
+        geo.GearPair(M, ZA, ZB, A20, x_a=-0.6, x_b=-0.5)
     with pytest.raises(ValueError, match="GearPair: alpha = 1.0 rad"):  # a pressure angle beyond the limit
         geo.GearPair(M, ZA, ZB, 1.0)
 
