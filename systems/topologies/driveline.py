@@ -59,7 +59,7 @@ DEFAULTS = {
                                 "teeth and the path of contact kept, so X_z = pi m_n cos(alpha_t)/cos(beta), "
                                 "eps_alpha = L/X_z and eps_beta follow; k_p per unit width kept (seed 004 Fig. 3a: "
                                 "the helix barely moves the mean stiffness; Cai's k_p(beta) is not in the seed)"),
-    "step": (5e-6, "s", "communication step: the mesh's contacts last ~100 us; at 1e-5 s 27 % of them last fewer "
+    "step": (5e-6, "s", "communication step: the mesh's contacts last ~100 us; at 1e-5 s 24 % of them last fewer "
                         "than the 10 steps that keep a rebound's restitution within 0.5 %, at 5e-6 s none "
                         "(closing note of issue #9/#10; the run warns when it is under-resolved); "
                         "docs/convergence.md: RI's long-window statistics at 5e-6 s lie inside those of "

@@ -1,0 +1,99 @@
+"""Documented physics claims (issue #15) against values that do not come from the code: the
+driveline's contact durations against the linear contact's half period, the rattling gear's flat
+acceleration spectrum against the spectrum of a train of half-sine pulses, the back-flank phase
+against the plane construction, the wedged Johnson force by hand, and the n_resolve table against a
+scipy drop test."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.signal import welch
+
+pytest.importorskip("numba")
+
+from systems.engines.compiled import run_compiled  # noqa: E402
+from systems.topologies import driveline  # noqa: E402
+
+# the default driveline's contact, by hand: seed 004 Table 1 pair 5 (J_gear = 2.5e-4 kg m2,
+# k_mean = 2.4008e8 N/m), the primary shaft J_shaft = 2e-3 kg m2, base radii from the 75 mm centre
+# distance and the 1.32 ratio at the transverse pressure angle of 20 deg normal / 30 deg helix
+ALPHA_T = math.atan(math.tan(math.radians(20.0)) / math.cos(math.radians(30.0)))
+RB_SUM = 0.075 * math.cos(ALPHA_T)
+RB_P, RB_G = RB_SUM * 1.32 / 2.32, RB_SUM / 2.32
+J_SHAFT, J_GEAR, K_MEAN = 2e-3, 2.5e-4, 2.4008e8
+# during a ~100 us contact the shaft is free: its spring k_in to the hub sets a 448 Hz mode, a period
+# of 2.2 ms, so the contact sees the two inertias alone
+M_E = 1.0 / (RB_P ** 2 / J_SHAFT + RB_G ** 2 / J_GEAR)
+T_CONTACT = math.pi * math.sqrt(M_E / K_MEAN)  # half period of the linear contact: 97.5 us
+
+
+def _contacts(step, stop=2.0):
+    """The default driveline (compiled) sampled every step: its results and the duration of each
+    contact (|x| > b/2) from the recorded DTE."""
+    s = driveline.build(stop=stop, step=step, output_interval=step)
+    r = run_compiled(s)
+    x = np.asarray(r["mesh.x"])
+    on = (np.abs(x) > s.param("mesh", "b") / 2).astype(int)
+    d = np.diff(on)
+    begin, end = np.flatnonzero(d == 1) + 1, np.flatnonzero(d == -1) + 1
+    end = end[end > begin[0]]
+    n = min(begin.size, end.size)
+    return r, (end[:n] - begin[:n]) * step
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    return _contacts(5e-6)
+
+
+def test_contacts_last_the_half_period_of_the_linear_contact(default_run):
+    """docs/components.md: "the driveline's contacts last about 100 us; at 1e-5 s 27 % are short".
+    The half period pi sqrt(m_e / k_mean) of a linear contact (97.5 us here) is independent of the
+    impact speed; the Hunt-Crossley factor (gamma v ~ 0.01-0.1) and the stiffness's wave move it by
+    a few per cent.  At 1e-5 s that is 9.75 steps, so a contact spans 9 or 10 committed steps
+    and a good part of them falls below n_resolve = 10: 24 % in the default 2 s run (the doc said 27 %,
+    an older run's count; it now says 24 %).  At 5e-6 s, 19.5 steps: none short."""
+    assert T_CONTACT == pytest.approx(97.5e-6, rel=2e-3)
+    r, dur = default_run
+    assert dur.size > 50
+    assert np.median(dur) == pytest.approx(T_CONTACT, rel=0.05)
+    assert np.all(np.abs(dur / T_CONTACT - 1) < 0.15)
+    assert r["mesh.short_contacts"][-1] == 0
+    r10, dur10 = _contacts(1e-5)
+    share = r10["mesh.short_contacts"][-1] / r10["mesh.impacts"][-1]
+    assert 0.1 < share < 0.4, share
+    assert np.median(dur10) == pytest.approx(T_CONTACT, rel=0.1)
+
+
+def test_rattling_gear_acceleration_is_flat_to_5_khz(default_run):
+    """README: "the rattling gear's acceleration is flat to 5 kHz".  Between impacts the unloaded
+    gear is free (no drag), so gear.a is a train of short pulses, each close to a half sine of
+    duration T = 97.5 us (the test above).  The power spectrum of such a train is the pulse
+    rate times the mean |pulse spectrum|^2 (plus the correlation of the pulses, which shapes the
+    low frequencies only), and a half sine's |spectrum| ~ cos(pi f T) / (1 - (2 f T)^2) is flat to
+    about 1/(2T) = 5.1 kHz (-2.0 dB at 5 kHz), with its first zero at 1.5/T = 15.4 kHz.  Measured:
+    Welch over t >= 1 s of the 2 s run sampled every step (fs = 200 kHz), octave bands from 50 Hz to
+    5 kHz within 2 dB of each other, the fall to the 3.2-5 kHz band within 1 dB of the half sine's,
+    and the spectrum falling off above (the 8-12 kHz band more than 5 dB below)."""
+    r, _ = default_run
+    t = np.asarray(r.time)
+    a = np.asarray(r["gear.a"])[t >= 1.0]
+    f, P = welch(a, fs=1 / 5e-6, nperseg=a.size // 4, noverlap=a.size // 8)
+
+    def band(lo, hi):
+        m = (f >= lo) & (f < hi)
+        return 10 * np.log10(P[m].mean())
+
+    def half_sine(lo, hi):
+        ff = np.linspace(lo, hi, 200)
+        x = ff * T_CONTACT
+        return 10 * np.log10(np.mean((np.cos(np.pi * x) / (1 - 4 * x * x)) ** 2))
+
+    edges = [50, 100, 200, 400, 800, 1600, 3200, 5000]
+    levels = np.array([band(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])])
+    assert levels.max() - levels.min() < 2.0, levels
+    fall = levels[-1] - levels[:4].mean()
+    assert fall == pytest.approx(half_sine(3200, 5000) - half_sine(50, 800), abs=1.0), fall
+    assert band(8000, 12000) < levels.max() - 5.0
