@@ -97,3 +97,49 @@ def test_rattling_gear_acceleration_is_flat_to_5_khz(default_run):
     fall = levels[-1] - levels[:4].mean()
     assert fall == pytest.approx(half_sine(3200, 5000) - half_sine(50, 800), abs=1.0), fall
     assert band(8000, 12000) < levels.max() - 5.0
+
+
+def _inv(a):
+    return math.tan(a) - a
+
+
+def test_wedged_johnson_force_by_hand(load):
+    """docs/components.md (tooth wedging): a wedged contact (b_eff < 0, side 2, state 9) pushes on
+    both flanks, F = F_drive - F_back, with the Johnson factor (1 + chi p_dot / v) of seed 001
+    eq. (1), (6).  By hand for the default 20/40 pair (m = 3 mm, 20 deg, b = 0.1 mm, k = 2e8 N/m)
+    closed by da = -0.3 mm, chi = 3 (1 - 0.8^2) / 4 = 0.27 (Lankarani-Nikravesh): both flanks
+    begin their contact at the same step, the drive flank closing at x_dot = 0.05 m/s and the
+    back one opening, so the drive keeps v = x_dot and the back v_floor = 1e-3 m/s; the output
+    v_minus is the drive flank's (one value from x_dot).  A step later, with x_dot = -0.02 m/s, both
+    speeds are held: the drive flank's factor 1 - 0.27 * 0.02 / 0.05, the back's 1 + 0.27 * 0.02 / 1e-3.
+    (The doc said "one v_minus (from x_dot)"; the force uses each flank's own, as it now says.)"""
+    m, alpha, b, k, da, ce, v_floor = 3e-3, math.radians(20.0), 1e-4, 2e8, -3e-4, 0.8, 1e-3
+    rb_a, rb_b = m * 20 * math.cos(alpha) / 2, m * 40 * math.cos(alpha) / 2
+    R = rb_a + rb_b
+    a_op = math.acos(R / (R / math.cos(alpha) + da))
+    b_eff = b + 2 * R * (_inv(a_op) - _inv(alpha))  # seed 003 eq. (2)
+    assert b_eff < 0
+    chi = 0.75 * (1 - ce * ce)
+    mesh = load("GearMesh", contact=2, ce=ce, ce_form=0, k=k, b=b, v_floor=v_floor)
+
+    def put(x, x_dot):
+        mesh.set(phi_a=x / rb_a, w_a=x_dot / rb_a, phi_b=0.0, w_b=0.0, da=da)
+        return x - b_eff / 2, -x - b_eff / 2  # the penetrations of the drive and back flanks
+
+    p_d, p_b = put(1e-6, 0.05)
+    assert (mesh.get("side"), mesh.get("state")) == (2, 9)
+    assert mesh.get("b_eff") == pytest.approx(b_eff, rel=1e-9)
+    F_d = k * p_d * (1 + chi * 0.05 / 0.05)
+    F_b = max(0.0, k * p_b * (1 + chi * -0.05 / v_floor))  # opening much faster than v_floor: clipped to 0
+    assert F_b == 0.0
+    assert mesh.get("F") == pytest.approx(F_d - F_b, rel=1e-9)
+    assert mesh.get("v_minus") == pytest.approx(0.05, rel=1e-12)
+    mesh.do_step(0.0, 1e-6)
+    p_d, p_b = put(2e-6, -0.02)
+    assert mesh.get("side") == 2
+    F_d = k * p_d * (1 + chi * -0.02 / 0.05)
+    F_b = k * p_b * (1 + chi * 0.02 / v_floor)
+    assert mesh.get("F") == pytest.approx(F_d - F_b, rel=1e-9)
+    assert mesh.get("v_minus") == pytest.approx(0.05, rel=1e-12)
+    # the reading the doc's words allowed, one v = 0.05 for both flanks, is 5 times off on the back one
+    assert abs(mesh.get("F") - (F_d - k * p_b * (1 + chi * 0.02 / 0.05))) > 0.5 * k * p_b
