@@ -143,3 +143,39 @@ def test_wedged_johnson_force_by_hand(load):
     assert mesh.get("v_minus") == pytest.approx(0.05, rel=1e-12)
     # the reading the doc's words allowed, one v = 0.05 for both flanks, is 5 times off on the back one
     assert abs(mesh.get("F") - (F_d - k * p_b * (1 + chi * 0.02 / 0.05))) > 0.5 * k * p_b
+
+
+def test_back_flank_phase_follows_neither_da_nor_b(load):
+    """docs/components.md (k_back = 1): the back-flank stiffness phase "follows neither da nor b".
+    Expected phase: the plane construction of tests/involute_plane.py (seed 002's pair, 41/32 teeth,
+    25 deg, pinion thinned 0.03 p, gear 0.07 p), which puts k_d where two pairs touch the back line
+    at a pinion angle.  On that line the pairs follow the pinion's angle and its own thinning alone
+    (the gear's thinning, i.e. the rest of b, does not move them: tests/test_back_side.py), so the
+    expected zones are the same for every b; da is by design not followed (the phase is fixed at
+    set-up, da = 0; a real centre-distance change would move it, seed 002 eq. 8).  GearMesh told
+    b = 0.1 p cos(alpha) (the construction's) and twice that, each with da = 0, +0.1 mm and -0.05 mm,
+    gives k_d exactly on the construction's two-pair zones of the back line in all six."""
+    from involute_plane import Pair, pairs_at, two_pair_zones
+
+    M, ALPHA = 25.4e-3 / 10.34, math.radians(25.0)  # seed 002: diametral pitch 10.34 1/in, converted
+    p = math.pi * M
+    P = Pair(M, 41, 32, ALPHA, 0.105 / 2, 0.085 / 2, thin_a=0.03 * p, thin_b=0.07 * p)
+    zones = two_pair_zones(P, -1)
+    u_in, u_out = P.tip_cuts(+1)
+    eps = (u_out - u_in) / P.pb
+    k_s, k_d = 1.0e8, 2.0e8
+    rb_a, rb_b, T = P.A.rb, P.B.rb, 2 * math.pi / 41
+    fs = [f for f in (np.arange(200) + 0.5) / 200
+          if min(abs((f - x + 0.5) % 1.0 - 0.5) for x, _ in zones) > 1e-6]  # off the switches
+    expected = [k_d if pairs_at(zones, f) == 2 else k_s for f in fs]
+    assert k_s in expected and k_d in expected
+    for b in (0.1 * p * math.cos(ALPHA), 0.2 * p * math.cos(ALPHA)):
+        mesh = load("GearMesh", z_a=41, z_b=32, m=M, alpha=ALPHA, k_model=1, eps_alpha=eps, k_s=k_s, k_d=k_d,
+                    b=b, k_back=1, ra_a=0.105 / 2, ra_b=0.085 / 2, thin_a=0.03 * p)
+        for da in (0.0, 1e-4, -5e-5):
+            got = []
+            for f in fs:
+                mesh.set(phi_a=f * T, phi_b=(rb_a * f * T + 1e-3) / rb_b, w_a=0.0, w_b=0.0, da=da)
+                assert mesh.get("side") == -1
+                got.append(mesh.get("k_mesh"))
+            assert got == expected, (b, da)
