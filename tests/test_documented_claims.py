@@ -179,3 +179,68 @@ def test_back_flank_phase_follows_neither_da_nor_b(load):
                 assert mesh.get("side") == -1
                 got.append(mesh.get("k_mesh"))
             assert got == expected, (b, da)
+
+
+# the drop of the n_resolve table: two free inertias close the 0.1 mm gap on a Hunt-Crossley mesh
+RB_A, RB_B, J_A, J_B, K, B, GAMMA, V = 0.03, 0.06, 1e-3, 4e-3, 2e8, 1e-4, 1.0, 0.1
+M_E_DROP = 1.0 / (RB_A ** 2 / J_A + RB_B ** 2 / J_B)
+T_DROP = math.pi * math.sqrt(M_E_DROP / K)
+
+
+def _drop(steps_per_contact, phase):
+    """Restitution of one drive-flank impact through the compiled engine; the contact begins
+    `phase` of a step before a step's end."""
+    from systems.model import System
+
+    h = T_DROP / steps_per_contact
+    s = System("drop", {
+        "p": {"type": "Inertia", "params": {"J": J_A, "w_start": V / RB_A, "phi_start": (B / 2 - phase * h * V) / RB_A}},
+        "g": {"type": "Inertia", "params": {"J": J_B}},
+        "mesh": {"type": "GearMesh", "params": {"rb_a": RB_A, "rb_b": RB_B, "b": B, "k": K, "contact": 1,
+                                                "gamma": GAMMA}}},
+        ["p.phi -> mesh.phi_a", "p.w -> mesh.w_a", "g.phi -> mesh.phi_b", "g.w -> mesh.w_b",
+         "mesh.tau_a -> p.tau_a", "mesh.tau_b -> g.tau_a"],
+        record=["mesh.side", "p.w", "g.w"], step=h, stop=h * (3 * steps_per_contact + 5), output_interval=h)
+    r = run_compiled(s)
+    assert r["mesh.side"][-1] == 0  # parted again: the rebound speed is the free flight's
+    return -(RB_A * r["p.w"][-1] - RB_B * r["g.w"][-1]) / V
+
+
+def _scipy_drop():
+    """m_e p'' = -max(0, k p (1 + 3/2 gamma p_dot)) from p = 0, p_dot = V (seed 004 eq. 4 on the
+    penetration), until the force vanishes on the way out: the rebound over the approach speed."""
+    from scipy.integrate import solve_ivp
+
+    def force(p, pd):
+        return K * p * (1 + 1.5 * GAMMA * pd)
+
+    def rhs(t, y):
+        return [y[1], -max(force(*y), 0.0) / M_E_DROP]
+
+    def parted(t, y):
+        return force(*y) if t > 1e-9 else 1.0
+    parted.terminal, parted.direction = True, -1
+    sol = solve_ivp(rhs, [0, 5 * T_DROP], [0.0, V], events=parted, rtol=1e-11, atol=1e-15, max_step=T_DROP / 2000)
+    return -sol.y_events[0][0][1] / V
+
+
+def test_n_resolve_table_against_a_scipy_drop():
+    """docs/components.md's n_resolve table: the restitution error of a drop at n steps per contact.
+    Reproduced against scipy (not a 2000-step run, which this checks equals scipy to 1e-6) with
+    gamma v = 0.1 (e = 0.909, the driveline's gamma = 1 s/m at 0.1 m/s), relative error, the worst of
+    five entry phases within a step: 30..5 steps agree with the table within 15 % (5.6e-3 at 10 steps,
+    the "within 0.5 %" of n_resolve = 10), 50 steps within a factor 2.5 (2.2e-4 against 1.1e-4).
+    At 3 and 2 steps the error depends on the phase by more than a decade, and the table's single
+    phase (8.7e-3 at 3, a dip below 5 steps' 2.95e-2) understated it: the worst is 0.12 at 3 steps
+    and above 1 at 2 (the doc now gives both rows)."""
+    e_ref = _scipy_drop()
+    assert e_ref == pytest.approx(1 - GAMMA * V, abs=1e-2)  # Hunt & Crossley's first order
+    assert _drop(2000, 0.5) == pytest.approx(e_ref, abs=1e-6)
+    table = {50: 1.1e-4, 30: 5.9e-4, 20: 1.3e-3, 15: 2.3e-3, 10: 5.5e-3, 7: 1.25e-2, 5: 2.95e-2}
+    phases = (0.001, 0.25, 0.5, 0.75, 0.999)
+    worst = {n: max(abs(_drop(n, f) / e_ref - 1) for f in phases) for n in (*table, 3, 2)}
+    for n, doc in table.items():
+        assert worst[n] == pytest.approx(doc, rel=1.5 if n == 50 else 0.15), (n, worst[n], doc)
+    assert worst[10] < 6e-3
+    assert worst[3] > 5e-2 and worst[2] > 1.0
+    assert all(worst[a] < worst[b] for a, b in zip((50, 30, 20, 15, 10, 7, 5, 3), (30, 20, 15, 10, 7, 5, 3, 2)))
