@@ -244,3 +244,28 @@ def test_n_resolve_table_against_a_scipy_drop():
     assert worst[10] < 6e-3
     assert worst[3] > 5e-2 and worst[2] > 1.0
     assert all(worst[a] < worst[b] for a, b in zip((50, 30, 20, 15, 10, 7, 5, 3), (30, 20, 15, 10, 7, 5, 3, 2)))
+
+
+def test_rattle_index_scatters_by_tens_of_per_cent_between_1_s_windows():
+    """README and docs/convergence.md: RI "scatters by tens of per cent between 1 s windows" (+-59 %
+    at 95 %, so a standard deviation of about 30 % of the mean), and the long-window value is
+    16.7 +- 0.6 (8 runs x 40 s).  Eight 1 s windows of one fresh 10 s run (after 2 s of settling):
+    for normal scatter their sample standard deviation would lie within [0.58, 1.44] of the true one
+    (chi-square, 7 degrees of freedom, 95 %), i.e. 0.17..0.43 of the mean; the rattle's quiet spells
+    make the windows' distribution heavier-tailed than that (this run: RI 2.5 .. 24.9, 0.54 of the
+    mean), so 0.12..0.8 holds the claim and fails for a steady rattle (a few per cent) or a dying one
+    (windows falling geometrically: above 0.8).  Their mean, whose own scatter is about
+    30 % / sqrt(8) = 11 % (more with the heavy tail), must lie within 35 % of 16.7."""
+    from systems.analysis.metrics import rattle_index
+
+    s = driveline.build(stop=10.0)
+    r = run_compiled(s)
+    t = np.asarray(r.time)
+    ri = []
+    for k in range(2, 10):
+        w = (t >= k) & (t < k + 1)
+        ri.append(rattle_index(np.asarray(r["gear.a"])[w], np.asarray(r["flywheel.a"])[w]))
+    ri = np.array(ri)
+    cv = ri.std(ddof=1) / ri.mean()
+    assert 0.12 < cv < 0.8, (ri, cv)
+    assert abs(ri.mean() / 16.7 - 1) < 0.35, ri
