@@ -269,3 +269,33 @@ def test_rattle_index_scatters_by_tens_of_per_cent_between_1_s_windows():
     cv = ri.std(ddof=1) / ri.mean()
     assert 0.12 < cv < 0.8, (ri, cv)
     assert abs(ri.mean() / 16.7 - 1) < 0.35, ri
+
+
+def test_internal_pair_leaves_steady_contact_above_the_closed_form_limit():
+    """README and docs/studies/seed001.md: swept up, seed 001's pair (Johnson contact, ce = 0.8) leaves
+    steady contact between 550 and 600 Hz, above the end of the no-impact branch of the linear
+    response, 517 Hz.  That limit by hand: rb_g = m z_g cos(alpha) / 2 = 0.1974 m, the
+    single/double-tooth mean k = (2 - eps) k_s + (eps - 1) k_d = 1.142e9 N/m (eps = 1.884), m_e =
+    J_ring / rb_g^2 = 25.66 kg, f_n = sqrt(k / m_e) / 2 pi = 1062 Hz; the static deflection d = T /
+    (rb_g k) = 3.11 um under the TE amplitude e1 = 10 um separates where the undamped response
+    e1 r^2 / (1 - r^2) reaches d: r^2 = d / (e1 + d), f = 517 Hz.  Started in static contact, the pair
+    stays in contact (no gap, no back flank) at 0.9 of it and separates at 600 Hz."""
+    from systems.topologies import internal_pair as ip
+
+    rb_g = 5e-3 * 84 * math.cos(0.35) / 2
+    k = (2 - 1.884) * 7e8 + (1.884 - 1) * 1.2e9
+    m_e = 1.0 / rb_g ** 2
+    f_n = math.sqrt(k / m_e) / (2 * math.pi)
+    d = 700.0 / (rb_g * k)
+    f_lin = f_n * math.sqrt(d / (10e-6 + d))
+    assert f_lin == pytest.approx(517.0, abs=2.0) and d == pytest.approx(3.11e-6, rel=2e-3)
+
+    def states(f):
+        s = ip.build(f_mesh=f, periods=200, settle_periods=100)
+        st = np.asarray(run_compiled(s)["mesh.state"])
+        return st[len(st) // 2:]
+
+    low = states(0.9 * f_lin)
+    assert np.all(low >= 1), np.unique(low)  # drive flank, one or two pairs, all along
+    high = states(600.0)
+    assert np.mean(high == 0) > 0.05, np.unique(high, return_counts=True)  # it leaves the flank
