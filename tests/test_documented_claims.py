@@ -299,3 +299,41 @@ def test_internal_pair_leaves_steady_contact_above_the_closed_form_limit():
     assert np.all(low >= 1), np.unique(low)  # drive flank, one or two pairs, all along
     high = states(600.0)
     assert np.mean(high == 0) > 0.05, np.unique(high, return_counts=True)  # it leaves the flank
+
+
+# docs/components.md, "Restitution of one impact", typed in: law -> restitution at zeta 0.05, 0.1, 0.2, 0.4
+RESTITUTION_TABLE = {
+    ("viscous", True): (0.8588, 0.7441, 0.5717, 0.3635),
+    ("viscous", False): (0.8545, 0.7292, 0.5266, 0.2538),
+    ("elasto_backlash", True): (0.8630, 0.7586, 0.6138, 0.4536),
+    ("elasto_backlash", False): (0.8587, 0.7435, 0.5654, 0.3167),
+}
+
+
+@pytest.mark.parametrize("law, clip", list(RESTITUTION_TABLE))
+def test_restitution_table_against_a_drop_written_here(law, clip):
+    """The table's every entry against a drop test written from the laws' definitions in
+    contact.py's docstring, not from its code: in units of m_e, k and the approach speed,
+    p'' = -F(p, p'), p(0) = 0, p'(0) = 1, c = 2 zeta; viscous F = p + c p', ElastoBacklash
+    F = p + min(p, c p') (the damping never above the elastic force while it pushes); the clip
+    F >= 0.  The rebound speed where p returns to 0 (the free flight after a clipped end keeps the
+    speed) is the restitution; scipy's DOP853 at rtol 1e-12 resolves it far below the table's 4
+    digits.  The unclipped viscous row is also exp(-zeta pi / sqrt(1 - zeta^2))."""
+    from scipy.integrate import solve_ivp
+
+    def force(p, v, c):
+        F = p + (c * v if law == "viscous" else min(p, c * v))
+        return max(F, 0.0) if clip else F
+
+    def back(t, y, c):
+        return y[0]
+    back.terminal, back.direction = True, -1
+
+    for zeta, expected in zip((0.05, 0.1, 0.2, 0.4), RESTITUTION_TABLE[law, clip]):
+        c = 2 * zeta
+        sol = solve_ivp(lambda t, y, c: (y[1], -force(y[0], y[1], c)), (0.0, 50.0), (0.0, 1.0), method="DOP853",
+                        rtol=1e-12, atol=1e-14, events=back, args=(c,), max_step=0.01)
+        e = -sol.y_events[0][0][1]
+        assert e == pytest.approx(expected, abs=6e-5), (zeta, e)
+        if law == "viscous" and not clip:
+            assert e == pytest.approx(math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)), rel=1e-8)
