@@ -337,3 +337,28 @@ def test_restitution_table_against_a_drop_written_here(law, clip):
         assert e == pytest.approx(expected, abs=6e-5), (zeta, e)
         if law == "viscous" and not clip:
             assert e == pytest.approx(math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)), rel=1e-8)
+
+
+def test_internal_pair_has_two_motions_below_the_closed_form_limit():
+    """docs/studies/seed001.md: swept down, the impacting motion persists to 350 Hz and the pair
+    returns to steady contact at 300 Hz; between that and the jump up two motions coexist (the
+    hysteresis of a softening, contact-loss nonlinearity).  Below 517 Hz (the closed form of the
+    test above) the linear no-impact response exists, so a start in static contact must stay in
+    contact there; the second motion is reached from a start with a relative speed of 0.3 m/s on the
+    line of action (the ring's speed raised by 0.3 / rb_g), and it must still rattle on both flanks
+    after 200 mesh periods, where a transient of the weakly damped pair (zeta 0.02, Johnson ce 0.8)
+    has long died.  At 300 Hz the same kick dies out: one motion only."""
+    from systems.topologies import internal_pair as ip
+
+    rb_g = 5e-3 * 84 * math.cos(0.35) / 2
+
+    def states(f, kick):
+        s = ip.build(f_mesh=f, periods=400, settle_periods=200)
+        s.blocks["ring"].params["w_start"] += kick / rb_g
+        st = np.asarray(run_compiled(s)["mesh.state"])
+        return st[len(st) // 2:]
+
+    assert np.all(states(400.0, 0.0) >= 1)  # the no-impact branch
+    rattle = states(400.0, 0.3)
+    assert np.mean(rattle == 0) > 0.3 and np.mean(rattle < 0) > 0.1  # gap and back-flank impacts persist
+    assert np.all(states(300.0, 0.3) >= 1)  # below the down jump the kick dies out
