@@ -18,8 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (arguments, write_report as _write, NAN, check, fmt, img, missing, rows_where, run_studies,  # noqa: E402
-                       values, verdict)
+from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, img, missing, rows_where, values, verdict)
 
 import matplotlib  # noqa: E402
 
@@ -393,13 +392,7 @@ def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
 
 
 def main(argv=None):
-    ap = arguments(__doc__, "seed000", REPO)
-    a = ap.parse_args(argv)
-    if a.run:
-        run_studies(a.studies, a.data, a.workers, a.runs)
-    path = write_report(a.data, a.out, a.img or a.out.parent / "img")
-    print(f"wrote {path}")
-    return 0
+    return report_main(argv, __doc__, "seed000", REPO, write_report)
 
 
 if __name__ == "__main__":

@@ -24,8 +24,8 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from systems.studies.report import (arguments,   # noqa: E402  (the helpers every report shares)
-    NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, run_studies, values, verdict)
+from systems.studies.report import (main as report_main,   # noqa: E402  (the helpers every report shares)
+    NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, values, verdict)
 
 STATES = (("share_drive_double", "+2 double tooth, drive", "tab:blue"),
           ("share_drive_single", "+1 single tooth, drive", "tab:cyan"),
@@ -578,13 +578,7 @@ def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
 
 
 def main(argv=None):
-    ap = arguments(__doc__, "seed001", REPO)
-    a = ap.parse_args(argv)
-    if a.run:
-        run_studies(a.studies, a.data, a.workers, a.runs, artefacts=True, thin=thin)
-    path = write_report(a.data, a.out, a.img or a.out.parent / "img")
-    print(f"wrote {path}")
-    return 0
+    return report_main(argv, __doc__, "seed001", REPO, write_report, run_options={"artefacts": True, "thin": thin})
 
 
 if __name__ == "__main__":

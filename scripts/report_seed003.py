@@ -20,8 +20,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (arguments, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,  # noqa: E402
-                           run_studies, values, verdict)
+from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,  # noqa: E402
+                           values, verdict)
 
 import matplotlib  # noqa: E402
 
@@ -352,16 +352,14 @@ def write_report(data_dir: Path, out: Path, img_dir: Path) -> Path:
 
 
 def main(argv=None):
-    ap = arguments(__doc__, "seed003", REPO)
-    ap.add_argument("--campbell", action="store_true", help="(re)compute the Campbell crossings into the data folder")
-    a = ap.parse_args(argv)
-    if a.run:
-        run_studies(a.studies, a.data, a.workers, a.runs)
-    if a.run or a.campbell:
-        campbell_crossings(a.data, write=True)
-    path = write_report(a.data, a.out, a.img or a.out.parent / "img")
-    print(f"wrote {path}")
-    return 0
+    def campbell(ap):
+        ap.add_argument("--campbell", action="store_true", help="(re)compute the Campbell crossings into the data folder")
+
+    def crossings(a):
+        if a.run or a.campbell:
+            campbell_crossings(a.data, write=True)
+
+    return report_main(argv, __doc__, "seed003", REPO, write_report, more_arguments=campbell, after_run=crossings)
 
 
 if __name__ == "__main__":

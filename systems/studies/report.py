@@ -243,3 +243,20 @@ def arguments(doc: str, seed: str, repo: Path):
     ap.add_argument("--img", type=Path, default=None, help="default: img/ beside --out")
     ap.add_argument("--runs", type=Path, default=None, help="the study folders' parent (default: runs/studies/)")
     return ap
+
+
+def main(argv, doc: str, seed: str, repo: Path, write, run_options=None, more_arguments=None, after_run=None):
+    """What every report script's main does: its command line (arguments, plus more_arguments(ap)),
+    the study files run first with --run (run_studies with run_options), after_run(a) where a
+    report has more to compute, then write(data, out, img)."""
+    ap = arguments(doc, seed, repo)
+    if more_arguments:
+        more_arguments(ap)
+    a = ap.parse_args(argv)
+    if a.run:
+        run_studies(a.studies, a.data, a.workers, a.runs, **(run_options or {}))
+    if after_run:
+        after_run(a)
+    path = write(a.data, a.out, a.img or a.out.parent / "img")
+    print(f"wrote {path}")
+    return 0
