@@ -1,8 +1,9 @@
 """The kernels compiled by numba's nopython mode, unchanged (numba is needed only here).
 
-    from components.jit import compiled
+    from components.jit import compiled, inner
     evaluate = compiled(SPECS["GearMesh"].kernel.evaluate)
     y, z = evaluate(P, S, t, u)            # the same numbers as the interpreted call
+    ev = inner(SPECS["GearMesh"].kernel.evaluate)   # for compiled code only (the engine's loop)
 
 Each components module that holds kernels gets a shadow module whose kernel functions are
 numba dispatchers built from the same code objects, with globals in which every kernel and
@@ -10,6 +11,15 @@ every shadowed module is its compiled twin; a kernel's calls to other kernels (d
 module attributes such as st.stiffness) therefore resolve to compiled code.  The original
 functions and modules are left as they are, so the FMU wrapper and the monolithic reference
 are untouched.
+
+The twins the compiled engine calls, inner(f), are built without numba's CPython and C
+wrappers (no_cpython_wrapper, no_cfunc_wrapper): only other compiled code calls them, and numba's
+wrapper, which unboxes a block's nested parameter tuple from Python objects, is a function of its
+own to compile for every kernel (docs/engines.md, "First compile").  Called from Python such a
+twin crashes the interpreter, so it is never handed out as `compiled`: compiled(f) is a twin
+with the wrapper, its own dispatcher over the same inner twins, built when first asked for and
+cached under its own name (numba's cache index is keyed on the code and the signature, not on
+these options, so the two must not share a name).
 
 cache=True keeps the machine code on disk between processes, in a folder named by a hash of
 every components source file: numba keys its cache on the caller's own file only, so a kernel
@@ -27,6 +37,10 @@ from .kernel import KERNELS
 
 _SHADOWS: dict = {}
 _TWINS: dict = {}
+_PY_TWINS: dict = {}
+_CACHE = [True]
+# the options of every function only compiled code calls (inner(), the loop's helpers)
+INNER = dict(no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 def source_hash() -> str:
@@ -48,6 +62,7 @@ def _build(cache):
 
     if cache:
         numba.config.CACHE_DIR = str(cache_dir())
+    _CACHE[0] = cache
 
     originals = {id(f): f for f in KERNELS.values()}
     modules = {f.__module__ for f in KERNELS.values()}
@@ -68,7 +83,7 @@ def _build(cache):
         ns = _SHADOWS[f.__module__].__dict__
         copy = types.FunctionType(f.__code__, ns, f.__name__, f.__defaults__, f.__closure__)
         copy.__qualname__, copy.__module__ = f.__qualname__, f.__module__
-        _TWINS[id(f)] = numba.njit(cache=cache)(copy)
+        _TWINS[id(f)] = numba.njit(cache=cache, **INNER)(copy)
     for shadow in _SHADOWS.values():
         ns = shadow.__dict__
         for key, value in list(ns.items()):
@@ -76,11 +91,28 @@ def _build(cache):
                 ns[key] = _TWINS[id(value)]
 
 
-def compiled(f, cache=True):
-    """The numba twin of kernel function f (compiled on its first call)."""
+def _twin(f, cache):
     if not _TWINS:
         _build(cache)
-    try:
-        return _TWINS[id(f)]
-    except KeyError:
-        raise KeyError(f"{f.__module__}.{f.__qualname__} is not a kernel (components.kernel.kernel)") from None
+    if id(f) not in _TWINS:
+        raise KeyError(f"{f.__module__}.{f.__qualname__} is not a kernel (components.kernel.kernel)")
+    return _TWINS[id(f)]
+
+
+def inner(f, cache=True):
+    """The numba twin of kernel function f for other compiled code only (no Python wrapper: a
+    call from Python crashes the interpreter); compiled on its first use."""
+    return _twin(f, cache)
+
+
+def compiled(f, cache=True):
+    """The numba twin of kernel function f, callable from Python (compiled on its first call)."""
+    _twin(f, cache)
+    if id(f) not in _PY_TWINS:
+        import numba
+
+        copy = types.FunctionType(f.__code__, _SHADOWS[f.__module__].__dict__, f.__name__, f.__defaults__,
+                                  f.__closure__)
+        copy.__qualname__, copy.__module__ = f.__qualname__ + "__py", f.__module__
+        _PY_TWINS[id(f)] = numba.njit(cache=_CACHE[0])(copy)
+    return _PY_TWINS[id(f)]

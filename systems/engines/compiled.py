@@ -17,9 +17,13 @@ scheme, so the numbers are the same bit for bit.  What the FMU path does and thi
 The loop is generated as Python source from the system (one statement per connection), written
 to a file named by its hash in the kernels' cache folder and compiled with numba's disk cache,
 so a second process compiles nothing.  Between chunks the blocks' parameters, memory and inputs
-live in one float array (Plan.W0; the layout below says why), and the loop's body has no branch
-per block, so that numba's compile time grows slowly with the blocks.  It runs in chunks: between two chunks Python writes the
-CSV rows, moves the progress bar and lets Ctrl-C through, keeping every row recorded so far.
+live in one float array (Plan.W0; the layout below says why); inside a chunk the inputs are
+values the loop carries, the record row and the bonds' energies are written by one small function
+each over tuples, and the loop's body has no branch per block, so that numba's
+compile time grows slowly with the blocks (docs/engines.md, "First compile").  Every function
+but the chunk itself is compiled without numba's Python wrapper (components.jit.INNER).  It runs
+in chunks: between two chunks Python writes the CSV rows, moves the progress bar and lets Ctrl-C
+through, keeping every row recorded so far.
 """
 from __future__ import annotations
 
@@ -248,12 +252,12 @@ class Plan:
         types are not loaded; they were checked when the loop was compiled."""
         import numba
 
-        from components.jit import compiled
+        from components.jit import inner
 
         for name, k, S in zip(self.names, self.kernels, self.S0):
             want = numba.typeof(S)
             for f in (k.start, k.update):
-                for sig in (cres.signature for cres in compiled(f).overloads.values()):
+                for sig in (cres.signature for cres in inner(f).overloads.values()):
                     if sig.args[1] == want and sig.return_type != want:
                         raise NotCompilable(f"block {name!r}: {f.__module__}.{f.__name__} returns its memory as "
                                             f"{sig.return_type}, initial() gave {want}; the compiled engine keeps "
@@ -291,22 +295,22 @@ def _source(plan: Plan) -> str:
     emit("import math")
     emit("import numba")
     emit("from components.catalog import SPECS")
-    emit("from components.jit import compiled")
+    emit("from components.jit import inner, INNER")
     for t in sorted(set(plan.types)):
         lay = plan.layout[plan.types.index(t)]
-        emit(f"ev_{t} = compiled(SPECS[{t!r}].kernel.evaluate)")
-        emit(f"up_{t} = compiled(SPECS[{t!r}].kernel.update)")
-        emit(f"st_{t} = compiled(SPECS[{t!r}].kernel.start)")
+        emit(f"ev_{t} = inner(SPECS[{t!r}].kernel.evaluate)")
+        emit(f"up_{t} = inner(SPECS[{t!r}].kernel.update)")
+        emit(f"st_{t} = inner(SPECS[{t!r}].kernel.start)")
         # small functions per type keep the branches out of the loop's body: numba's SSA pass and
         # LLVM's work on the loop-carried tuples grow with the body's blocks times its variables
         emit("")
-        emit("@numba.njit(cache=True)")
+        emit("@numba.njit(cache=True, **INNER)")
         emit(f"def finite_{t}(y, bad, b):")  # bad: the step's first block with a non-finite output
         finite = " and ".join(f"math.isfinite(y[{j}])" for j in lay.real_outputs) or "True"
         emit(f"    return b if (bad < 0 and not ({finite})) else bad")
         if lay.has_start:
             emit("")
-            emit("@numba.njit(cache=True)")
+            emit("@numba.njit(cache=True, **INNER)")
             emit(f"def first_{t}(first, P, S, t, u):")
             emit(f"    return st_{t}(P, S, t, u) if first else S")
     base = plan.base
@@ -316,19 +320,63 @@ def _source(plan: Plan) -> str:
         if key not in plan.shared:
             continue
         emit("")
-        emit("@numba.njit(cache=True)")
+        emit("@numba.njit(cache=True, **INNER)")
         emit(f"def unpack_{name}(W, o):")  # once per layout, not per block: numba unboxes no tuples
         emit(f"    return {_rebuild(lay.P, 0)}, {_rebuild(lay.S, lay.oS)}")
         if lay.nS:
             emit("")
-            emit("@numba.njit(cache=True)")
+            emit("@numba.njit(cache=True, **INNER)")
             emit(f"def pack_{name}(W, o, S):")
             for x in _stores(lay.S, "S", lay.oS):
                 emit("    " + x)
             emit("    return 0")
     fn = [names[lay.key] for lay in plan.layout]
+    # the inputs live in the loop as values v{b}_{i} (read from W at the chunk's start, written back
+    # at its end), and the record row and the bonds' energies are written by small functions over
+    # tuples: numba types and lowers every array access apart, slowly (docs/engines.md)
+    n_in = sorted({len(u) for u in plan.inputs if u})
+    for n in n_in:
+        emit("")
+        emit("@numba.njit(cache=True, **INNER)")
+        emit(f"def load_{n}(W, o):")
+        emit(f"    return {_tuple([f'W[o + {i}]' for i in range(n)])}")
     emit("")
-    emit("@numba.njit(cache=True)")
+    emit("@numba.njit(cache=True, **INNER)")
+    emit("def store(W, o, u):")
+    emit("    for i in range(len(u)):")
+    emit("        W[o + i] = u[i]")
+    emit("    return 0")
+    emit("")
+    emit("@numba.njit(cache=True, **INNER)")
+    emit("def put_row(rec, row, values):")
+    emit("    for k in range(len(values)):")
+    emit("        rec[row, k] = values[k]")
+    emit("    return 0")
+    emit("")
+    nbond = len(plan.bond_taps)
+    if nbond:
+        # the bonds' element torques, node speeds and node angles of the step before are values
+        # carried by the loop (tau, w, phi), read from prev at the chunk's start, written back at its end
+        emit("@numba.njit(cache=True, **INNER)")
+        emit("def load_prev(prev):")
+        emit("    return " + ", ".join(_tuple([f"prev[{k}, {c}]" for k in range(nbond)]) for c in range(3)))
+        emit("")
+        emit("@numba.njit(cache=True, **INNER)")
+        emit("def store_prev(prev, tau, w, phi):")
+        emit("    for k in range(len(tau)):")
+        emit("        prev[k, 0], prev[k, 1], prev[k, 2] = tau[k], w[k], phi[k]")
+        emit("    return 0")
+        emit("")
+        emit("@numba.njit(cache=True, **INNER)")
+        # a bond's energies over the step that ended at t_n: the element's torque and the node's
+        # speed and angle at t_{n-1}, the node's angle now
+        emit("def bond_step(bonds, h, tau, w, phi, phi_now):")
+        emit("    for k in range(len(tau)):")
+        emit("        bonds[k, 0] += tau[k] * w[k] * h")
+        emit("        bonds[k, 1] += tau[k] * (phi_now[k] - phi[k])")
+        emit("    return 0")
+    emit("")
+    emit("@numba.njit(cache=True)")  # called from Python: with its wrapper
     # W: every block's parameters, memory and inputs (the layout above); P and S of the blocks
     # alone in their layout also come as arguments, and their memory goes back as the result
     args = "".join(f", P{b}, S{b}" for b in plan.alone)
@@ -341,9 +389,16 @@ def _source(plan: Plan) -> str:
     for b in range(nb):
         if b not in plan.alone:
             emit(ind + f"P{b}, S{b} = unpack_{fn[b]}(W, o + {base[b]})")
-    nbond = len(plan.bond_taps)
-    for k in range(nbond):
-        emit(ind + f"pt{k}, pw{k}, pp{k} = prev[{k}, 0], prev[{k}, 1], prev[{k}, 2]")
+
+    def v(b, i):
+        return f"v{b}_{i}"
+    for b in range(nb):
+        n = len(plan.inputs[b])
+        if n:
+            emit(ind + f"{', '.join(v(b, i) for i in range(n))}{',' if n == 1 else ''} = "
+                 f"load_{n}(W, o + {plan.at_u(b, 0)})")
+    if nbond:
+        emit(ind + "tau, w, phi = load_prev(prev)")
     emit(ind + "has = n0 > 0")
     emit(ind + "bad = o - 1")  # -1: no block failed; not a literal either
     emit(ind + "n = n0")
@@ -356,7 +411,7 @@ def _source(plan: Plan) -> str:
     started = set()
 
     def utuple(b):
-        return _tuple([f"W[{plan.at_u(b, i)}]" for i in range(len(plan.inputs[b]))])
+        return _tuple([v(b, i) for i in range(len(plan.inputs[b]))])
 
     def evaluate(b):
         t = plan.types[b]
@@ -374,7 +429,7 @@ def _source(plan: Plan) -> str:
         if src in dirty:
             evaluate(src)
             dirty.discard(src)
-        emit(I2 + f"W[{plan.at_u(dst, i)}] = y{src}[{j}]")
+        emit(I2 + f"{v(dst, i)} = y{src}[{j}]")
         dirty.add(dst)
     # bonds: the element's torque and the node's speed and angle as the master read them
     for b in sorted(dirty):
@@ -384,23 +439,29 @@ def _source(plan: Plan) -> str:
     emit(I2 + "if bad >= 0:")
     emit(I2 + ind + "break")
     if plan.bond_taps:
+        taps = plan.bond_taps
+        emit(I2 + "phi_now = " + _tuple([f"y{nd}[{jp}]" for e, jt, nd, jw, jp in taps]))
         emit(I2 + "if has:")
-        for k, (e, jt, nd, jw, jp) in enumerate(plan.bond_taps):
-            emit(I2 + ind + f"bonds[{k}, 0] += pt{k} * pw{k} * h")
-            emit(I2 + ind + f"bonds[{k}, 1] += pt{k} * (y{nd}[{jp}] - pp{k})")
-        for k, (e, jt, nd, jw, jp) in enumerate(plan.bond_taps):
-            emit(I2 + f"pt{k}, pw{k}, pp{k} = y{e}[{jt}], y{nd}[{jw}], y{nd}[{jp}]")
+        emit(I2 + ind + "bond_step(bonds, h, tau, w, phi, phi_now)")
+        emit(I2 + "tau = " + _tuple([f"y{e}[{jt}]" for e, jt, nd, jw, jp in taps]))
+        emit(I2 + "w = " + _tuple([f"y{nd}[{jw}]" for e, jt, nd, jw, jp in taps]))
+        emit(I2 + "phi = phi_now")
         emit(I2 + "has = True")
 
-    def value(col):
+    def value(col, row=False):
         b, kind, j = plan.record[col]
-        return f"y{b}[{j}]" if kind == "y" else f"W[{plan.at_u(b, j)}]"
+        if kind == "u":
+            return v(b, j)
+        # the row is a tuple of one type: an Integer or Boolean output goes in as the float the
+        # array's element assignment would have made of it
+        real = plan.specs[b].outputs[j].type == "Real"
+        return f"y{b}[{j}]" if real or not row else f"float(y{b}[{j}])"
     for k, col in enumerate(plan.every_step):
         emit(I2 + f"acc[{k}] += {value(col)} * {value(col)}")
     emit(I2 + "if n % every == 0:")
     emit(I2 + ind + "row = (n - n0) // every")
-    for col in range(len(plan.record)):
-        emit(I2 + ind + f"rec[row, {col}] = {value(col)}")
+    if plan.record:
+        emit(I2 + ind + "put_row(rec, row, " + _tuple([value(c, row=True) for c in range(len(plan.record))]) + ")")
     for k in range(len(plan.every_step)):
         # row k holds the mean over the steps of (t_{k-1}, t_k]; row 0 the first step alone
         emit(I2 + ind + f"msq[row, {k}] = acc[{k}] / (1 if n == 0 else every)")
@@ -413,11 +474,13 @@ def _source(plan: Plan) -> str:
         if lay.has_update:
             emit(I2 + f"S{b} = up_{plan.types[b]}(P{b}, S{b}, t, h, u{b}, y{b}, z{b})")
         for ip, iw in lay.flanges:  # the FMU wrapper's flange-angle carry to the end of the step
-            emit(I2 + f"W[{plan.at_u(b, ip)}] += W[{plan.at_u(b, iw)}] * h")
+            emit(I2 + f"{v(b, ip)} += {v(b, iw)} * h")
     emit(I2 + "n += 1")
-    for k in range(nbond):
-        emit(ind + f"prev[{k}, 0], prev[{k}, 1], prev[{k}, 2] = pt{k}, pw{k}, pp{k}")
-    for b in range(nb):  # the memory back into W, for the next chunk
+    if nbond:
+        emit(ind + "store_prev(prev, tau, w, phi)")
+    for b in range(nb):  # the inputs and the memory back into W, for the next chunk
+        if plan.inputs[b]:
+            emit(ind + f"store(W, o + {plan.at_u(b, 0)}, {utuple(b)})")
         if plan.layout[b].nS and b not in plan.alone:
             emit(ind + f"pack_{fn[b]}(W, o + {base[b]}, S{b})")
     emit(ind + "return (1 if bad >= 0 else 0), n, bad, " + _tuple([f"S{b}" for b in plan.alone]))
