@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import resource
 import subprocess
@@ -183,9 +184,8 @@ def main(argv=None):
     with tempfile.TemporaryDirectory() as tmp:
         exe, dl = c_driveline(Path(tmp))
         n_c = round(dl.stop / dl.step)
-        ri_c, ns_c = run_c(exe, n_c)
-        ri_c2, ns_c2 = run_c(exe, n_c)
-        ns_c = min(ns_c, ns_c2)
+        runs = [run_c(exe, n_c) for _ in range(3)]  # the best of three, as for the compiled engine
+        ri_c, ns_c = runs[0][0], min(ns for _, ns in runs)
     print(f"hand-written C driveline: {ns_c:.1f} ns per step (full default run, RI {ri_c:.12g})\n")
 
     head = (f"{'topology':13s} {'blocks':>6s} {'fmpy us/FMU-step':>16s} {'C master':>9s} {'ratio':>6s} "
@@ -205,9 +205,11 @@ def main(argv=None):
         us_cm = (time.perf_counter() - t0) / (nb * round(args.sim_time / system.step)) * 1e6
         full = mod.build()
         run_compiled(full.copy())  # warm: compile or load from the disk cache
-        t0 = time.perf_counter()
-        res = run_compiled(full)
-        t_c = time.perf_counter() - t0 - res.meta["compile_s"]
+        t_c = math.inf
+        for _ in range(3):  # the best of three: a run is short and the machine shared
+            t0 = time.perf_counter()
+            res = run_compiled(full.copy())
+            t_c = min(t_c, time.perf_counter() - t0 - res.meta["compile_s"])
         n_full = round(full.stop / full.step)
         ns_step = t_c / n_full * 1e9
         t0 = time.perf_counter()
