@@ -52,12 +52,14 @@ def coefficient(model, v_s, v_r, mu0, mu_max, kappa):
 def torques(model, F_n, s, w_a, w_b, u_A, u_B, pb, L, mu0, mu_max, kappa):
     """(T_fa, T_fb, dissipated power) for the total normal force F_n >= 0 on one flank at mesh
     position s (s = 0: a pair enters at u_A); the pairs in contact sit one base pitch apart."""
+    if F_n <= 0.0:  # a flank not pushing (every step, for the flank out of contact)
+        return 0.0, 0.0, 0.0
     n = 0
     u = u_A + s * pb
     while u <= u_B + 1e-15:
         n += 1
         u += pb
-    if n == 0 or F_n <= 0.0:
+    if n == 0:
         return 0.0, 0.0, 0.0
     f = F_n / n
     ta = tb = P = 0.0

@@ -116,13 +116,12 @@ def prepare(p):
     contact = (law, c, p["gamma"], chi, p["v_floor"], p["damping"] == ct.ALWAYS, bool(p["clip"]))
     mirror = bool(p["k_back"])
     back = (mirror or bool(p["mu_model"]), mirror, 0.0)
+    g = pair(p) if back[0] else None  # the same pair serves the back flank and the friction
     if back[0]:
-        g = pair(p)
         s_P = (g.u_P - g.u_A) / g.pb  # the pitch point's place, s = 0 at a pair entering contact
         back = (True, mirror, 2.0 * s_P + g.theta_back * p["z_a"] / TWO_PI)
     friction = (p["mu_model"], p["mu0"], p["mu_max"], p["kappa"], 0.0, 0.0, 0.0, 0.0)
     if p["mu_model"]:
-        g = pair(p)
         friction = friction[:4] + (g.u_A, g.u_B, g.pb, g.a * math.sin(g.alpha_w))
     return (kin, gap, K, contact, back, friction, float(p["n_resolve"]))
 
@@ -158,7 +157,7 @@ def evaluate(P, S, t, u):
     p_b = -x - half_b
     k_b = k
     sb = s
-    if use_back:  # where the back flanks' pairs are (used only while p_b > 0)
+    if use_back and p_b > 0.0:  # where the back flanks' pairs are: read only while p_b > 0
         sb = fl.back_position(back_offset, s)
         if mirror:
             k_b = st.stiffness(K, sb)
