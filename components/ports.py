@@ -174,6 +174,15 @@ class BlockSpec:
     def outputs(self):
         return [v for v in self.variables if v.kind == OUTPUT]
 
+    @property
+    def flanges(self):
+        """(phi index, w index) among the inputs of each flange whose angle and speed come in as
+        inputs: the FMU carries those angles to the end of a step, phi += w h (components/fmi/slave.py),
+        and the compiled engine repeats it."""
+        names = [v.name for v in self.inputs]
+        return [(names.index(n), names.index("w" + n[3:])) for n in names
+                if n.startswith("phi") and ("w" + n[3:]) in names]
+
     def var(self, name: str) -> Var:
         for v in self.variables:
             if v.name == name:

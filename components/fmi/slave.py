@@ -109,8 +109,7 @@ class BlockSlave(Fmi2Slave):
             else:
                 self._real_at[vr] = (2, self._out_index[decl.name])
         # (phi index, w index) of each flange whose angle and speed come in as inputs
-        self._flanges = [(names.index(n), names.index("w" + n[3:])) for n in names
-                         if n.startswith("phi") and ("w" + n[3:]) in names]
+        self._flanges = spec.flanges
         # A node's angle and speed (and a block's outputs that are all states) are read by a
         # Gauss-Seidel master right after doStep, before any input is set: doStep evaluates them
         # then, so that the read needs no call into Python.
@@ -384,19 +383,18 @@ class BlockSlave(Fmi2Slave):
             v = self._u
             for i, j in self._flanges:
                 v[i] += v[j] * step_size
-            u = self._inputs(mem, SHARED_HEAD)
         flags = self._flags
         if self._eager:
             # the outputs at the end of the step, kept if they are finite numbers; otherwise the
             # next fmi2GetReal evaluates again and reports why (the same function of the same
             # state: a failure belongs to the call that reads)
+            if self._flanges:  # the inputs as carried
+                u = self._inputs(mem, SHARED_HEAD)
             try:
                 y = self._block.outputs(self._t, u)
                 total = sum(y)  # not finite if any is
                 if total - total == 0.0:
-                    self._y = y
-                    self._put_outputs(mem, self._y_at, *y)
-                    flags[Y_ALL] = flags[Y_STATE] = 1
+                    self._keep(y)
                     return True
             except Exception:
                 pass
