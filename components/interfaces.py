@@ -57,6 +57,16 @@ def relative(u):
 
 
 @kernel
+def bond_energy(tau, w, phi, phi_now, h):
+    """(delivered, received) through a bond over one step of h, from the element's torque tau and
+    the node's speed w and angle phi at the step's start and the node's angle phi_now at its end:
+    tau w h by the element's account, tau (phi_now - phi) by the node's.  Their difference over a
+    run is the coupling's energy error (docs/engines.md).  The masters' observers and the compiled
+    engine call this; the C master repeats it (systems/engines/native/fmu_master.c)."""
+    return tau * w * h, tau * (phi_now - phi)
+
+
+@kernel
 def compliant(tau, phi_rel, w_rel):
     """(tau_a, tau_b, tau, phi_rel, w_rel): the flange torques of PartialCompliant, in one place."""
     return tau, -tau, tau, phi_rel, w_rel

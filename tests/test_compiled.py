@@ -167,3 +167,50 @@ def test_an_under_resolved_run_says_so(tmp_path, step, warned):
     mesh = res["meshes"]["mesh"]
     assert mesh["contacts"] > 10  # the gear rattles: there are contacts to judge
     assert (mesh["short_fraction"] > 0.5) == warned
+
+
+MEMORY_KERNELS = textwrap.dedent("""
+    from components.kernel import kernel
+
+
+    @kernel
+    def evaluate(P, S, t, u):
+        return (u[0],), ()
+
+
+    @kernel
+    def update_int(P, S, t, h, u, y, z):
+        return (S[0] + 1,)
+
+
+    @kernel
+    def update_float(P, S, t, h, u, y, z):
+        return (S[0] + 0.5,)  # an int in initial()'s memory that turns float
+""")
+
+MEMORY_CHECK = textwrap.dedent("""
+    import json, sys
+    from types import SimpleNamespace
+    sys.path.insert(0, sys.argv[1])
+    import memory_kernels as m  # registered as kernels before the numba twins are built
+    from components.kernel import keep_start
+    from systems.engines.compiled import memory_type_error
+    why = {name: memory_type_error("blk", SimpleNamespace(evaluate=m.evaluate, update=up, start=keep_start),
+                                   False, True, (1.0,), (0,), (0.0,))
+           for name, up in (("int", m.update_int), ("float", m.update_float))}
+    print(json.dumps(why))
+""")
+
+
+def test_memory_that_changes_type_is_refused_before_the_loop_compiles(tmp_path):
+    """The check runs on the kernels compiled for the loop's argument types, before the loop is
+    compiled and cached (it used to read only the overloads a compile had left, none from the cache)."""
+    (tmp_path / "memory_kernels.py").write_text(MEMORY_KERNELS)
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    out = subprocess.run([sys.executable, "-c", MEMORY_CHECK, str(tmp_path)], capture_output=True, text=True,
+                         env=env, cwd=REPO, timeout=300)
+    assert out.returncode == 0, out.stderr
+    why = json.loads(out.stdout.strip().splitlines()[-1])
+    assert why["int"] is None
+    assert "block 'blk'" in why["float"] and "update_float returns its memory as" in why["float"]
+    assert "initial() gave" in why["float"] and "float64" in why["float"] and "int64" in why["float"], why

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from components.catalog import SPECS
+from components.interfaces import bond_energy
 
 from .observers import Observer
 
@@ -120,9 +121,9 @@ class BondEnergies(Observer):
                 continue  # vals[...] is None before a Jacobi master's first transfer
             phi = vals[phi_at[0]][phi_at[1]] if phi_at is not None else fmu.get_reals([phi_vr])[0]
             if self._prev[k] is not None:
-                tau_prev, w_prev, phi_p = self._prev[k]
-                bond.delivered += tau_prev * w_prev * h
-                bond.received += tau_prev * (phi - phi_p)
+                delivered, received = bond_energy(*self._prev[k], phi, h)
+                bond.delivered += delivered
+                bond.received += received
             self._prev[k] = (vals[tau_at[0]][tau_at[1]], vals[w_at[0]][w_at[1]], phi)
 
     def as_dicts(self) -> list:

@@ -196,8 +196,7 @@ class Plan:
                          self.index[c.dst], self.inputs[self.index[c.dst]].index(c.input))
                         for stage in order(system.connections, deps) for c in stage]
         # the flange-angle carry of the FMU wrapper: (phi index, w index) per block
-        self.flanges = [[(names.index(n), names.index("w" + n[3:])) for n in names
-                         if n.startswith("phi") and ("w" + n[3:]) in names] for names in self.inputs]
+        self.flanges = [s.flanges for s in self.specs]
         self.real_outputs = [[j for j, v in enumerate(s.outputs) if v.type == "Real"] for s in self.specs]
         self._lay_out()
         self.record = []
@@ -246,22 +245,15 @@ class Plan:
         self.alone = [b for b, lay in enumerate(self.layout) if lay.key not in self.shared]
 
     def check_memory_types(self):
-        """After a compile: every start() and update() returned its memory in the types initial() gave
-        it, as W keeps it between chunks (numba would have unified an int that turned float inside
-        the loop, and the next chunk would have truncated it).  From the disk cache the kernels'
-        types are not loaded; they were checked when the loop was compiled."""
-        import numba
-
-        from components.jit import inner
-
-        for name, k, S in zip(self.names, self.kernels, self.S0):
-            want = numba.typeof(S)
-            for f in (k.start, k.update):
-                for sig in (cres.signature for cres in inner(f).overloads.values()):
-                    if sig.args[1] == want and sig.return_type != want:
-                        raise NotCompilable(f"block {name!r}: {f.__module__}.{f.__name__} returns its memory as "
-                                            f"{sig.return_type}, initial() gave {want}; the compiled engine keeps "
-                                            f"the memory's types from initial()")
+        """Before the loop is compiled (and cached): every block's memory keeps its types (see
+        memory_type_error), once per layout."""
+        done = set()
+        for name, k, lay, P, S, u in zip(self.names, self.kernels, self.layout, self.P, self.S0, self.u0):
+            if lay.key not in done:
+                done.add(lay.key)
+                why = memory_type_error(name, k, lay.has_start, lay.has_update, P, S, u)
+                if why:
+                    raise NotCompilable(why)
 
     def alone_args(self, S):
         return [x for b in self.alone for x in (self.P[b], S[b])]
@@ -287,6 +279,36 @@ class Plan:
         return S, tuple(W[o + lay.ou:o + lay.ou + lay.nu].tolist())
 
 
+def memory_type_error(name, kernel, has_start, has_update, P, S, u):
+    """None if the block's start() and update() return its memory S in the types initial() gave
+    it, else why not.  W keeps the memory between chunks in those types (numba would unify an
+    int that turned float inside the loop, and the next chunk would truncate it).  The kernels are
+    compiled for the loop's own argument types here (from the disk cache: loaded), so a check
+    before the loop's compile means that no loop reaches the cache unchecked."""
+    import numba
+
+    from components.jit import inner
+
+    f64 = numba.float64
+    tP, tS, tu = numba.typeof(P), numba.typeof(S), numba.typeof(u)
+    calls = [(kernel.start, (tP, tS, f64, tu))] if has_start else []
+    if has_update:
+        ty, tz = _returns(inner(kernel.evaluate), (tP, tS, f64, tu))
+        calls.append((kernel.update, (tP, tS, f64, f64, tu, ty, tz)))
+    for f, args in calls:
+        got = _returns(inner(f), args)
+        if got != tS:
+            return (f"block {name!r}: {f.__module__}.{f.__name__} returns its memory as {got}, initial() "
+                    f"gave {tS}; the compiled engine keeps the memory's types from initial()")
+    return None
+
+
+def _returns(dispatcher, args):
+    """The return type of a numba dispatcher for argument types args (compiled or loaded for them)."""
+    dispatcher.compile(args)
+    return dispatcher.overloads[args].signature.return_type
+
+
 # -- code generation -----------------------------------------------------------------------------
 def _source(plan: Plan) -> str:
     nb = len(plan.names)
@@ -295,6 +317,7 @@ def _source(plan: Plan) -> str:
     emit("import math")
     emit("import numba")
     emit("from components.catalog import SPECS")
+    emit("from components.interfaces import bond_energy")
     emit("from components.jit import inner, INNER")
     for t in sorted(set(plan.types)):
         lay = plan.layout[plan.types.index(t)]
@@ -334,8 +357,11 @@ def _source(plan: Plan) -> str:
     # the inputs live in the loop as values v{b}_{i} (read from W at the chunk's start, written back
     # at its end), and the record row and the bonds' energies are written by small functions over
     # tuples: numba types and lowers every array access apart, slowly (docs/engines.md)
-    n_in = sorted({len(u) for u in plan.inputs if u})
-    for n in n_in:
+    nbond = len(plan.bond_taps)
+    # load_n: n floats from W (the inputs of a block with n of them) or from prev (the bonds'
+    # element torques, node speeds and node angles of the step before, [tau..., w..., phi...],
+    # values the loop carries as tuples tau, w, phi); store: the other way, and a record row
+    for n in sorted({len(u) for u in plan.inputs if u} | ({nbond} if nbond else set())):
         emit("")
         emit("@numba.njit(cache=True, **INNER)")
         emit(f"def load_{n}(W, o):")
@@ -347,35 +373,19 @@ def _source(plan: Plan) -> str:
     emit("        W[o + i] = u[i]")
     emit("    return 0")
     emit("")
-    emit("@numba.njit(cache=True, **INNER)")
-    emit("def put_row(rec, row, values):")
-    emit("    for k in range(len(values)):")
-    emit("        rec[row, k] = values[k]")
-    emit("    return 0")
-    emit("")
-    nbond = len(plan.bond_taps)
     if nbond:
-        # the bonds' element torques, node speeds and node angles of the step before are values
-        # carried by the loop (tau, w, phi), read from prev at the chunk's start, written back at its end
-        emit("@numba.njit(cache=True, **INNER)")
-        emit("def load_prev(prev):")
-        emit("    return " + ", ".join(_tuple([f"prev[{k}, {c}]" for k in range(nbond)]) for c in range(3)))
+        emit("energy = inner(bond_energy)")
         emit("")
         emit("@numba.njit(cache=True, **INNER)")
-        emit("def store_prev(prev, tau, w, phi):")
-        emit("    for k in range(len(tau)):")
-        emit("        prev[k, 0], prev[k, 1], prev[k, 2] = tau[k], w[k], phi[k]")
-        emit("    return 0")
-        emit("")
-        emit("@numba.njit(cache=True, **INNER)")
-        # a bond's energies over the step that ended at t_n: the element's torque and the node's
+        # every bond's energies over the step that ended at t_n: the element's torque and the node's
         # speed and angle at t_{n-1}, the node's angle now
         emit("def bond_step(bonds, h, tau, w, phi, phi_now):")
         emit("    for k in range(len(tau)):")
-        emit("        bonds[k, 0] += tau[k] * w[k] * h")
-        emit("        bonds[k, 1] += tau[k] * (phi_now[k] - phi[k])")
+        emit("        delivered, received = energy(tau[k], w[k], phi[k], phi_now[k], h)")
+        emit("        bonds[k, 0] += delivered")
+        emit("        bonds[k, 1] += received")
         emit("    return 0")
-    emit("")
+        emit("")
     emit("@numba.njit(cache=True)")  # called from Python: with its wrapper
     # W: every block's parameters, memory and inputs (the layout above); P and S of the blocks
     # alone in their layout also come as arguments, and their memory goes back as the result
@@ -398,7 +408,8 @@ def _source(plan: Plan) -> str:
             emit(ind + f"{', '.join(v(b, i) for i in range(n))}{',' if n == 1 else ''} = "
                  f"load_{n}(W, o + {plan.at_u(b, 0)})")
     if nbond:
-        emit(ind + "tau, w, phi = load_prev(prev)")
+        loads = ", ".join(f"load_{nbond}(prev, o + {c * nbond})" for c in range(3))
+        emit(ind + f"tau, w, phi = {loads}")
     emit(ind + "has = n0 > 0")
     emit(ind + "bad = o - 1")  # -1: no block failed; not a literal either
     emit(ind + "n = n0")
@@ -461,7 +472,7 @@ def _source(plan: Plan) -> str:
     emit(I2 + "if n % every == 0:")
     emit(I2 + ind + "row = (n - n0) // every")
     if plan.record:
-        emit(I2 + ind + "put_row(rec, row, " + _tuple([value(c, row=True) for c in range(len(plan.record))]) + ")")
+        emit(I2 + ind + "store(rec[row], o, " + _tuple([value(c, row=True) for c in range(len(plan.record))]) + ")")
     for k in range(len(plan.every_step)):
         # row k holds the mean over the steps of (t_{k-1}, t_k]; row 0 the first step alone
         emit(I2 + ind + f"msq[row, {k}] = acc[{k}] / (1 if n == 0 else every)")
@@ -477,7 +488,8 @@ def _source(plan: Plan) -> str:
             emit(I2 + f"{v(b, ip)} += {v(b, iw)} * h")
     emit(I2 + "n += 1")
     if nbond:
-        emit(ind + "store_prev(prev, tau, w, phi)")
+        for c, name in enumerate(("tau", "w", "phi")):
+            emit(ind + f"store(prev, o + {c * nbond}, {name})")
     for b in range(nb):  # the inputs and the memory back into W, for the next chunk
         if plan.inputs[b]:
             emit(ind + f"store(W, o + {plan.at_u(b, 0)}, {utuple(b)})")
@@ -531,7 +543,6 @@ def _deferred_interrupts():
             signal.signal(s, h)
 
 
-
 def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=50_000) -> Results:
     stop = system.stop if stop is None else stop
     h = system.step
@@ -539,14 +550,14 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     n_steps = int(round(stop / h))
     plan = Plan(system)
     t0 = time.perf_counter()
+    plan.check_memory_types()  # before the loop is compiled, so that no unchecked loop is cached
     chunk = load(plan)
     nrec, nbond = len(plan.record), len(plan.bond_taps)
     bonds = np.zeros((max(nbond, 1), 2))
-    prev = np.zeros((max(nbond, 1), 3))
+    prev = np.zeros(max(3 * nbond, 1))  # [tau..., w..., phi...] of the step before, for the bonds
     nms = len(plan.every_step)
     chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
           plan.W0(), *plan.alone_args(plan.S0))  # compile/load
-    plan.check_memory_types()
     compile_s = time.perf_counter() - t0
     chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
     sink = Rows(system.record, plan.units, csv_path)

@@ -112,6 +112,7 @@ long run_chunk(Plan *p, long n0, long n1, long n_steps, double h, long every, do
             double tau = p->val[p->b_tau[b]], w = p->val[p->b_w[b]], phi = p->val[p->b_phi[b]];
             if (p->b_has[b]) {
                 double *prev = p->b_prev + 3 * b;
+                /* components.interfaces.bond_energy, in C */
                 p->b_acc[2 * b] += prev[0] * prev[1] * h;
                 p->b_acc[2 * b + 1] += prev[0] * (phi - prev[2]);
             }
