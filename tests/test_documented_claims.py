@@ -64,6 +64,12 @@ def test_contacts_last_the_half_period_of_the_linear_contact(default_run):
     r10, dur10 = _contacts(1e-5)
     share = r10["mesh.short_contacts"][-1] / r10["mesh.impacts"][-1]
     assert 0.1 < share < 0.4, share
+    # the mesh's counter against the record: the contacts the DTE shows spanning fewer than 10 steps
+    # (not derived from the 9.75 steps alone: with a uniform entry phase a contact of d steps spans 9
+    # with probability 10 - d, i.e. 0.25 at T_CONTACT, but the contacts last a few per cent longer
+    # (the 5e-6 run: 99 us on average, 9.9 steps) and each per cent of d moves that share by 0.1,
+    # so the spread of the durations, not T_CONTACT, sets it; the band above stays as wide)
+    assert share == pytest.approx(np.mean(dur10 < 9.5e-5), abs=2.0 / dur10.size), share
     assert np.median(dur10) == pytest.approx(T_CONTACT, rel=0.1)
 
 
@@ -226,21 +232,24 @@ def _scipy_drop():
 
 def test_n_resolve_table_against_a_scipy_drop():
     """docs/components.md's n_resolve table: the restitution error of a drop at n steps per contact.
-    Reproduced against scipy (not a 2000-step run, which this checks equals scipy to 1e-6) with
+    Checked against scipy (not a 2000-step run, which this checks equals scipy to 1e-6) with
     gamma v = 0.1 (e = 0.909, the driveline's gamma = 1 s/m at 0.1 m/s), relative error, the worst of
-    five entry phases within a step: 30..5 steps agree with the table within 15 % (5.6e-3 at 10 steps,
-    the "within 0.5 %" of n_resolve = 10), 50 steps within a factor 2.5 (2.2e-4 against 1.1e-4).
+    five entry phases within a step: under 6e-3 at 10 steps (the "within 0.5 %" of n_resolve = 10),
+    and falling at second order, as the held-force leapfrog must: the worst error at n steps over
+    that at 2 n steps per contact is 4 in the limit (measured 5.1, 4.2, 4.0 from n = 5, 10, 15).
     At 3 and 2 steps the error depends on the phase by more than a decade, and the table's single
     phase (8.7e-3 at 3, a dip below 5 steps' 2.95e-2) understated it: the worst is 0.12 at 3 steps
     and above 1 at 2 (the doc now gives both rows)."""
     e_ref = _scipy_drop()
     assert e_ref == pytest.approx(1 - GAMMA * V, abs=1e-2)  # Hunt & Crossley's first order
     assert _drop(2000, 0.5) == pytest.approx(e_ref, abs=1e-6)
-    table = {50: 1.1e-4, 30: 5.9e-4, 20: 1.3e-3, 15: 2.3e-3, 10: 5.5e-3, 7: 1.25e-2, 5: 2.95e-2}
     phases = (0.001, 0.25, 0.5, 0.75, 0.999)
-    worst = {n: max(abs(_drop(n, f) / e_ref - 1) for f in phases) for n in (*table, 3, 2)}
-    for n, doc in table.items():
-        assert worst[n] == pytest.approx(doc, rel=1.5 if n == 50 else 0.15), (n, worst[n], doc)
+    worst = {n: max(abs(_drop(n, f) / e_ref - 1) for f in phases) for n in (50, 30, 20, 15, 10, 7, 5, 3, 2)}
+    # second order: 4 per halving; 3.3..6 leaves room for the third-order term still large at 5 steps
+    # (5.1 there) and for the worst of five phases sampling a phase-dependent error a little differently
+    # at n and 2 n; a first-order error (2) or a third-order one (8) falls outside
+    for n in (5, 10, 15):
+        assert 3.3 < worst[n] / worst[2 * n] < 6.0, (n, worst[n], worst[2 * n])
     assert worst[10] < 6e-3
     assert worst[3] > 5e-2 and worst[2] > 1.0
     assert all(worst[a] < worst[b] for a, b in zip((50, 30, 20, 15, 10, 7, 5, 3), (30, 20, 15, 10, 7, 5, 3, 2)))
