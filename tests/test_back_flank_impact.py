@@ -8,10 +8,11 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.model import System
+
+from drop import restitution as scipy_restitution  # tests/: the scipy drop
 
 RB_A, RB_B, J_A, J_B, K, B = 0.03, 0.06, 1e-3, 4e-3, 2e8, 1e-4
 M_E = 1.0 / (RB_A**2 / J_A + RB_B**2 / J_B)  # 0.556 kg on the line of action
@@ -43,20 +44,6 @@ def restitution(r):
     return v_out, touched
 
 
-def scipy_restitution(v, force):
-    """m_e p'' = -max(0, force(p, p_dot)) from p = 0, p_dot = v, until the force returns to 0 with
-    the teeth parting; the rebound speed over v."""
-    def rhs(t, y):
-        return [y[1], -max(force(y[0], y[1]), 0.0) / M_E]
-
-    def parted(t, y):
-        return y[0] if t > 1e-3 * T_CONTACT else 1.0
-    parted.terminal, parted.direction = True, -1
-    sol = solve_ivp(rhs, [0, 5 * T_CONTACT], [0.0, v], events=parted, rtol=1e-11, atol=1e-16,
-                    max_step=T_CONTACT / 2000)
-    return -sol.y_events[0][0][1] / v
-
-
 CHI = 0.75 * (1 - 0.6**2)  # seed 001's Lankarani-Nikravesh factor for ce = 0.6, by hand
 LAWS = {
     # p_dot is the penetration rate -x_dot on the back flank; the signed x_dot of seed 004's
@@ -74,7 +61,7 @@ def test_back_flank_restitution_against_scipy(fmu_dir, law):
     params, force = LAWS[law]
     r, s = back_drop(fmu_dir, v, params)
     v_out, touched = restitution(r)
-    e_ref = scipy_restitution(v, force(v))
+    e_ref = scipy_restitution(M_E, K, v, force(v))
     assert 0.3 < e_ref < 0.95  # a real loss
     assert v_out / v == pytest.approx(e_ref, abs=2e-3)
     assert np.all(r["mesh.F"][touched] <= 0.0)  # the back flank only pushes, as the drive flank does
@@ -94,8 +81,8 @@ def test_johnson_grazing_contact_uses_the_floor(fmu_dir):
     v, v_floor = 2e-4, 1e-3
     r, s = back_drop(fmu_dir, v, {"contact": 2, "ce": 0.6, "ce_form": 0, "v_floor": v_floor})
     v_out, touched = restitution(r)
-    e_floor = scipy_restitution(v, lambda p, pd: K * p * (1 + CHI * pd / v_floor))
-    e_no_floor = scipy_restitution(v, lambda p, pd: K * p * (1 + CHI * pd / v))
+    e_floor = scipy_restitution(M_E, K, v, lambda p, pd: K * p * (1 + CHI * pd / v_floor))
+    e_no_floor = scipy_restitution(M_E, K, v, lambda p, pd: K * p * (1 + CHI * pd / v))
     assert e_floor - e_no_floor > 0.1
     assert v_out / v == pytest.approx(e_floor, abs=2e-3)
     assert np.all(r["mesh.v_minus"][touched] == v_floor)

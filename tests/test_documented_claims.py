@@ -16,6 +16,8 @@ pytest.importorskip("numba")
 from systems.engines.compiled import run_compiled  # noqa: E402
 from systems.topologies import driveline  # noqa: E402
 
+from drop import restitution  # noqa: E402  (tests/: the scipy drop)
+
 # the default driveline's contact, by hand: seed 004 Table 1 pair 5 (J_gear = 2.5e-4 kg m2,
 # k_mean = 2.4008e8 N/m), the primary shaft J_shaft = 2e-3 kg m2, base radii from the 75 mm centre
 # distance and the 1.32 ratio at the transverse pressure angle of 20 deg normal / 30 deg helix
@@ -212,24 +214,6 @@ def _drop(steps_per_contact, phase):
     return -(RB_A * r["p.w"][-1] - RB_B * r["g.w"][-1]) / V
 
 
-def _scipy_drop():
-    """m_e p'' = -max(0, k p (1 + 3/2 gamma p_dot)) from p = 0, p_dot = V (seed 004 eq. 4 on the
-    penetration), until the force vanishes on the way out: the rebound over the approach speed."""
-    from scipy.integrate import solve_ivp
-
-    def force(p, pd):
-        return K * p * (1 + 1.5 * GAMMA * pd)
-
-    def rhs(t, y):
-        return [y[1], -max(force(*y), 0.0) / M_E_DROP]
-
-    def parted(t, y):
-        return force(*y) if t > 1e-9 else 1.0
-    parted.terminal, parted.direction = True, -1
-    sol = solve_ivp(rhs, [0, 5 * T_DROP], [0.0, V], events=parted, rtol=1e-11, atol=1e-15, max_step=T_DROP / 2000)
-    return -sol.y_events[0][0][1] / V
-
-
 def test_n_resolve_table_against_a_scipy_drop():
     """docs/components.md's n_resolve table: the restitution error of a drop at n steps per contact.
     Checked against scipy (not a 2000-step run, which this checks equals scipy to 1e-6) with
@@ -240,7 +224,7 @@ def test_n_resolve_table_against_a_scipy_drop():
     At 3 and 2 steps the error depends on the phase by more than a decade, and the table's single
     phase (8.7e-3 at 3, a dip below 5 steps' 2.95e-2) understated it: the worst is 0.12 at 3 steps
     and above 1 at 2 (the doc now gives both rows)."""
-    e_ref = _scipy_drop()
+    e_ref = restitution(M_E_DROP, K, V, lambda p, pd: K * p * (1 + 1.5 * GAMMA * pd))  # seed 004 eq. 4
     assert e_ref == pytest.approx(1 - GAMMA * V, abs=1e-2)  # Hunt & Crossley's first order
     assert _drop(2000, 0.5) == pytest.approx(e_ref, abs=1e-6)
     phases = (0.001, 0.25, 0.5, 0.75, 0.999)

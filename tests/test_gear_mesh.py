@@ -5,10 +5,11 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from components.mesh.stiffness import SEED004_TABLE1, seed004_pair
 from systems.engines.master import Master
+
+from drop import restitution  # tests/: the scipy drop
 
 RB_A, RB_B = 0.03, 0.06
 
@@ -154,23 +155,11 @@ def _drop(load, contact, h=2e-8, **params):
     return v, v_out, F_min, m_e
 
 
-def _reference_restitution(m_e, k, v, force):
-    """Monolithic: m_e p'' = -F(p, p'), F >= 0, from p = 0, p' = v until F returns to 0."""
-    def rhs(t, y):
-        return [y[1], -max(force(y[0], y[1]), 0.0) / m_e]
-
-    def separated(t, y):
-        return force(y[0], y[1]) if t > 1e-9 else 1.0
-    separated.terminal, separated.direction = True, -1
-    sol = solve_ivp(rhs, [0, 1.0], [0.0, v], events=separated, rtol=1e-11, atol=1e-15, max_step=1e-6)
-    return -sol.y_events[0][0][1] / v
-
-
 def test_hunt_crossley_restitution(load):
     gamma = 0.5  # s/m: 1 - gamma v = 0.95 at the 0.1 m/s approach
     v, v_out, F_min, m_e = _drop(load, 1, gamma=gamma)
     e = v_out / v
-    e_ode = _reference_restitution(m_e, 2e8, v, lambda p, pd: 2e8 * p * (1 + 1.5 * gamma * pd))
+    e_ode = restitution(m_e, 2e8, v, lambda p, pd: 2e8 * p * (1 + 1.5 * gamma * pd))
     assert e == pytest.approx(e_ode, abs=2e-3)
     assert e == pytest.approx(1 - gamma * v, abs=3e-3)  # Hunt & Crossley's first-order prediction
     assert F_min >= 0.0
@@ -194,7 +183,7 @@ def test_viscous_contact_never_pulls(load):
     v, v_out, F_min, m_e = _drop(load, 0, zeta=zeta, J_a=1e-3, J_b=4e-3)
     e = v_out / v
     assert F_min >= 0.0  # the clipped law never holds the teeth together
-    e_ode = _reference_restitution(m_e, 2e8, v, lambda p, pd: 2e8 * p + c * pd)
+    e_ode = restitution(m_e, 2e8, v, lambda p, pd: 2e8 * p + c * pd)
     assert e == pytest.approx(e_ode, abs=3e-3)
     # the unclipped linear oscillator would give exp(-zeta pi / sqrt(1 - zeta^2)); clipping loses less
     assert e > math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))
@@ -260,7 +249,7 @@ def test_johnson_restitution(load, ce):
     v, v_out, F_min, m_e = _drop(load, 2, ce=ce, ce_form=0)
     e_ln = v_out / v
     chi = 0.75 * (1 - ce**2)  # seed 001's factor, written here by hand
-    e_ref = _reference_restitution(m_e, 2e8, v, lambda p, pd: 2e8 * p * (1 + chi * pd / v))
+    e_ref = restitution(m_e, 2e8, v, lambda p, pd: 2e8 * p * (1 + chi * pd / v))
     assert e_ln == pytest.approx(e_ref, abs=2e-3)  # scipy on the same contact law
     assert restitution_of(lankarani_chi(ce)) == pytest.approx(e_ref, abs=1e-3)  # the module's own integration
     if ce < 0.85:
@@ -441,7 +430,7 @@ def test_ten_steps_per_contact_keep_the_restitution(fmu_dir):
 
     J_a, J_b, v, b, k, gamma = 1e-3, 4e-3, 0.1, 1e-4, 2e8, 0.5
     m_e = 1.0 / (RB_A**2 / J_a + RB_B**2 / J_b)
-    e_ref = _reference_restitution(m_e, k, v, lambda p, pd: k * p * (1 + 1.5 * gamma * pd))
+    e_ref = restitution(m_e, k, v, lambda p, pd: k * p * (1 + 1.5 * gamma * pd))
     worst = {}
     for n, phases in ((10, (0.0, 0.25, 0.5, 0.75)), (5, (0.0, 0.25, 0.5, 0.75)), (2, (0.0,))):
         h = np.pi * np.sqrt(m_e / k) / n
