@@ -17,6 +17,7 @@ from systems.engines.compiled import run_compiled  # noqa: E402
 from systems.topologies import driveline  # noqa: E402
 
 from drop import restitution  # noqa: E402  (tests/: the scipy drop)
+from involute_plane import inv  # noqa: E402  (tests/: the involute function)
 
 # the default driveline's contact, by hand: seed 004 Table 1 pair 5 (J_gear = 2.5e-4 kg m2,
 # k_mean = 2.4008e8 N/m), the primary shaft J_shaft = 2e-3 kg m2, base radii from the 75 mm centre
@@ -107,10 +108,6 @@ def test_rattling_gear_acceleration_is_flat_to_5_khz(default_run):
     assert band(8000, 12000) < levels.max() - 5.0
 
 
-def _inv(a):
-    return math.tan(a) - a
-
-
 def test_wedged_johnson_force_by_hand(load):
     """docs/components.md (tooth wedging): a wedged contact (b_eff < 0, side 2, state 9) pushes on
     both flanks, F = F_drive - F_back, with the Johnson factor (1 + chi p_dot / v) of seed 001
@@ -125,7 +122,7 @@ def test_wedged_johnson_force_by_hand(load):
     rb_a, rb_b = m * 20 * math.cos(alpha) / 2, m * 40 * math.cos(alpha) / 2
     R = rb_a + rb_b
     a_op = math.acos(R / (R / math.cos(alpha) + da))
-    b_eff = b + 2 * R * (_inv(a_op) - _inv(alpha))  # seed 003 eq. (2)
+    b_eff = b + 2 * R * (inv(a_op) - inv(alpha))  # seed 003 eq. (2)
     assert b_eff < 0
     chi = 0.75 * (1 - ce * ce)
     mesh = load("GearMesh", contact=2, ce=ce, ce_form=0, k=k, b=b, v_floor=v_floor)

@@ -10,6 +10,7 @@ import math
 import pytest
 
 from components.mesh import flanks as fl
+from involute_plane import inv  # tests/: the involute function of the plane construction
 
 PI = math.pi
 R3 = math.sqrt(3.0) / 2.0  # cos(pi/6)
@@ -72,10 +73,6 @@ def test_kinematics_all_harmonics():
     x, v, _ = fl.kinematics(kin(0.2, 0.3, (1.0, -1.0, 0.5, 1.0, -2.0)), PHI_A, W_A, PHI_B, W_B)
     assert x == pytest.approx(RIGID_X - 0.1, abs=1e-13)
     assert v == pytest.approx(RIGID_V + 114.0 * R3, abs=1e-12)
-
-
-def inv(a):
-    return math.tan(a) - a
 
 
 A20 = math.radians(20.0)

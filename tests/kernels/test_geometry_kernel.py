@@ -11,15 +11,11 @@ import pytest
 from scipy.optimize import brentq
 
 from components.mesh import geometry as geo
-from involute_plane import Pair  # tests/: the plane construction
+from involute_plane import Pair, inv  # tests/: the plane construction
 
 A20 = math.radians(20.0)
 M, ZA, ZB = 2e-3, 20, 31
 P = math.pi * M  # circular pitch on the reference circle
-
-
-def inv(a):
-    return math.tan(a) - a
 
 
 def path_external(ra_a, ra_b, r_a, r_b, alpha_w, a):
