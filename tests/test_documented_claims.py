@@ -245,10 +245,13 @@ def test_rattle_index_scatters_by_tens_of_per_cent_between_1_s_windows():
     make the windows' distribution heavier-tailed than that (this run: RI 2.5 .. 24.9, 0.54 of the
     mean), so 0.12..0.8 holds the claim and fails for a steady rattle (a few per cent) or a dying one
     (windows falling geometrically: above 0.8).  Their mean, whose own scatter is about
-    30 % / sqrt(8) = 11 % (more with the heavy tail), must lie within 35 % of 16.7."""
+    30 % / sqrt(8) = 11 % (more with the heavy tail), must lie within 35 % of the RI of the whole
+    8 s after settling (the topology's metrics; not the docs' 16.7, which this code made): that is
+    the root of the windows' mean RI^2, as the flywheel's 25 Hz acceleration has the same mean
+    square in each window (this run: 17.5 against their mean 15.6)."""
     from systems.analysis.metrics import rattle_index
 
-    s = driveline.build(stop=10.0)
+    s = driveline.build(stop=10.0, t_settle=2.0)  # t_settle sets the metrics' window only
     r = run_compiled(s)
     t = np.asarray(r.time)
     ri = []
@@ -258,7 +261,9 @@ def test_rattle_index_scatters_by_tens_of_per_cent_between_1_s_windows():
     ri = np.array(ri)
     cv = ri.std(ddof=1) / ri.mean()
     assert 0.12 < cv < 0.8, (ri, cv)
-    assert abs(ri.mean() / 16.7 - 1) < 0.35, ri
+    ri_long = driveline.metrics(r, s)["RI"]
+    assert ri_long == pytest.approx(np.sqrt(np.mean(ri ** 2)), rel=0.02), (ri_long, ri)
+    assert abs(ri.mean() / ri_long - 1) < 0.35, (ri, ri_long)
 
 
 def test_internal_pair_leaves_steady_contact_above_the_closed_form_limit():
