@@ -192,17 +192,17 @@ M_E_DROP = 1.0 / (RB_A ** 2 / J_A + RB_B ** 2 / J_B)
 T_DROP = math.pi * math.sqrt(M_E_DROP / K)
 
 
-def _drop(steps_per_contact, phase):
+def _drop(steps_per_contact, phase, **law):
     """Restitution of one drive-flank impact through the compiled engine; the contact begins
-    `phase` of a step before a step's end."""
+    `phase` of a step before a step's end.  The mesh's law: Hunt-Crossley at GAMMA unless given."""
     from systems.model import System
 
     h = T_DROP / steps_per_contact
     s = System("drop", {
         "p": {"type": "Inertia", "params": {"J": J_A, "w_start": V / RB_A, "phi_start": (B / 2 - phase * h * V) / RB_A}},
         "g": {"type": "Inertia", "params": {"J": J_B}},
-        "mesh": {"type": "GearMesh", "params": {"rb_a": RB_A, "rb_b": RB_B, "b": B, "k": K, "contact": 1,
-                                                "gamma": GAMMA}}},
+        "mesh": {"type": "GearMesh", "params": {"rb_a": RB_A, "rb_b": RB_B, "b": B, "k": K,
+                                                **(law or {"contact": 1, "gamma": GAMMA})}}},
         ["p.phi -> mesh.phi_a", "p.w -> mesh.w_a", "g.phi -> mesh.phi_b", "g.w -> mesh.w_b",
          "mesh.tau_a -> p.tau_a", "mesh.tau_b -> g.tau_a"],
         record=["mesh.side", "p.w", "g.w"], step=h, stop=h * (3 * steps_per_contact + 5), output_interval=h)
@@ -313,7 +313,11 @@ def test_restitution_table_against_a_drop_written_here(law, clip):
     F = p + min(p, c p') (the damping never above the elastic force while it pushes); the clip
     F >= 0.  The rebound speed where p returns to 0 (the free flight after a clipped end keeps the
     speed) is the restitution; scipy's DOP853 at rtol 1e-12 resolves it far below the table's 4
-    digits.  The unclipped viscous row is also exp(-zeta pi / sqrt(1 - zeta^2))."""
+    digits.  The unclipped viscous row is also exp(-zeta pi / sqrt(1 - zeta^2)).  And the library's
+    own drop (GearMesh with that law, clip and zeta between two inertias, the compiled engine) at
+    1000 steps per contact gives each entry to 1e-3: an unclipped contact ends on a force jump c v
+    that the grid samples, an O(h) error of about 2 zeta pi / n (measured: 3.5e-3 at 100 steps,
+    3e-4 at 1000)."""
     from scipy.integrate import solve_ivp
 
     def force(p, v, c):
@@ -332,6 +336,8 @@ def test_restitution_table_against_a_drop_written_here(law, clip):
         assert e == pytest.approx(expected, abs=6e-5), (zeta, e)
         if law == "viscous" and not clip:
             assert e == pytest.approx(math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)), rel=1e-8)
+        e_lib = _drop(1000, 0.5, contact=law, clip=int(clip), zeta=zeta, J_a=J_A, J_b=J_B)
+        assert e_lib == pytest.approx(expected, abs=1e-3), (zeta, e_lib)
 
 
 def test_internal_pair_has_two_motions_below_the_closed_form_limit():
