@@ -16,6 +16,9 @@ pytest.importorskip("numba")
 from systems.engines.compiled import run_compiled  # noqa: E402
 from systems.topologies import driveline  # noqa: E402
 
+from drop import restitution  # noqa: E402  (tests/: the scipy drop)
+from involute_plane import inv  # noqa: E402  (tests/: the involute function)
+
 # the default driveline's contact, by hand: seed 004 Table 1 pair 5 (J_gear = 2.5e-4 kg m2,
 # k_mean = 2.4008e8 N/m), the primary shaft J_shaft = 2e-3 kg m2, base radii from the 75 mm centre
 # distance and the 1.32 ratio at the transverse pressure angle of 20 deg normal / 30 deg helix
@@ -64,6 +67,12 @@ def test_contacts_last_the_half_period_of_the_linear_contact(default_run):
     r10, dur10 = _contacts(1e-5)
     share = r10["mesh.short_contacts"][-1] / r10["mesh.impacts"][-1]
     assert 0.1 < share < 0.4, share
+    # the mesh's counter against the record: the contacts the DTE shows spanning fewer than 10 steps
+    # (not derived from the 9.75 steps alone: with a uniform entry phase a contact of d steps spans 9
+    # with probability 10 - d, i.e. 0.25 at T_CONTACT, but the contacts last a few per cent longer
+    # (the 5e-6 run: 99 us on average, 9.9 steps) and each per cent of d moves that share by 0.1,
+    # so the spread of the durations, not T_CONTACT, sets it; the band above stays as wide)
+    assert share == pytest.approx(np.mean(dur10 < 9.5e-5), abs=2.0 / dur10.size), share
     assert np.median(dur10) == pytest.approx(T_CONTACT, rel=0.1)
 
 
@@ -99,10 +108,6 @@ def test_rattling_gear_acceleration_is_flat_to_5_khz(default_run):
     assert band(8000, 12000) < levels.max() - 5.0
 
 
-def _inv(a):
-    return math.tan(a) - a
-
-
 def test_wedged_johnson_force_by_hand(load):
     """docs/components.md (tooth wedging): a wedged contact (b_eff < 0, side 2, state 9) pushes on
     both flanks, F = F_drive - F_back, with the Johnson factor (1 + chi p_dot / v) of seed 001
@@ -117,7 +122,7 @@ def test_wedged_johnson_force_by_hand(load):
     rb_a, rb_b = m * 20 * math.cos(alpha) / 2, m * 40 * math.cos(alpha) / 2
     R = rb_a + rb_b
     a_op = math.acos(R / (R / math.cos(alpha) + da))
-    b_eff = b + 2 * R * (_inv(a_op) - _inv(alpha))  # seed 003 eq. (2)
+    b_eff = b + 2 * R * (inv(a_op) - inv(alpha))  # seed 003 eq. (2)
     assert b_eff < 0
     chi = 0.75 * (1 - ce * ce)
     mesh = load("GearMesh", contact=2, ce=ce, ce_form=0, k=k, b=b, v_floor=v_floor)
@@ -187,17 +192,17 @@ M_E_DROP = 1.0 / (RB_A ** 2 / J_A + RB_B ** 2 / J_B)
 T_DROP = math.pi * math.sqrt(M_E_DROP / K)
 
 
-def _drop(steps_per_contact, phase):
+def _drop(steps_per_contact, phase, **law):
     """Restitution of one drive-flank impact through the compiled engine; the contact begins
-    `phase` of a step before a step's end."""
+    `phase` of a step before a step's end.  The mesh's law: Hunt-Crossley at GAMMA unless given."""
     from systems.model import System
 
     h = T_DROP / steps_per_contact
     s = System("drop", {
         "p": {"type": "Inertia", "params": {"J": J_A, "w_start": V / RB_A, "phi_start": (B / 2 - phase * h * V) / RB_A}},
         "g": {"type": "Inertia", "params": {"J": J_B}},
-        "mesh": {"type": "GearMesh", "params": {"rb_a": RB_A, "rb_b": RB_B, "b": B, "k": K, "contact": 1,
-                                                "gamma": GAMMA}}},
+        "mesh": {"type": "GearMesh", "params": {"rb_a": RB_A, "rb_b": RB_B, "b": B, "k": K,
+                                                **(law or {"contact": 1, "gamma": GAMMA})}}},
         ["p.phi -> mesh.phi_a", "p.w -> mesh.w_a", "g.phi -> mesh.phi_b", "g.w -> mesh.w_b",
          "mesh.tau_a -> p.tau_a", "mesh.tau_b -> g.tau_a"],
         record=["mesh.side", "p.w", "g.w"], step=h, stop=h * (3 * steps_per_contact + 5), output_interval=h)
@@ -206,41 +211,26 @@ def _drop(steps_per_contact, phase):
     return -(RB_A * r["p.w"][-1] - RB_B * r["g.w"][-1]) / V
 
 
-def _scipy_drop():
-    """m_e p'' = -max(0, k p (1 + 3/2 gamma p_dot)) from p = 0, p_dot = V (seed 004 eq. 4 on the
-    penetration), until the force vanishes on the way out: the rebound over the approach speed."""
-    from scipy.integrate import solve_ivp
-
-    def force(p, pd):
-        return K * p * (1 + 1.5 * GAMMA * pd)
-
-    def rhs(t, y):
-        return [y[1], -max(force(*y), 0.0) / M_E_DROP]
-
-    def parted(t, y):
-        return force(*y) if t > 1e-9 else 1.0
-    parted.terminal, parted.direction = True, -1
-    sol = solve_ivp(rhs, [0, 5 * T_DROP], [0.0, V], events=parted, rtol=1e-11, atol=1e-15, max_step=T_DROP / 2000)
-    return -sol.y_events[0][0][1] / V
-
-
 def test_n_resolve_table_against_a_scipy_drop():
     """docs/components.md's n_resolve table: the restitution error of a drop at n steps per contact.
-    Reproduced against scipy (not a 2000-step run, which this checks equals scipy to 1e-6) with
+    Checked against scipy (not a 2000-step run, which this checks equals scipy to 1e-6) with
     gamma v = 0.1 (e = 0.909, the driveline's gamma = 1 s/m at 0.1 m/s), relative error, the worst of
-    five entry phases within a step: 30..5 steps agree with the table within 15 % (5.6e-3 at 10 steps,
-    the "within 0.5 %" of n_resolve = 10), 50 steps within a factor 2.5 (2.2e-4 against 1.1e-4).
+    five entry phases within a step: under 6e-3 at 10 steps (the "within 0.5 %" of n_resolve = 10),
+    and falling at second order, as the held-force leapfrog must: the worst error at n steps over
+    that at 2 n steps per contact is 4 in the limit (measured 5.1, 4.2, 4.0 from n = 5, 10, 15).
     At 3 and 2 steps the error depends on the phase by more than a decade, and the table's single
     phase (8.7e-3 at 3, a dip below 5 steps' 2.95e-2) understated it: the worst is 0.12 at 3 steps
     and above 1 at 2 (the doc now gives both rows)."""
-    e_ref = _scipy_drop()
+    e_ref = restitution(M_E_DROP, K, V, lambda p, pd: K * p * (1 + 1.5 * GAMMA * pd))  # seed 004 eq. 4
     assert e_ref == pytest.approx(1 - GAMMA * V, abs=1e-2)  # Hunt & Crossley's first order
     assert _drop(2000, 0.5) == pytest.approx(e_ref, abs=1e-6)
-    table = {50: 1.1e-4, 30: 5.9e-4, 20: 1.3e-3, 15: 2.3e-3, 10: 5.5e-3, 7: 1.25e-2, 5: 2.95e-2}
     phases = (0.001, 0.25, 0.5, 0.75, 0.999)
-    worst = {n: max(abs(_drop(n, f) / e_ref - 1) for f in phases) for n in (*table, 3, 2)}
-    for n, doc in table.items():
-        assert worst[n] == pytest.approx(doc, rel=1.5 if n == 50 else 0.15), (n, worst[n], doc)
+    worst = {n: max(abs(_drop(n, f) / e_ref - 1) for f in phases) for n in (50, 30, 20, 15, 10, 7, 5, 3, 2)}
+    # second order: 4 per halving; 3.3..6 leaves room for the third-order term still large at 5 steps
+    # (5.1 there) and for the worst of five phases sampling a phase-dependent error a little differently
+    # at n and 2 n; a first-order error (2) or a third-order one (8) falls outside
+    for n in (5, 10, 15):
+        assert 3.3 < worst[n] / worst[2 * n] < 6.0, (n, worst[n], worst[2 * n])
     assert worst[10] < 6e-3
     assert worst[3] > 5e-2 and worst[2] > 1.0
     assert all(worst[a] < worst[b] for a, b in zip((50, 30, 20, 15, 10, 7, 5, 3), (30, 20, 15, 10, 7, 5, 3, 2)))
@@ -255,10 +245,13 @@ def test_rattle_index_scatters_by_tens_of_per_cent_between_1_s_windows():
     make the windows' distribution heavier-tailed than that (this run: RI 2.5 .. 24.9, 0.54 of the
     mean), so 0.12..0.8 holds the claim and fails for a steady rattle (a few per cent) or a dying one
     (windows falling geometrically: above 0.8).  Their mean, whose own scatter is about
-    30 % / sqrt(8) = 11 % (more with the heavy tail), must lie within 35 % of 16.7."""
+    30 % / sqrt(8) = 11 % (more with the heavy tail), must lie within 35 % of the RI of the whole
+    8 s after settling (the topology's metrics; not the docs' 16.7, which this code made): that is
+    the root of the windows' mean RI^2, as the flywheel's 25 Hz acceleration has the same mean
+    square in each window (this run: 17.5 against their mean 15.6)."""
     from systems.analysis.metrics import rattle_index
 
-    s = driveline.build(stop=10.0)
+    s = driveline.build(stop=10.0, t_settle=2.0)  # t_settle sets the metrics' window only
     r = run_compiled(s)
     t = np.asarray(r.time)
     ri = []
@@ -268,7 +261,9 @@ def test_rattle_index_scatters_by_tens_of_per_cent_between_1_s_windows():
     ri = np.array(ri)
     cv = ri.std(ddof=1) / ri.mean()
     assert 0.12 < cv < 0.8, (ri, cv)
-    assert abs(ri.mean() / 16.7 - 1) < 0.35, ri
+    ri_long = driveline.metrics(r, s)["RI"]
+    assert ri_long == pytest.approx(np.sqrt(np.mean(ri ** 2)), rel=0.02), (ri_long, ri)
+    assert abs(ri.mean() / ri_long - 1) < 0.35, (ri, ri_long)
 
 
 def test_internal_pair_leaves_steady_contact_above_the_closed_form_limit():
@@ -318,7 +313,11 @@ def test_restitution_table_against_a_drop_written_here(law, clip):
     F = p + min(p, c p') (the damping never above the elastic force while it pushes); the clip
     F >= 0.  The rebound speed where p returns to 0 (the free flight after a clipped end keeps the
     speed) is the restitution; scipy's DOP853 at rtol 1e-12 resolves it far below the table's 4
-    digits.  The unclipped viscous row is also exp(-zeta pi / sqrt(1 - zeta^2))."""
+    digits.  The unclipped viscous row is also exp(-zeta pi / sqrt(1 - zeta^2)).  And the library's
+    own drop (GearMesh with that law, clip and zeta between two inertias, the compiled engine) at
+    1000 steps per contact gives each entry to 1e-3: an unclipped contact ends on a force jump c v
+    that the grid samples, an O(h) error of about 2 zeta pi / n (measured: 3.5e-3 at 100 steps,
+    3e-4 at 1000)."""
     from scipy.integrate import solve_ivp
 
     def force(p, v, c):
@@ -337,6 +336,8 @@ def test_restitution_table_against_a_drop_written_here(law, clip):
         assert e == pytest.approx(expected, abs=6e-5), (zeta, e)
         if law == "viscous" and not clip:
             assert e == pytest.approx(math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)), rel=1e-8)
+        e_lib = _drop(1000, 0.5, contact=law, clip=int(clip), zeta=zeta, J_a=J_A, J_b=J_B)
+        assert e_lib == pytest.approx(expected, abs=1e-3), (zeta, e_lib)
 
 
 def test_internal_pair_has_two_motions_below_the_closed_form_limit():
