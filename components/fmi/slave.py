@@ -393,8 +393,10 @@ class BlockSlave(Fmi2Slave):
             try:
                 y = self._block.outputs(self._t, u)
                 total = sum(y)  # not finite if any is
-                if total - total == 0.0:
-                    self._keep(y)
+                if total - total == 0.0:  # _keep(y), written out: a call fewer per step of every node
+                    self._y = y
+                    self._put_outputs(mem, self._y_at, *y)
+                    flags[Y_ALL] = flags[Y_STATE] = 1
                     return True
             except Exception:
                 pass
