@@ -20,7 +20,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,  # noqa: E402
+from systems.studies.report import (main as report_main, peaks, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,  # noqa: E402
                            values, verdict)
 
 import matplotlib  # noqa: E402
@@ -47,16 +47,6 @@ def campbell_crossings(data_dir: Path, write=False):
     c = campbell(s, modes(s), (1000.0, 6000.0), input="inH")
     out = [{"rpm": x.rpm, "f_Hz": x.f_Hz, "mode": x.mode, "order": str(x.order)} for x in c.crossings]
     path.write_text(json.dumps(out, indent=1) + "\n")
-    return out
-
-
-def peaks(rows, x, y, rise=0.05):
-    """Local maxima of y(x): above both neighbours by more than `rise` of the value."""
-    sel = sorted(rows, key=lambda r: r[x])
-    out = []
-    for a, b, c in zip(sel, sel[1:], sel[2:]):
-        if b[y] > (1 + rise) * a[y] and b[y] > (1 + rise) * c[y]:
-            out.append((b[x], b[y]))
     return out
 
 

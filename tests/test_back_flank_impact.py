@@ -12,7 +12,7 @@ import pytest
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.model import System
 
-from drop import restitution as scipy_restitution  # tests/: the scipy drop
+from tests.support.drop import restitution as scipy_restitution  # tests/: the scipy drop
 
 RB_A, RB_B, J_A, J_B, K, B = 0.03, 0.06, 1e-3, 4e-3, 2e8, 1e-4
 M_E = 1.0 / (RB_A**2 / J_A + RB_B**2 / J_B)  # 0.556 kg on the line of action

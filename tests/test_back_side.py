@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from components.mesh.geometry import GearPair
-from involute_plane import Pair, pairs_at, two_pair_zones  # noqa: E402  (tests/: the plane construction)
+from tests.support.involute_plane import Pair, pairs_at, two_pair_zones  # noqa: E402  (tests/: the plane construction)
 from scipy.optimize import brentq
 
 # seed 002 Table 1: 41 / 32 teeth, diametral pitch 10.34 1/in, 25 deg, outer diameters 0.105 / 0.085 m

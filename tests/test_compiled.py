@@ -189,10 +189,14 @@ MEMORY_KERNELS = textwrap.dedent("""
 """)
 
 MEMORY_CHECK = textwrap.dedent("""
-    import json, sys
+    import importlib.util, json, sys
     from types import SimpleNamespace
-    sys.path.insert(0, sys.argv[1])
-    import memory_kernels as m  # registered as kernels before the numba twins are built
+    # the module loaded from its file (numba caches by the file), registered as kernels before
+    # the numba twins are built
+    spec = importlib.util.spec_from_file_location("memory_kernels", sys.argv[1] + "/memory_kernels.py")
+    m = importlib.util.module_from_spec(spec)
+    sys.modules["memory_kernels"] = m
+    spec.loader.exec_module(m)
     from components.kernel import keep_start
     from systems.engines.compiled import memory_type_error
     why = {name: memory_type_error("blk", SimpleNamespace(evaluate=m.evaluate, update=up, start=keep_start),

@@ -16,8 +16,8 @@ pytest.importorskip("numba")
 from systems.engines.compiled import run_compiled  # noqa: E402
 from systems.topologies import driveline  # noqa: E402
 
-from drop import restitution  # noqa: E402  (tests/: the scipy drop)
-from involute_plane import inv  # noqa: E402  (tests/: the involute function)
+from tests.support.drop import restitution  # noqa: E402  (tests/: the scipy drop)
+from tests.support.involute_plane import inv  # noqa: E402  (tests/: the involute function)
 
 # the default driveline's contact, by hand: seed 004 Table 1 pair 5 (J_gear = 2.5e-4 kg m2,
 # k_mean = 2.4008e8 N/m), the primary shaft J_shaft = 2e-3 kg m2, base radii from the 75 mm centre
@@ -160,7 +160,7 @@ def test_back_flank_phase_follows_neither_da_nor_b(load):
     set-up, da = 0; a real centre-distance change would move it, seed 002 eq. 8).  GearMesh told
     b = 0.1 p cos(alpha) (the construction's) and twice that, each with da = 0, +0.1 mm and -0.05 mm,
     gives k_d exactly on the construction's two-pair zones of the back line in all six."""
-    from involute_plane import Pair, pairs_at, two_pair_zones
+    from tests.support.involute_plane import Pair, pairs_at, two_pair_zones
 
     M, ALPHA = 25.4e-3 / 10.34, math.radians(25.0)  # seed 002: diametral pitch 10.34 1/in, converted
     p = math.pi * M

@@ -9,7 +9,7 @@ import pytest
 from components.mesh.stiffness import SEED004_TABLE1, seed004_pair
 from systems.engines.master import Master
 
-from drop import restitution  # tests/: the scipy drop
+from tests.support.drop import restitution  # tests/: the scipy drop
 
 RB_A, RB_B = 0.03, 0.06
 

@@ -20,7 +20,7 @@ from scipy.linalg import eigh
 from systems.analysis.campbell import campbell
 from systems.analysis.modes import modes
 from systems.topologies import antibacklash, driveline, powersplit
-from hand_matrices import stiffness  # tests/hand_matrices.py: the hand assembly both modal tests use
+from tests.support.hand_matrices import stiffness  # tests/hand_matrices.py: the hand assembly both modal tests use
 
 
 def hand_hz(M, K):

@@ -21,7 +21,7 @@ from scipy.linalg import eigh
 
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.topologies import antibacklash, driveline, powersplit
-from hand_matrices import stiffness  # tests/hand_matrices.py: the hand assembly both modal tests use
+from tests.support.hand_matrices import stiffness  # tests/hand_matrices.py: the hand assembly both modal tests use
 
 
 

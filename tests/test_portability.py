@@ -28,7 +28,7 @@ from components.catalog import SPECS
 from components.fmi.build import running_libpython
 from components.mesh.contact import equivalent_mass, mesh_damping
 from components.mesh.mesh import radii
-from test_c_host import INPUTS, _args, _fmpy_values, _plan
+from tests.support.c_host import INPUTS, fmpy_values, host_args, host_plan
 
 HERE = Path(__file__).parent
 REPO = HERE.parent
@@ -172,9 +172,9 @@ def c_reference(hidden_build):
     fmus, unzipped = hidden_build
     args, expected = [], {}
     for name in sorted(SPECS):
-        md, sets, gets, h, n = _plan(fmus / f"{name}.fmu")
-        args += _args(unzipped / name, md, sets, gets, h, n)
-        expected[name] = _fmpy_values(fmus / f"{name}.fmu", md, sets, gets, h, n)
+        md, sets, gets, h, n = host_plan(fmus / f"{name}.fmu")
+        args += host_args(unzipped / name, md, sets, gets, h, n)
+        expected[name] = fmpy_values(fmus / f"{name}.fmu", md, sets, gets, h, n)
     return args, expected
 
 
@@ -268,8 +268,8 @@ def test_only_an_unsupported_python(host, hidden_build, tmp_path):
     home = tmp_path / "home"
     home.mkdir()
     fmus, unzipped = hidden_build
-    md, sets, gets, h, n = _plan(fmus / "Inertia.fmu")
-    args = _args(unzipped / "Inertia", md, sets, gets, h, n)
+    md, sets, gets, h, n = host_plan(fmus / "Inertia.fmu")
+    args = host_args(unzipped / "Inertia", md, sets, gets, h, n)
     env = {"HOME": str(home), "BACKLASH_FMU_PYTHON": str(old_lib)}
     proc, python, _ = _host_run(host, args, env, prefix=["unshare", "-m", "sh", "-c", hide + 'exec "$@"', "sh"])
     assert proc.returncode == 1, proc.stderr[-4000:]  # an orderly exit: no crash, no abort

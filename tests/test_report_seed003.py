@@ -11,10 +11,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
+from systems.studies.report import peaks
 
-from report_seed003 import peaks  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 TINY = {
     "fig3_speed": """

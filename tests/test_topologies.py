@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from involute_plane import Pair, pairs_at, two_pair_zones  # tests/: the plane construction
+from tests.support.involute_plane import Pair, pairs_at, two_pair_zones  # tests/: the plane construction
 
 from components.units import DEG
 from systems.engines.cosim import run_cosim

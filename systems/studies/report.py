@@ -260,3 +260,13 @@ def main(argv, doc: str, seed: str, repo: Path, write, run_options=None, more_ar
     path = write(a.data, a.out, a.img or a.out.parent / "img")
     print(f"wrote {path}")
     return 0
+
+
+def peaks(rows, x, y, rise=0.05):
+    """Local maxima of y(x): above both neighbours by more than `rise` of the value."""
+    sel = sorted(rows, key=lambda r: r[x])
+    out = []
+    for a, b, c in zip(sel, sel[1:], sel[2:]):
+        if b[y] > (1 + rise) * a[y] and b[y] > (1 + rise) * c[y]:
+            out.append((b[x], b[y]))
+    return out

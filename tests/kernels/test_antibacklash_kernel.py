@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from components import antibacklash as ab
-from param_checks import lower_bound
+from tests.support.param_checks import lower_bound
 
 
 def test_preloaded_spring_by_hand():

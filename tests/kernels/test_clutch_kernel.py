@@ -12,7 +12,7 @@ import pytest
 
 from components import clutch as c
 from components.units import DEG
-from param_checks import lower_bound, refused
+from tests.support.param_checks import lower_bound, refused
 
 K1, K2, TH, H1, H2, D, KH = 2.0, 30.0, 0.1, 0.2, 1.0, 0.5, 100.0
 HAND = dict(k1=K1, k2=K2, theta12=TH, H1=H1, H2=H2, d=D, k_h=KH)

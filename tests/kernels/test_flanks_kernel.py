@@ -10,7 +10,7 @@ import math
 import pytest
 
 from components.mesh import flanks as fl
-from involute_plane import inv  # tests/: the involute function of the plane construction
+from tests.support.involute_plane import inv  # tests/: the involute function of the plane construction
 
 PI = math.pi
 R3 = math.sqrt(3.0) / 2.0  # cos(pi/6)

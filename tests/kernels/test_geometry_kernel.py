@@ -11,7 +11,7 @@ import pytest
 from scipy.optimize import brentq
 
 from components.mesh import geometry as geo
-from involute_plane import Pair, inv  # tests/: the plane construction
+from tests.support.involute_plane import Pair, inv  # tests/: the plane construction
 
 A20 = math.radians(20.0)
 M, ZA, ZB = 2e-3, 20, 31

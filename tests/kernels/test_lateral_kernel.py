@@ -9,7 +9,7 @@ import math
 import pytest
 
 from components import lateral as la
-from param_checks import lower_bound
+from tests.support.param_checks import lower_bound
 
 approx = lambda x: pytest.approx(x, rel=1e-12, abs=1e-14)  # noqa: E731
 B = la._Bearing

@@ -14,7 +14,7 @@ import pytest
 
 from components import sources as so
 from components.ports import ParameterError
-from param_checks import lower_bound, refused
+from tests.support.param_checks import lower_bound, refused
 
 TABLE = "-1 3; 1, -1\n2 2;; 4 2;"
 approx = lambda x: pytest.approx(x, rel=1e-12, abs=1e-13)  # noqa: E731

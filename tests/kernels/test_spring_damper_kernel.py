@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from components import spring_damper as sd
-from param_checks import lower_bound
+from tests.support.param_checks import lower_bound
 
 
 def test_torque_by_hand():
