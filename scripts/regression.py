@@ -1,14 +1,16 @@
-"""Record, or check, the default runs of every topology against reference files.
+"""Record, or check, the regression cases against their reference files.
 
-    python scripts/regression.py record [--dest tests/reference]   # once, before a restructuring
-    python scripts/regression.py check                              # after it: prints each case
+    python scripts/regression.py check                               # every case, printed one a line
+    python scripts/regression.py check --only driveline-monolithic
+    python scripts/regression.py record [--only CASE ...]            # rewrite references (say why in the commit)
 
-A case is a default run of a topology (driveline, antibacklash, powersplit) through the FMUs
-(our Gauss-Seidel master) and through the monolithic reference, and four points of seed 001's
-internal-pair sweep through the FMUs.  The reference file of a case keeps, for every recorded
-variable, the SHA-256 of the whole float64 series (the bit-for-bit claim) and every 50th sample
-plus the last (the 1e-12 claim, scaled by the largest magnitude of the series, where the
-arithmetic order changed).  tests/test_regression.py runs the same cases.
+Exact cases (the FMU co-simulation, the compiled engine, the internal-pair sweep) are held bit
+for bit over their whole default run; the reference also keeps the digests of the first rows
+(its prefix), which is how far tests/test_regression.py runs the slow FMU cases.  The monolithic
+cases go through scipy's integrator and are held to their own integration error over their
+predictable horizon, and by statistics beyond it (systems/analysis/solver_tolerance.py).
+Recording an integrator case also runs the error-estimating tight run and, where the run is
+not predictable to its end, a long compiled run that measures the statistics' scatter.
 """
 from __future__ import annotations
 
@@ -17,39 +19,43 @@ import json
 import sys
 from pathlib import Path
 
+from systems.analysis.regression import cases
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-
-from systems.analysis.compare import compare, summarize  # noqa: E402
-from systems.analysis.regression import RENAMED, cases  # noqa: E402
-
 DEFAULT_DEST = REPO / "tests" / "reference"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("action", choices=("record", "check"))
     ap.add_argument("--dest", type=Path, default=DEFAULT_DEST)
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus")
     ap.add_argument("--only", nargs="*", help="case names (default: all)")
+    ap.add_argument("--suite", action="store_true", help="check: run each case only as far as the test suite does")
     args = ap.parse_args(argv)
     todo = cases()
     names = args.only or list(todo)
+    unknown = [n for n in names if n not in todo]
+    if unknown:
+        print(f"error: unknown case {', '.join(unknown)}; the cases are {', '.join(todo)}", file=sys.stderr)
+        return 2
     args.dest.mkdir(parents=True, exist_ok=True)
     bad = 0
     for name in names:
-        reference, run = todo[name]
-        if args.action == "record" and reference != name:
-            continue  # held against another case's reference
-        res = run(args.fmus)
-        path = args.dest / f"{reference}.json"
+        case = todo[name]
+        path = args.dest / f"{case.reference}.json"
         if args.action == "record":
-            path.write_text(json.dumps(summarize(res)))
-            print(f"recorded {name}: {len(res.time)} rows -> {path}")
-        else:
-            c = compare(json.loads(path.read_text()), res, RENAMED)
-            ok = c["bitwise"] or c["worst"][1] <= 1e-12
-            bad += not ok
-            print(f"{name:28s} {'bit for bit' if c['bitwise'] else 'max rel diff %.3g (%s)' % (c['worst'][1], c['worst'][0])}"
-                  f"{'' if ok else '  FAIL'}")
+            if case.reference != name:
+                continue  # held against another case's reference
+            ref = case.record_reference(args.fmus)
+            path.write_text(json.dumps(ref))
+            print(f"recorded {name}: {ref['n']} rows -> {path}")
+            continue
+        ref = json.loads(path.read_text())
+        stop = case.suite_stop if args.suite else None
+        c = case.check(ref, case.run(args.fmus, stop=stop), partial=stop is not None)
+        bad += not c["ok"]
+        print(f"{name:28s} {c['text']}{'' if c['ok'] else '  FAIL'}", flush=True)
     return 1 if bad else 0
 
 

@@ -1,8 +1,12 @@
-"""Default runs of every topology, and points of the internal-pair sweep, give the numbers they
-gave before the architecture change (tests/reference, recorded by scripts/regression.py from the
-code as it was): bit for bit, or to 1e-12 of each series' largest magnitude where an arithmetic
-order changed.  Full default horizons, through the FMUs and through the monolithic path; the
-compiled engine's runs are held against the FMU path's references."""
+"""The regression cases of systems/analysis/regression.py against tests/reference: our own
+arithmetic (FMU co-simulation, compiled engine, the internal-pair sweep) bit for bit, the FMU
+cases over the first rows of their default runs (the prefix the reference keeps; the compiled
+engine, their twin to the bit, runs the whole default horizon against the whole reference);
+the monolithic reference, which goes through scipy's integrator, to its own integration error
+over its predictable horizon (the antibacklash gear's and the power split's whole runs are
+predictable, and are run over 40 %) and by statistics beyond it (tests/test_solver_tolerance.py shows
+that bound is right-sized), both against today's reference and against the one the previous
+environment recorded (tests/reference/previous)."""
 from __future__ import annotations
 
 import json
@@ -10,8 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from systems.analysis.compare import compare
-from systems.analysis.regression import RENAMED, cases
+from systems.analysis.regression import cases
 
 REFERENCE = Path(__file__).parent / "reference"
 CASES = cases()
@@ -20,7 +23,17 @@ CASES = cases()
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(CASES))
 def test_unchanged(name, fmu_dir):
-    reference, run = CASES[name]
-    ref = json.loads((REFERENCE / f"{reference}.json").read_text())
-    c = compare(ref, run(fmu_dir), RENAMED)
-    assert c["bitwise"] or c["worst"][1] <= 1e-12, f"{name}: {c['worst'][0]} differs by {c['worst'][1]:.3g}"
+    case = CASES[name]
+    ref = json.loads((REFERENCE / f"{case.reference}.json").read_text())
+    res = case.run(fmu_dir, stop=case.suite_stop)
+    c = case.check(ref, res, partial=case.suite_stop is not None)
+    assert c["ok"], f"{name}: {c['text']}"
+    previous = REFERENCE / "previous" / f"{case.reference}.json"
+    if previous.exists():
+        # the same run against the reference the environment before the lock recorded (older
+        # numpy and scipy; bit for bit 1.96 of a scale away on the driveline), with its integration
+        # error measured under today's versions: a check across two real releases, over the
+        # trajectory (that reference kept no statistics)
+        p = case.check(json.loads(previous.read_text()), res, partial=True)
+        assert p["ok"], f"{name} against the previous environment's reference: {p['text']}"
+

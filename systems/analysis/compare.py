@@ -22,7 +22,8 @@ def _picks(n):
 
 
 def summarize(res) -> dict:
-    out = {"n": int(len(res.time)), "time": {"sha256": digest(res.time)}, "vars": {}}
+    # "names": a summary written after the renames of regression.RENAMED holds today's names and signs
+    out = {"n": int(len(res.time)), "names": "current", "time": {"sha256": digest(res.time)}, "vars": {}}
     for name in res.names:
         x = np.asarray(res[name], dtype=np.float64)
         # sha256_z: the same with -0.0 read as 0.0, for outputs whose sign convention changed
@@ -34,8 +35,9 @@ def summarize(res) -> dict:
 def compare(ref: dict, res, renamed=None) -> dict:
     """Results against a summary: {'bitwise': bool, 'worst': (variable, relative difference)}.
     renamed: old name -> (new name, factor), for outputs renamed or re-signed since the
-    summary was written (a factor of -1 is exact, so it keeps a bit-for-bit claim)."""
-    renamed = renamed or {}
+    summary was written (a factor of -1 is exact, so it keeps a bit-for-bit claim); not applied to
+    a summary that says it holds today's names."""
+    renamed = {} if ref.get("names") == "current" else (renamed or {})
     if len(res.time) != ref["n"]:
         return {"bitwise": False, "worst": ("rows", float("inf"))}
     bitwise = digest(res.time) == ref["time"]["sha256"]

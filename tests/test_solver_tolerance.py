@@ -1,0 +1,64 @@
+"""The monolithic regression check is right-sized (systems/analysis/solver_tolerance.py): it
+still passes when scipy's integrator is perturbed the way a new release perturbs it (another
+rtol or atol in the eighth digit: another step sequence, another rounding of every step), and
+it fails for a change of the physics as small as 1 % of one stiffness.
+
+The release-like runs are full default runs for the driveline, whose trajectories part at
+about 0.1 s, so its statistics beyond the horizon are checked too; the antibacklash gear and
+the power split stay predictable over their whole runs, and are run over 40 % of them."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from systems.analysis.regression import ATOL, RTOL, cases
+
+REFERENCE = Path(__file__).parent / "reference"
+CASES = cases()
+RELEASE_LIKE = {
+    "driveline": ({"rtol": RTOL * (1 + 1e-7)}, None),
+    "antibacklash": ({"atol": ATOL * (1 + 1e-7)}, 0.4),
+    "powersplit": ({"rtol": RTOL * (1 - 1e-7)}, 0.4),
+}
+# 1 % on one stiffness of each system, and how far to run it
+PHYSICS = {
+    "driveline": (("clutch", "k1"), 0.1),
+    "antibacklash": (("spring", "ktor"), 0.01),
+    "powersplit": (("shaft24H", "c"), 0.02),
+}
+
+
+def _reference(name):
+    return json.loads((REFERENCE / f"{name}-monolithic.json").read_text())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(RELEASE_LIKE))
+def test_a_release_like_perturbation_of_the_integrator_passes(name, fmu_dir):
+    case, ref = CASES[f"{name}-monolithic"], _reference(name)
+    solver, share = RELEASE_LIKE[name]
+    stop = None if share is None else share * case.system().stop
+    res = case.run(fmu_dir, stop=stop, **solver)
+    c = case.check(ref, res, partial=share is not None)
+    assert c["ok"], c["text"]
+    if name == "driveline":
+        # the perturbation did move the trajectory: the runs parted, and only the statistics agree
+        assert c["detail"]["statistics"] and c["detail"]["horizon"] < 0.5 * res.time[-1]
+        assert abs(c["detail"]["statistics"]["RI"]["run"] - ref["statistics"]["RI"]["value"]) > 1e-6
+
+
+@pytest.mark.parametrize("name", list(PHYSICS))
+def test_one_percent_on_one_stiffness_fails(name, fmu_dir):
+    case, ref = CASES[f"{name}-monolithic"], _reference(name)
+    (block, param), stop = PHYSICS[name]
+
+    def stiffer(system):
+        system.blocks[block].params[param] = system.param(block, param) * 1.01
+
+    changed = case.check(ref, case.run(fmu_dir, stop=stop, edit=stiffer), partial=True)
+    assert not changed["ok"], f"1 % on {block}.{param} went unnoticed: {changed['text']}"
+    assert "differs from the reference" in changed["text"]
+    # and the same short run without the change passes, so it is the change that failed
+    assert case.check(ref, case.run(fmu_dir, stop=stop), partial=True)["ok"]
