@@ -26,8 +26,8 @@ def _compare(system, fmu_dir, meshes, t0, rtol_mono=1e-10):
 
 def test_driveline_loaded_gear(fmu_dir):
     # drag moved from the primary shaft onto the gear: the mesh carries the mean torque and stays closed
-    system = driveline.build(c_s=0.0, c_g=0.5, stop=0.3)
-    r = _compare(system, fmu_dir, ["mesh"], t0=0.1)
+    system = driveline.build(c_s=0.0, c_g=0.5, stop=0.2)
+    r = _compare(system, fmu_dir, ["mesh"], t0=0.1)  # 0.1 s: 2.5 periods of the 25 Hz torque
     rms_co, rms_ref, o_co, o_ref = r["mesh"]
     assert o_co == pytest.approx(o_ref, rel=0.01)  # the oscillating part too, not only the mean
 

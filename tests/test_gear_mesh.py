@@ -130,9 +130,12 @@ def test_cai_mean_is_calibrated_to_table_1(load):
 
 
 def _drop(load, contact, h=2e-8, **params):
-    """Pinion at v/rb_a closes the gap onto a free gear; returns (v_in, v_out, max tensile force)."""
+    """Pinion at v/rb_a closes the gap onto a free gear; returns (v_in, v_out, max tensile force).
+    It starts 0.1 um short of the drive flank (x = rb_a phi_a - rb_b phi_b): nothing acts in the
+    gap, so where the free flight starts does not change the impact, and the flight across the
+    whole half backlash would cost three times the contact's steps."""
     J_a, J_b, v, b = 1e-3, 4e-3, 0.1, 1e-4
-    ja = load("Inertia", "pinion", J=J_a, w_start=v / RB_A)
+    ja = load("Inertia", "pinion", J=J_a, w_start=v / RB_A, phi_start=(b / 2 - 1e-7) / RB_A)
     jb = load("Inertia", "gear", J=J_b)
     mesh = load("GearMesh", "mesh", rb_a=RB_A, rb_b=RB_B, b=b, k=2e8, contact=contact, **params)
     m = Master({"pinion": ja, "gear": jb, "mesh": mesh},

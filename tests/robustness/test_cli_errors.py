@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import PAIR
+from tests.support.robustness import PAIR
 
 LOOP = PAIR.replace('"J1.phi -> spring.phi_a", ', "").replace(
     '"src.tau -> J1.tau_b"]', '"src.tau -> J1.tau_b", "spring.phi_rel -> spring.phi_a"]')

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import PAIR
+from tests.support.robustness import PAIR
 
 
 def _rows(path):

@@ -10,7 +10,7 @@ import subprocess
 import sys
 import textwrap
 
-from conftest import REPO
+from tests.support.robustness import REPO
 
 SCRIPT = textwrap.dedent('''
     import json, sys

@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 
-from conftest import PAIR
+from tests.support.robustness import PAIR
 
 
 def test_libcosim_failures_are_named(tmp_path, run_cases, fmu_dir):

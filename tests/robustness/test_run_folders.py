@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from conftest import PAIR, REPO
+from tests.support.robustness import PAIR, REPO
 from systems.runfolder import new_folder, safe_name
 
 

@@ -11,7 +11,7 @@ import sys
 import textwrap
 import zipfile
 
-from conftest import REPO
+from tests.support.robustness import REPO
 
 SCRIPT = textwrap.dedent('''
     import json, sys
