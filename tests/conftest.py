@@ -3,6 +3,7 @@ foreign spring and inertia FMUs and the plain C host are built once per session 
 from __future__ import annotations
 
 import importlib.util
+import os
 import subprocess
 from pathlib import Path
 
@@ -14,6 +15,24 @@ from systems.engines.fmu import Fmu
 from systems.model import System
 
 HERE = Path(__file__).parent
+
+
+def pytest_xdist_auto_num_workers(config):
+    """-n auto: one worker more than the cores this process may use.  Much of the suite waits on
+    child processes (the CLI, FMUs under other Pythons, study workers), and the extra worker
+    fills those waits: on 2 cores the suite took 278 s with three workers against 307 s with two.
+    PYTEST_XDIST_AUTO_NUM_WORKERS, if set, still decides (xdist's own rule)."""
+    if "PYTEST_XDIST_AUTO_NUM_WORKERS" in os.environ:
+        return None
+    return len(os.sched_getaffinity(0)) + 1
+
+
+def pytest_collection_modifyitems(config, items):
+    """The slow tests first (a stable sort keeps the rest in file order): with a worker per core
+    (-n auto) the long ones start at once and the short ones fill in around them, instead of
+    one worker finishing a long test alone while the other idles.  Each test stands alone, so
+    the order is free."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
 
 
 @pytest.fixture(scope="session")

@@ -34,6 +34,7 @@ def test_torque_source_default_is_seed_004_engine(load):
         t = (i + 1) * h
 
 
+@pytest.mark.slow
 def test_speed_source_imposes_motion_and_reports_torque(load):
     """A speed ramp drives an inertia through a stiff spring: the torque the source reports
     equals J times the imposed acceleration once the transient has decayed."""

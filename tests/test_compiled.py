@@ -37,10 +37,12 @@ def _same(a, b):
 @pytest.mark.parametrize("system", [
     driveline.build(stop=0.05), antibacklash.build(stop=0.004), antibacklash.build(stop=0.004, reverse=1),
     powersplit.build(stop=0.01)], ids=["driveline", "antibacklash", "antibacklash-reverse", "powersplit"])
+@pytest.mark.slow
 def test_equals_the_fmu_cosimulation_bit_for_bit(system, fmu_dir):
     _same(run_compiled(system), run_cosim(system, fmu_dir))
 
 
+@pytest.mark.slow
 def test_memory_laws_equal_too(fmu_dir):
     """Johnson approach-speed memory, tooth friction and the mirrored back flank in one mesh."""
     s = antibacklash.build(stop=0.004)
@@ -50,6 +52,7 @@ def test_memory_laws_equal_too(fmu_dir):
     _same(run_compiled(s), run_cosim(s, fmu_dir))
 
 
+@pytest.mark.slow
 def test_mesh_laws_equal_too(fmu_dir):
     """The optional mesh laws: six-harmonic STE with damping on the line of action always
     (unclipped), and Modelica's ElastoBacklash law without the clip."""
@@ -85,10 +88,18 @@ def test_a_failure_names_the_block_and_keeps_the_rows(tmp_path, overflow_system)
 
 SECOND = textwrap.dedent("""
     import json, sys
-    from systems.topologies import antibacklash
     from systems.engines import compiled as C
+    from systems.model import System
     from components.jit import _TWINS
-    s = antibacklash.build(stop=0.001)
+    # a small system (no GearMesh, whose kernels are most of a first compile): the claim is the
+    # cache's, not a topology's
+    s = System("pair", {"J1": {"type": "Inertia", "params": {"J": 2e-3}},
+                        "J2": {"type": "Inertia", "params": {"J": 5e-3, "phi_start": 1e-3}},
+                        "spring": {"type": "SpringDamper", "params": {"c": 4e4, "d": 0.3}},
+                        "src": {"type": "TorqueSource", "params": {"tau0": 1.0}}},
+               ["J1.phi -> spring.phi_a", "J1.w -> spring.w_a", "J2.phi -> spring.phi_b", "J2.w -> spring.w_b",
+                "spring.tau_a -> J1.tau_a", "spring.tau_b -> J2.tau_a", "src.tau -> J1.tau_b"],
+               record=["J2.phi"], step=1e-5, stop=1e-3)
     C.run_compiled(s)
     chunk = C.load(C.Plan(s))
     print(json.dumps({"hits": sum(chunk.stats.cache_hits.values()), "misses": sum(chunk.stats.cache_misses.values()),
@@ -96,6 +107,7 @@ SECOND = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_a_second_process_compiles_nothing(tmp_path):
     env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
     runs = [json.loads(subprocess.run([sys.executable, "-c", SECOND], capture_output=True, text=True, env=env,
@@ -123,7 +135,11 @@ def test_ctrl_c_keeps_the_rows_recorded_so_far(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", INTERRUPTED, str(csv)], stdout=subprocess.PIPE, text=True,
                             cwd=REPO)
     assert proc.stdout.readline().strip() == "running"
-    time.sleep(1.5)
+    # the signal once the loop writes rows (run_compiled still compiles the kernels' checks
+    # after load(): a fixed sleep landed inside numba's compiler on a loaded machine)
+    deadline = time.time() + 300
+    while time.time() < deadline and not (csv.exists() and csv.stat().st_size > 20_000):
+        time.sleep(0.1)
     proc.send_signal(signal.SIGINT)
     out, _ = proc.communicate(timeout=120)
     kept = int(out.split()[-1])

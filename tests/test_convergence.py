@@ -1,9 +1,12 @@
 """Co-simulation error against the monolithic reference shrinks with the step, with tooth separation."""
 from __future__ import annotations
 
+import pytest
+
 from systems.analysis.convergence import fitted_order, table
 
 
+@pytest.mark.slow
 def test_rattle_case_converges(fmu_dir):
     steps = [2.5e-5, 1.25e-5, 6.25e-6, 3.125e-6]
     separated, rows = table(0.03, steps, fmu_dir)

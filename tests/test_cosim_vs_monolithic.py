@@ -1,5 +1,7 @@
-"""Co-simulation (FMUs stepped by fmpy) against the monolithic scipy solution of the same
-equations, on every topology, in a case where the teeth stay in contact."""
+"""Co-simulation (the FMUs, stepped by our C master, the fmpy master's twin to the bit:
+tests/test_fmu_master.py; the Jacobi cases by the fmpy master, which alone has that order)
+against the monolithic scipy solution of the same equations, on every topology, in a case where
+the teeth stay in contact."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,12 +9,13 @@ import pytest
 
 from systems.analysis.metrics import odte, rms
 from systems.engines.cosim import run_cosim
+from systems.engines.fmu_master import run_fmu_compiled
 from systems.engines.monolithic import run_monolithic
 from systems.topologies import antibacklash, driveline, powersplit
 
 
 def _compare(system, fmu_dir, meshes, t0, rtol_mono=1e-10):
-    co = run_cosim(system, fmu_dir).after(t0)
+    co = run_fmu_compiled(system, fmu_dir).after(t0)
     mono = run_monolithic(system, rtol=rtol_mono).after(t0)
     assert np.allclose(co.time, mono.time)
     out = {}
@@ -24,6 +27,7 @@ def _compare(system, fmu_dir, meshes, t0, rtol_mono=1e-10):
     return out
 
 
+@pytest.mark.slow
 def test_driveline_loaded_gear(fmu_dir):
     # drag moved from the primary shaft onto the gear: the mesh carries the mean torque and stays closed
     system = driveline.build(c_s=0.0, c_g=0.5, stop=0.2)
@@ -32,6 +36,7 @@ def test_driveline_loaded_gear(fmu_dir):
     assert o_co == pytest.approx(o_ref, rel=0.01)  # the oscillating part too, not only the mean
 
 
+@pytest.mark.slow
 def test_antibacklash_preloaded(fmu_dir):
     system = antibacklash.build(stop=0.012)
     r = _compare(system, fmu_dir, ["mesh12", "mesh13"], t0=0.002)
@@ -39,6 +44,7 @@ def test_antibacklash_preloaded(fmu_dir):
         assert o_co == pytest.approx(o_ref, rel=0.05), m
 
 
+@pytest.mark.slow
 def test_powersplit_under_load(fmu_dir):
     system = powersplit.build(stop=0.03)
     meshes = [n[:-2] for n in system.record if n.endswith(".x")]
@@ -47,6 +53,7 @@ def test_powersplit_under_load(fmu_dir):
         assert o_co == pytest.approx(o_ref, rel=0.02), m
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("loaded", [True, False])
 def test_driveline_under_a_jacobi_master(fmu_dir, loaded):
     """Force elements carry their flange angles to the end of the step (phi += w h in doStep), so a

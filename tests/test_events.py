@@ -91,6 +91,7 @@ def rattle():
     return system, run_monolithic(system)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("setting", [{"rtol": 1e-8}, {"max_step": 1e-5}], ids=["rtol 1e-8", "max_step 1e-5"])
 def test_driveline_impacts_do_not_depend_on_the_solver(rattle, setting):
     """Default rattling driveline over its predictable horizon HORIZON = 0.075 s (docs/engines.md):

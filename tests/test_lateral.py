@@ -110,6 +110,7 @@ def _pair_reference(t):
     return solve_ivp(f, (0.0, t[-1]), [0.0] * 12, t_eval=t, rtol=1e-10, atol=1e-15, method="DOP853", max_step=2e-6).y
 
 
+@pytest.mark.slow
 def test_mesh_on_bearings_follows_the_line_of_action():
     s = _pair_system()
     r = run_compiled(s)

@@ -250,6 +250,7 @@ def test_back_side_rattle_is_the_references_period_one_orbit(fmu_dir):
     assert np.all(err[2 * N] < err[N])
 
 
+@pytest.mark.slow
 def test_script_writes_the_plots(tmp_path, fmu_dir):
     proc = subprocess.run([sys.executable, str(REPO / "scripts" / "meshing_states.py"), "--points", "3",
                            "--periods", "90", "--out", str(tmp_path), "--fmus", str(fmu_dir)],

@@ -129,6 +129,7 @@ def test_antibacklash_modes(fmu_dir):
     assert f[1:] == pytest.approx([9552.6, 21317.5], rel=1e-4)
 
 
+@pytest.mark.slow
 def test_powersplit_modes(fmu_dir):
     """Nine inertias between two inputs held at rest (speed sources) and the loaded output; eight
     meshes (k cos(beta), seed 003 eq. 6) and four linkage shafts, no damping or transmission error,

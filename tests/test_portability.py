@@ -153,6 +153,7 @@ def venv_python(tmp_path_factory):
     return make
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("minor", [10, 12, 13])
 def test_fmus_in_fmpy_under_other_pythons(minor, venv_python, fmpy_plan):
     if minor == sys.version_info.minor:

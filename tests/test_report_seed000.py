@@ -2,6 +2,8 @@
 process of its own: a section per figure, the plots, the paper's units at the study's edge."""
 from __future__ import annotations
 
+import pytest
+
 import csv
 import os
 import re
@@ -48,6 +50,7 @@ HEADS = ["Fig. 18: RDTE and ODTE against the spring stiffness ktor",
          "The model choices: what each does to each figure"]
 
 
+@pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     studies = tmp_path / "studies"
     studies.mkdir()

@@ -51,6 +51,7 @@ def involute_internal_contact_ratio(m=5e-3, zp=21, zg=84, alpha=0.35):
         math.pi * m * math.cos(alpha))
 
 
+@pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     studies = tmp_path / "studies"
     studies.mkdir()

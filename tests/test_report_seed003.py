@@ -4,6 +4,8 @@ tables' numbers in it, the figure whose study did not run (Fig. 5, the lateral v
 and the peak finder against a curve with known maxima."""
 from __future__ import annotations
 
+import pytest
+
 import csv
 import os
 import re
@@ -54,6 +56,7 @@ def test_peaks_of_a_known_curve():
     assert peaks(rows, "x", "y") == [(1.0, 3.0), (6.0, 5.0)]  # the 2 % bump at x = 4 is no peak
 
 
+@pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     studies = tmp_path / "studies"
     studies.mkdir()

@@ -58,6 +58,7 @@ keep = ["RI", "RI_ci95", "clutch_dtheta_mean_deg", "clutch_dtheta_range_deg", "c
 FIGURES = ["Fig. 6a", "Fig. 6b", "Fig. 7", "Fig. 8", "Fig. 9", "Fig. 10a", "Fig. 10b", "Fig. 11a", "Fig. 11b"]
 
 
+@pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     studies = tmp_path / "studies"
     studies.mkdir()

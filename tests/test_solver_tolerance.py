@@ -49,6 +49,7 @@ def test_a_release_like_perturbation_of_the_integrator_passes(name, fmu_dir):
         assert abs(c["detail"]["statistics"]["RI"]["run"] - ref["statistics"]["RI"]["value"]) > 1e-6
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(PHYSICS))
 def test_one_percent_on_one_stiffness_fails(name, fmu_dir):
     case, ref = CASES[f"{name}-monolithic"], _reference(name)

@@ -57,6 +57,7 @@ def test_round_trip_into_our_layer(archive, fmu_dir, tmp_path):
     assert len(run_monolithic(short).time) == 201  # the library's own blocks stay monolithic-capable
 
 
+@pytest.mark.slow
 def test_libcosim_runs_the_archive(archive, fmu_dir):
     system, path = archive
     from_system = run_libcosim(system, fmu_dir)
@@ -65,6 +66,7 @@ def test_libcosim_runs_the_archive(archive, fmu_dir):
         np.testing.assert_array_equal(from_archive[n], from_system[n], err_msg=n)
 
 
+@pytest.mark.slow
 def test_fmpy_ssp_runner(archive, fmu_dir):
     """fmpy.ssp.simulate_ssp couples Jacobi-style with scalar get/set and gives every input 0.0 for
     the first step (no initial transfer): exactly our master in that order.  Against our default

@@ -70,6 +70,7 @@ keep = ["mesh.x.amp", "mesh.x.min"]
 VOLATILE = ("wall_s", "finished_at", "host", "git")
 
 
+@pytest.mark.slow
 def test_local_workers_and_dask_give_the_same_table(tmp_path, warm, monkeypatch):
     path = write_study(tmp_path, SMALL)
     local = run_study(load(path), out=tmp_path / "local", workers=2, progress=False)
@@ -96,6 +97,7 @@ def test_local_workers_and_dask_give_the_same_table(tmp_path, warm, monkeypatch)
     assert (tmp_path / "local" / "results.csv").read_text().splitlines()[0].startswith('"point","src.f1"')
 
 
+@pytest.mark.slow
 def test_failed_and_timed_out_points_are_recorded_and_the_rest_finish(tmp_path, warm):
     path = write_study(tmp_path, """
 [run]
@@ -157,6 +159,7 @@ def _files(folder):
     return {p.name: p.read_bytes() for p in (folder / "points").glob("*.json")}
 
 
+@pytest.mark.slow
 def test_killed_study_resumes_without_recomputing(tmp_path, warm):
     path, out = write_study(tmp_path, KILL, "kill"), tmp_path / "out"
     proc = _start(path, out)

@@ -117,6 +117,7 @@ def test_a_failing_block_stops_the_run_and_keeps_the_results(tmp_path, fmu_dir, 
 
 
 # -- the command line, as a user runs it -------------------------------------------------------
+@pytest.mark.slow
 def test_cli_writes_a_run_folder(tmp_path, fmu_dir):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "systems", "driveline", "--stop", "0.05", "--set", "gear=4",
@@ -185,6 +186,7 @@ def test_cli_reports_an_invalid_system_before_anything_runs(tmp_path):
     assert not fmus.exists() and not out.exists()
 
 
+@pytest.mark.slow
 def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp_path, fmu_dir):
     """run driveline --set mesh.b=2e-4: the mesh block owns b, so fraction_separated counts the
     2e-4 gap and the DTE and phase plots draw x from the drive flank at b/2 = 1e-4 m."""

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from components.units import DEG
-from systems.engines.cosim import run_cosim
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.engines.compiled import run_compiled
 from systems.topologies import antibacklash, base_radii, driveline, powersplit
@@ -35,7 +34,7 @@ def test_antibacklash_static_balance_both_directions(fmu_dir, reverse):
     # every step recorded: the forces jump with the tooth count, so a sparser sampling aliases its
     # harmonics at the sampling rate into the mean (0.3 % at a 1e-5 s output interval)
     s = antibacklash.build(reverse=reverse, stop=0.01, output_interval=1e-6)
-    r = run_cosim(s, fmu_dir).after(0.003)
+    r = run_fmu_compiled(s, fmu_dir).after(0.003)
     rb2, T2 = base_radii(s, "mesh12")[1], antibacklash.DEFAULTS["T2"][0]
     T23 = r["spring.tau"].mean()
     load = T2 if not reverse else -T2  # the load torque on g2 acts against the direction of rotation
@@ -168,6 +167,7 @@ def test_powersplit_load_sharing_by_hand(fmu_dir):
     assert r["out.w"].mean() == pytest.approx(w1 * rb1H / rb2H * rb4 / rb6, rel=1e-4)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mu_model", [0, 1, 2])
 def test_antibacklash_friction_work_closes_the_energy_balance(fmu_dir, mu_model):
     """Seed 000 Fig. 15: no drive, no load; the preloaded spring keeps both meshes loaded.  With
@@ -178,7 +178,7 @@ def test_antibacklash_friction_work_closes_the_energy_balance(fmu_dir, mu_model)
     for m in ("mesh12", "mesh13"):
         s.blocks[m].params.update(k_model=0, k=1.0e8, mu_model=mu_model, mu0=0.05)
     s.record += ["g1.w", "g2.w", "g3.w", "mesh12.E_fric", "mesh13.E_fric", "g2.phi", "g3.phi", "g1.phi"]
-    r = run_cosim(s, fmu_dir)
+    r = run_fmu_compiled(s, fmu_dir)
     p = antibacklash.DEFAULTS
     J1, J2, J3, ktor = (p[k][0] for k in ("J1", "J2", "J3", "ktor"))
     Tpre = s.param("spring", "Tpre")  # the spring block's: its torque at theta2 = theta3 (preload_at)
@@ -203,6 +203,7 @@ def test_antibacklash_friction_work_closes_the_energy_balance(fmu_dir, mu_model)
         np.testing.assert_allclose(total[0] - total, fric, atol=0.01 * fric[-1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("reverse", [0, 1])
 def test_antibacklash_mesh_phase_from_the_geometry(fmu_dir, reverse):
     """Seed 000 §4.2-4.3: g1-g2 runs on its back flank, g1-g3 on its drive flank, both at the pinion's
@@ -213,7 +214,7 @@ def test_antibacklash_mesh_phase_from_the_geometry(fmu_dir, reverse):
     gear's tip circle cuts the drive line."""
     s = antibacklash.build(reverse=reverse, stop=0.006, output_interval=1e-6)
     s.record += ["mesh12.s", "mesh13.s", "g1.phi", "mesh12.side", "mesh13.side"]
-    r = run_cosim(s, fmu_dir).after(0.002)  # the teeth start centred in the gap; the preload closes it in 1.5 ms
+    r = run_fmu_compiled(s, fmu_dir).after(0.002)  # the teeth start centred in the gap; the preload closes it in 1.5 ms
     p = antibacklash.DEFAULTS
     m, z1, z2, alpha = p["m"][0], p["z1"][0], p["z2"][0], p["alpha"][0]
     plane = Pair(m, z1, z2, alpha, ra_a=0.5 * m * z1 + m, ra_b=0.5 * m * z2 + m)  # full-depth teeth

@@ -52,7 +52,7 @@ def test_free_vibration_frequency(load):
 def test_undamped_energy_does_not_drift(load, omega_h):
     h = omega_h / OMEGA
     m, j1, j2, sp = _pair(load)
-    n, window = 100_000, 1000
+    n, window = 40_000, 1000  # 40 000 steps: 300 to 3000 periods, a drift of 2.5e-7 per step shows
     first, last = [], []
     t = 0.0
     for i in range(n):

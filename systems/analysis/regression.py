@@ -198,10 +198,14 @@ def cases() -> dict:
         return sweep(ratio)().stop * 0.25
 
     # how far the suite runs each FMU case (about a tenth of its CPU), and each integrator case's
-    # error-estimating run (the driveline's trajectories part at about 0.12 s); the antibacklash
-    # gear and the power split are predictable over their whole runs, and the suite runs 40 % of them
+    # error-estimating run (the driveline's trajectories part at about 0.12 s).  The suite runs the
+    # driveline's monolithic case to 0.3 s, past its horizon (its statistics over the whole run
+    # are checked by tests/test_solver_tolerance.py's release-like run, which is the same check
+    # on a run that did part from the reference); the antibacklash gear and the power split are
+    # predictable over their whole runs, and the suite runs 40 % of them
     prefix = {"driveline": 0.2, "antibacklash": 0.01, "powersplit": 0.04}
-    monolithic = {"driveline": dict(tight_stop=0.3, statistics=driveline_statistics, record=("mesh.impacts",)),
+    monolithic = {"driveline": dict(tight_stop=0.3, statistics=driveline_statistics, record=("mesh.impacts",),
+                                    partial_stop=0.3),
                   "antibacklash": dict(partial_stop=0.02), "powersplit": dict(partial_stop=0.08)}
     out = {}
     for name in ("driveline", "antibacklash", "powersplit"):

@@ -68,6 +68,7 @@ def test_bad_input_is_one_named_line_and_exit_2(tmp_path, run_cases):
     assert not (tmp_path / "x.ssp").exists()
 
 
+@pytest.mark.slow
 def test_debug_shows_the_traceback_and_force_reuses_a_folder(tmp_path, run_cases, pair_toml):
     pair_toml()
     (tmp_path / "full").mkdir()

@@ -62,6 +62,7 @@ def run_cases(fmu_dir, names, tmp):
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 def test_calling_sequence_matrix(fmu_dir, tmp_path):
     results = run_cases(fmu_dir, list(EXPECT), tmp_path)
     assert [r["case"] for r in results] == list(EXPECT)
@@ -87,6 +88,7 @@ def test_calling_sequence_matrix(fmu_dir, tmp_path):
         assert "Traceback" not in text, text  # named, not generic
 
 
+@pytest.mark.slow
 def test_two_builds_of_one_block_each_run_their_own_code(tmp_path):
     """Two builds of Inertia whose code differs (the second's J default doubled in its own copy of
     the sources), loaded in one process: each instance reports its own build's J."""
@@ -115,6 +117,7 @@ def test_two_builds_of_one_block_each_run_their_own_code(tmp_path):
     assert proc.stdout.strip().splitlines()[-1] == "[0.001, 0.002]"
 
 
+@pytest.mark.slow
 def test_instantiate_free_cycles_keep_memory_and_maps_flat(fmu_dir, tmp_path):
     """300 cycles, each unpacked into a folder of its own (fmu_cycles.py): the memory maps do not grow
     and RSS grows by less than 2 kB a cycle (20 MB over 10 000) after the warm-up."""

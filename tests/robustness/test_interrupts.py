@@ -27,6 +27,7 @@ def _rows(path):
     ("compiled", [signal.SIGINT]), ("compiled", [signal.SIGTERM]), ("fmu", [signal.SIGTERM]),
     ("fmu", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGTERM]),
     ("libcosim", [signal.SIGINT])])
+@pytest.mark.slow
 def test_interrupt_keeps_the_rows(tmp_path, child_env, fmu_dir, engine, signals):
     (tmp_path / "pair.toml").write_text(PAIR.replace("stop = 0.01", "stop = 1000.0"))
     out = tmp_path / "run"
