@@ -241,9 +241,9 @@ def compute(workers):
 
 # -- analysis ----------------------------------------------------------------------------------------
 def tcrit(n):
-    from scipy.stats import t as student
+    from scipy.special import stdtrit
 
-    return float(student.ppf(0.975, n - 1))
+    return float(stdtrit(n - 1, 0.975))
 
 
 def run_stats(blocks):

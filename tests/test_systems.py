@@ -227,3 +227,8 @@ def test_rattle_index_of_signals_with_a_known_rms_ratio():
     assert rattle_index(half, fly) == pytest.approx(3.0 / np.sqrt(2), rel=1e-12)
     lo, hi, _ = rattle_index_interval(half, fly)
     assert lo < 3.0 / np.sqrt(2) < hi and hi - lo > 1.0
+    # by hand: five batches at RI^2 = 9 and five at 0 (mean 4.5, sd sqrt(22.5)), and Student's
+    # t(0.975, 9 degrees of freedom) = 2.262157 from a printed table
+    half_width = 2.262157 * np.sqrt(22.5) / np.sqrt(10)
+    assert lo == pytest.approx(np.sqrt(4.5 - half_width), rel=1e-5)
+    assert hi == pytest.approx(np.sqrt(4.5 + half_width), rel=1e-5)

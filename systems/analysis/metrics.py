@@ -30,7 +30,9 @@ def rattle_index_interval(a_gear, a_flywheel, batches=10, level=0.95):
 def ms_ratio_interval(ms_gear, ms_flywheel, batches=10, level=0.95):
     """rattle_index_interval from the signals' mean squares per sample (squared samples, or the
     every-step mean squares of the compiled engine's output intervals)."""
-    from scipy.stats import t as student
+    # Student's t quantile from scipy.special: scipy.stats, for this one number, cost a run 3.4 s of
+    # import (issue "end-to-end speed"); stdtrit gives the same bits
+    from scipy.special import stdtrit
 
     g, f = np.asarray(ms_gear, float), np.asarray(ms_flywheel, float)
     n = len(g) // batches
@@ -38,7 +40,7 @@ def ms_ratio_interval(ms_gear, ms_flywheel, batches=10, level=0.95):
         return float("nan"), float("nan"), []
     g, f = g[:n * batches], f[:n * batches]
     ri2 = g.reshape(batches, n).mean(axis=1) / np.mean(f)
-    half = student.ppf(0.5 + level / 2, batches - 1) * ri2.std(ddof=1) / np.sqrt(batches)
+    half = stdtrit(batches - 1, 0.5 + level / 2) * ri2.std(ddof=1) / np.sqrt(batches)
     return (float(np.sqrt(max(ri2.mean() - half, 0.0))), float(np.sqrt(ri2.mean() + half)),
             [float(x) for x in np.sqrt(ri2)])
 
