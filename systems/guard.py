@@ -2,9 +2,10 @@
 
     exit 2    bad input (a system file, a --set, an option, a run folder): found before anything ran
     exit 1    a run that failed (an FMU error, a non-finite value, an initialization failure)
-    exit 130  interrupted (SIGINT or SIGTERM): the run stopped at its current step, kept its rows
+    exit 130  interrupted (SIGINT, SIGTERM or SIGHUP): the run stopped at its current step, kept its rows
 
-SIGTERM is taken like Ctrl-C for the whole command; the engines defer both to a clean point of
+SIGTERM and SIGHUP (the terminal closed, an ssh session dropped) are taken like Ctrl-C for the
+whole command; the engines defer both to a clean point of
 their loop (systems.engines.compiled._deferred_interrupts).  Once a command is being interrupted,
 further signals are ignored, so the cleanup (freeing FMUs, removing their unpacked folders,
 writing error.txt and the metrics) is never cut short.  Every temporary folder of the command
@@ -23,6 +24,8 @@ import threading
 import traceback
 
 EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED = 2, 1, 130
+# the signals that interrupt a run cleanly, here and in every engine's deferred handler
+INTERRUPTS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 class BadInput(ValueError):
@@ -41,19 +44,19 @@ def _note(signum, frame):
 
 
 def shield():
-    """From now on SIGINT and SIGTERM no longer interrupt: the cleanup runs to its end."""
+    """From now on the INTERRUPTS no longer interrupt: the cleanup runs to its end."""
     if threading.current_thread() is threading.main_thread():
-        for s in (signal.SIGINT, signal.SIGTERM):
+        for s in INTERRUPTS:
             signal.signal(s, _note)
 
 
 @contextlib.contextmanager
 def signals():
-    """SIGTERM raises KeyboardInterrupt like SIGINT (the previous handlers come back after)."""
+    """SIGTERM and SIGHUP raise KeyboardInterrupt like SIGINT (the previous handlers come back after)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+    old = {s: signal.signal(s, _raise_interrupt) for s in INTERRUPTS}
     try:
         yield
     finally:

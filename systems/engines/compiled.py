@@ -525,7 +525,7 @@ def load(plan: Plan):
 # -- the run -------------------------------------------------------------------------------------
 @contextlib.contextmanager
 def _deferred_interrupts():
-    """SIGINT and SIGTERM set a flag that the run checks between chunks, so a chunk's rows are
+    """SIGINT, SIGTERM and SIGHUP set a flag that the run checks between chunks, so a chunk's rows are
     kept whole (in memory and in the CSV alike) and the run stops at a clean point."""
     flag = {"signal": None}
     if threading.current_thread() is not threading.main_thread():
@@ -535,7 +535,9 @@ def _deferred_interrupts():
     def handler(signum, frame):
         flag["signal"] = signum
 
-    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    from ..guard import INTERRUPTS
+
+    old = {s: signal.signal(s, handler) for s in INTERRUPTS}
     try:
         yield flag
     finally:

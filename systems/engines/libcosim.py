@@ -259,7 +259,9 @@ def _child(spec_path):
     def handler(signum, frame):
         flag["signal"] = signum
 
-    for s in (signal.SIGINT, signal.SIGTERM):
+    from ..guard import INTERRUPTS
+
+    for s in INTERRUPTS:
         signal.signal(s, handler)
     log_output_level(CosimLogLevel.WARNING)
     system = System.from_toml(spec["system"])

@@ -96,7 +96,9 @@ def _signals():
                "(send it again to abandon them)" if caught["n"] == 1 else "abandoning the running points")
         print(f"\n{name}: {msg}", file=sys.stderr, flush=True)
 
-    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    from ..guard import INTERRUPTS
+
+    old = {s: signal.signal(s, handler) for s in INTERRUPTS}
     try:
         yield caught
     finally:

@@ -1,4 +1,4 @@
-"""SIGINT and SIGTERM during a run, for every engine that loops in chunks or steps (compiled,
+"""SIGINT, SIGTERM and SIGHUP (the terminal closed) during a run, for every engine that loops in chunks or steps (compiled,
 fmu (the C master), fmpy, libcosim in its child process): exit 130, the rows up to the interruption readable in results.csv,
 error.txt and metrics.json beside them, the message says where, and the temp dir is left empty
 (the FMUs' unpacked folders removed), also after a second signal during the cleanup."""
@@ -26,7 +26,7 @@ def _rows(path):
 @pytest.mark.parametrize("engine, signals", [
     ("compiled", [signal.SIGINT]), ("compiled", [signal.SIGTERM]), ("fmu", [signal.SIGTERM]),
     ("fmu", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGINT, signal.SIGINT]), ("fmpy", [signal.SIGTERM]),
-    ("libcosim", [signal.SIGINT])])
+    ("libcosim", [signal.SIGINT]), ("compiled", [signal.SIGHUP]), ("fmu", [signal.SIGHUP])])
 @pytest.mark.slow
 def test_interrupt_keeps_the_rows(tmp_path, child_env, fmu_dir, engine, signals):
     (tmp_path / "pair.toml").write_text(PAIR.replace("stop = 0.01", "stop = 1000.0"))
