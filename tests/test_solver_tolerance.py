@@ -20,7 +20,9 @@ CASES = cases()
 RELEASE_LIKE = {
     "driveline": ({"rtol": RTOL * (1 + 1e-7)}, None),
     "antibacklash": ({"atol": ATOL * (1 + 1e-7)}, 0.4),
-    "powersplit": ({"rtol": RTOL * (1 - 1e-7)}, 0.4),
+    # the power split's steps are all at max_step (ten communication steps), where rtol changes
+    # nothing: another max_step in the eighth digit moves every step
+    "powersplit": ({"max_step": 10 * 5e-6 * (1 - 1e-7)}, 0.4),
 }
 # 1 % on one stiffness of each system, and how far to run it
 PHYSICS = {
@@ -43,6 +45,7 @@ def test_a_release_like_perturbation_of_the_integrator_passes(name, fmu_dir):
     res = case.run(fmu_dir, stop=stop, **solver)
     c = case.check(ref, res, partial=share is not None)
     assert c["ok"], c["text"]
+    assert c["detail"]["trajectory"][0] > 0.0, "the perturbation did not move the run: it shows nothing"
     if name == "driveline":
         # the perturbation did move the trajectory: the runs parted, and only the statistics agree
         assert c["detail"]["statistics"] and c["detail"]["horizon"] < 0.5 * res.time[-1]

@@ -88,7 +88,7 @@ class Case:
 
     def run(self, fmu_dir, stop=None, edit=None, **solver):
         """The case's run; stop shortens it, edit(system) changes the system (tests only),
-        solver: run_monolithic's rtol and atol for an integrator case."""
+        solver: run_monolithic's rtol, atol and max_step for an integrator case."""
         s = self.system(stop, edit)
         if self.engine == "fmu":
             return run_cosim(s, fmu_dir)
@@ -97,7 +97,8 @@ class Case:
 
             return run_compiled(s)
         # the references were recorded without event location
-        return run_monolithic(s, events=False, rtol=solver.get("rtol", RTOL), atol=solver.get("atol", ATOL))
+        return run_monolithic(s, events=False, rtol=solver.get("rtol", RTOL), atol=solver.get("atol", ATOL),
+                              max_step=solver.get("max_step"))
 
     # --- recording -------------------------------------------------------------------------
     def record_reference(self, fmu_dir, progress=print) -> dict:

@@ -15,7 +15,7 @@ a check that tolerates anything passes a broken model.  So a reference of this k
 
 A new run then passes if, sample by sample up to the horizon,
 
-    |x_new - x_ref| <= K * E_ref(t) + n(t) * (rtol * scale + atol),
+    |x_new - x_ref| <= K * E_ref(t) + n(t) * (rtol * scale + atol) + 8 eps scale,
 
 with E_ref the running maximum of the reference's error (K = 10: the new run's own error may be
 up to nine times the reference's; two scipy releases were measured 4x apart on the driveline),
@@ -37,6 +37,7 @@ from .compare import _picks
 TIGHT = 100.0        # rtol and atol of the error-estimating run: the reference's over this
 K = 10.0             # how many times the reference's own error a new run may differ by
 PREDICTABLE = 1e-3   # the horizon ends where the reference's error reaches this of a scale
+ULPS = 8             # rounding of a series' scale allowed where no integration error has grown yet
 Z95 = 1.96
 
 
@@ -96,7 +97,9 @@ def check(ref: dict, res, renamed=None, statistics=None, partial=False) -> dict:
         k = min(len(picks), len(err))
         inside = t_ref[:k] <= t_h + 1e-12
         local = ref["error"]["steps_per_s"] * t_ref[:k] * (ref["error"]["rtol"] * scale + ref["error"]["atol"])
-        bound = K * err[:k] + local + 1e-300
+        # + a few units in the last place of the scale: at t = 0 both runs evaluate the same
+        # state, and only rounding (another order of a sum in another numpy) may tell them apart
+        bound = K * err[:k] + local + ULPS * np.finfo(np.float64).eps * scale
         ratio = np.abs(x[:k] - x_ref[:k]) / bound
         ratio = np.where(inside, ratio, 0.0)
         if np.isnan(x[:k][inside]).any():
