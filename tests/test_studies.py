@@ -247,6 +247,25 @@ def test_point_keys_follow_what_defines_a_point(tmp_path):
     assert not set(keys) & {p.key for p in expand(load(fixed))}
 
 
+def test_study_files_that_would_lose_points_are_refused_as_a_whole():
+    """Each of these used to run and drop rows without a word (issue #28): a value twice on an
+    axis gave two points one key, a NaN never equals itself, and a [fixed] value also swept was
+    overridden.  Every problem is named in one refusal, before anything runs."""
+    with pytest.raises(StudyError) as e:
+        parse({"topology": "driveline", "sweep": {"k1": [0.5, 0.5, 1.0], "H1": [0.1, float("nan")],
+                                                  "backlash": {"values": [80.0, 80.0], "unit": "um"}},
+               "fixed": {"k1": 2.0}})
+    text = "\n".join(e.value.lines())
+    assert "sweep k1: the value(s) 0.5 appear more than once" in text
+    assert "sweep H1: nan is not a finite number" in text
+    assert "sweep backlash: the value(s) 80.0 appear more than once" in text  # compared in SI, named as given
+    assert "fixed: k1 also swept" in text
+    with pytest.raises(StudyError, match="fixed: gear also swept"):
+        parse({"topology": "driveline", "points": [{"gear": 2}], "fixed": {"gear": 3}})
+    # distinct values that only look alike stay distinct
+    assert len(parse({"topology": "driveline", "sweep": {"k1": [0.5, 0.5000000001]}}).combinations()) == 2
+
+
 def test_study_file_errors_name_the_problem(tmp_path):
     bad = write_study(tmp_path, '[sweep]\n"mesh.bb" = [1.0]\n"nosuch.J" = [1.0]\n')
     with pytest.raises(StudyError) as e:

@@ -169,6 +169,25 @@ def _range(name, spec, problems):
     return []
 
 
+def _distinct_finite(name, si, given, problems):
+    """An axis whose values repeat would give two points one key and lose a row of the table;
+    a NaN or an infinity is no parameter value (NaN also compares unequal to itself)."""
+    bad = [g for v, g in zip(si, given) if isinstance(v, float) and not math.isfinite(v)]
+    if bad:
+        problems.append(f"sweep {name}: {', '.join(repr(b) for b in bad)} is not a finite number")
+    seen, repeated = set(), []
+    for v, g in zip(si, given):
+        if isinstance(v, float) and not math.isfinite(v):
+            continue
+        key = repr(v)
+        if key in seen and g not in repeated:
+            repeated.append(g)
+        seen.add(key)
+    if repeated:
+        problems.append(f"sweep {name}: the value(s) {', '.join(repr(r) for r in repeated)} appear more than once; "
+                        "each point needs its own value (a replicate belongs on an axis of its own, e.g. a start phase)")
+
+
 def _uniform(values):
     """A list with any float in it becomes all floats, so that one compiled loop serves every
     point (numba specialises on the argument types)."""
@@ -206,6 +225,7 @@ def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
             unit = None
         given = list(values) if unit else None
         si = [v * UNITS[unit] for v in values] if unit else values
+        _distinct_finite(key, si, values, problems)
         axes.append(Axis(key, _uniform(si), unit, given))
     if zipped is True:
         zipped = [[a.name for a in axes]] if axes else []
@@ -249,6 +269,12 @@ def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
     clash = [k for p in points for k in p if k in names]
     if clash:
         problems.append(f"points: {', '.join(sorted(set(clash)))} also swept in [sweep]")
+    fixed = d.get("fixed", {})
+    both = [k for k in fixed if k in names or any(k in p for p in points)]
+    if both:
+        # the swept value would silently win over the fixed one
+        problems.append(f"fixed: {', '.join(sorted(both))} also swept ([sweep] or [[points]]); give each "
+                        "parameter in one place")
     artefacts = d.get("artefacts")
     if artefacts is not None:
         artefacts = _artefacts(artefacts, problems)
