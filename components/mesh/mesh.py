@@ -331,8 +331,10 @@ CROSS_CHECKS = (
          lambda p: p["contact"] != ct.JOHNSON or p["ce_form"] == ct.CE_FORMS["lankarani"] or p["ce"] >= ct.CE_MIN,
          f"[{ct.CE_MIN}, 1] when ce_form = 'exact' inverts the restitution of the Johnson law "
          f"(ce_form 'lankarani' takes any ce in (0, 1])"),
-    _stiffness_rules,
+    # the tips before the stiffness: its contact ratio takes sqrt(ra^2 - rb^2), which a tip inside
+    # the base circle turned into "math domain error" instead of this rule's message
     _tip_rules,
+    _stiffness_rules,
 )
 
 

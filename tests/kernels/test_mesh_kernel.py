@@ -619,6 +619,14 @@ def test_tips_above_the_base_circles(params, name):
     refused(params, name, "above the base radius")
 
 
+def test_a_tip_inside_the_base_circle_is_named_before_the_stiffness_reads_it():
+    """k_model 2 takes the contact ratio from the tips (eps_alpha = 0): a tip radius below the base
+    radius used to reach sqrt(ra^2 - rb^2) in the stiffness rule as 'math domain error'."""
+    with pytest.raises(CrossCheckError) as e:
+        mesh.SPEC.checked({"k_model": 2, "ra_a": 1e-6})
+    assert e.value.name == "ra_a" and "above the base radius" in str(e.value)
+
+
 def test_tips_unchecked_where_nothing_reads_them():
     mesh.SPEC.checked({"eps_alpha": 1.5, "ra_a": 0.02})
     mesh.SPEC.checked({"k_back": 1, "ra_a": RB_A * 1.001, "ra_b": RB_B * 1.001})
