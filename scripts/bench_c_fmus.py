@@ -18,17 +18,15 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 
-from systems.engines.cosim import run_cosim  # noqa: E402
-from systems.engines.fmu_master import run_fmu_compiled  # noqa: E402
-from systems.model import System  # noqa: E402
+from systems.engines.cosim import run_cosim
+from systems.engines.fmu_master import run_fmu_compiled
+from systems.model import System
 
 N0 = 100  # steps of the short run whose time is subtracted
 INERTIA_MAP = {"J": "inertia", "phi_start": "angleStart", "w_start": "speedStart", "phi": "angle", "w": "speed",

@@ -11,8 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from systems.analysis.results import Results  # noqa: E402
+from systems.analysis.results import Results
 
 
 def best(f, n=5):

@@ -35,14 +35,13 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 
-from systems import topologies  # noqa: E402
-from systems.engines.compiled import Plan, run_compiled  # noqa: E402
-from systems.engines.cosim import run_cosim  # noqa: E402
-from systems.engines.fmu import Fmu  # noqa: E402
-from systems.engines.fmu_master import run_fmu_compiled  # noqa: E402
-from systems.engines.monolithic import run_monolithic  # noqa: E402
+from systems import topologies
+from systems.engines.compiled import Plan, run_compiled
+from systems.engines.cosim import run_cosim
+from systems.engines.fmu import Fmu
+from systems.engines.fmu_master import run_fmu_compiled
+from systems.engines.monolithic import run_monolithic
 
 
 def baseline(fmu_dir, n=20000):

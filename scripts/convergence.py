@@ -13,13 +13,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 
-from systems.analysis.convergence import fitted_order, local_order, table  # noqa: E402
+from systems.analysis.convergence import fitted_order, local_order, table
 
 
 def main(argv=None):

@@ -22,14 +22,12 @@ import argparse
 import json
 import math
 import multiprocessing as mp
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 
 DOC = REPO / "docs" / "convergence.md"
 IMG = REPO / "docs" / "img" / "convergence"

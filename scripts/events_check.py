@@ -16,16 +16,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from systems.engines.monolithic import run_monolithic  # noqa: E402
-from systems.topologies import driveline  # noqa: E402
+from systems.engines.monolithic import run_monolithic
+from systems.topologies import driveline
 
 TOL = 1e-7  # s, the agreement asked of the onset times (issue #10)
 RUNS = {"rtol 1e-10": {}, "rtol 1e-8": {"rtol": 1e-8}, "rtol 1e-12": {"rtol": 1e-12},

@@ -14,14 +14,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 from scipy.integrate import solve_ivp
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from components.mesh import contact as ct  # noqa: E402
+from components.mesh import contact as ct
 
 LAWS = [("viscous, clip on (default; ElastoBacklash2)", ct.VISCOUS, True),
         ("viscous, clip off (seed 001 eq. 6)", ct.VISCOUS, False),

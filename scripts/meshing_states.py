@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import argparse
 import csv
-import sys
 from pathlib import Path
 
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 
-from systems.engines.cosim import run_cosim  # noqa: E402
-from systems.topologies.internal_pair import natural_frequency, internal_pair, poincare, state_fractions  # noqa: E402
+from systems.engines.cosim import run_cosim
+from systems.topologies.internal_pair import natural_frequency, internal_pair, poincare, state_fractions
 
 LABELS = {2: "double tooth, drive", 1: "single tooth, drive", 0: "separated", -1: "single tooth, back",
           -2: "double tooth, back"}

@@ -10,14 +10,12 @@ the clutch sits in its idle stage k1, as the seed linearises it).
 """
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from systems.analysis.modes import modes  # noqa: E402
-from systems.model import System  # noqa: E402
-from systems.topologies import driveline  # noqa: E402
+from systems.analysis.modes import modes
+from systems.model import System
+from systems.topologies import driveline
 
 TABLE2 = [0.0, 5.4, 478.0, 3129.9, 3670.5, 3944.6, 4187.4, 6424.4]
 REDUCED_TOP = {1: 3250.0, 2: 3992.1, 3: 4828.3, 4: 4828.6, 5: 4973.5}

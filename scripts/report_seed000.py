@@ -11,19 +11,16 @@ arithmetic; every number is read from the tables or computed from the topology's
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "scripts"))
 
 from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, img, missing, rows_where, values, verdict)
 
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 NMM = 1e-3        # N.mm -> N.m (and N.mm/rad -> N.m/rad): the paper's units, converted at the edge
 UM = 1e6          # m -> um

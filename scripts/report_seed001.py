@@ -13,18 +13,16 @@ the tables or computed here from the seed's own equations.
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from systems.studies.report import (main as report_main,   # noqa: E402  (the helpers every report shares)
+from systems.studies.report import (main as report_main,  # the helpers every report shares
     NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, values, verdict)
 
 STATES = (("share_drive_double", "+2 double tooth, drive", "tab:blue"),

@@ -13,20 +13,17 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (main as report_main, peaks, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,  # noqa: E402
+from systems.studies.report import (main as report_main, peaks, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,
                            values, verdict)
 
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 TIMED = "fig3_speed"  # item 8: 51 speeds x 3 backlash values, each to steady state
 ACC, DISP = "rms_output_acceleration_m_s2", "rms_output_displacement_m"

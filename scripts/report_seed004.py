@@ -12,20 +12,17 @@ with numbers, every number read from the tables.
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "scripts"))
 
-from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, grid_table, img, mean, missing, nanmax, nanmin,  # noqa: E402
+from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, grid_table, img, mean, missing, nanmax, nanmin,
                        plot_lines, rows_where, val, values, verdict)
 
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 DEG = math.pi / 180.0
 GEARS = (1, 2, 3, 4, 5)
