@@ -1,10 +1,10 @@
-"""Rewrite requirements/lock.txt, the exact environment that CI and the README's set-up install.
+"""Rewrite requirements.txt, the exact environment that CI and the README's set-up install.
 
     pip install uv && python scripts/lock.py        # then: the set-up command, the suite, and
                                                     # python scripts/newest.py if ranges changed
 
 The lock resolves pyproject.toml's ranges (with the test extra, and the build back-end of
-requirements/build.in) to the newest versions they allow, for CPython 3.11 on x86-64 Linux with
+requirements-build.in) to the newest versions they allow, for CPython 3.11 on x86-64 Linux with
 glibc 2.28 or newer: the machines CI runs on.  Every file is pinned by its SHA-256, so pip
 installs it with --require-hashes and a fresh machine gets exactly what CI tested.
 
@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-LOCK = REPO / "requirements" / "lock.txt"
+LOCK = REPO / "requirements.txt"
 PYTHON, PLATFORM = "3.11", "x86_64-manylinux_2_28"
 
 
@@ -36,7 +36,7 @@ def uv() -> list:
 
 
 def main() -> int:
-    cmd = uv() + ["pip", "compile", "pyproject.toml", "requirements/build.in", "--extra", "test",
+    cmd = uv() + ["pip", "compile", "pyproject.toml", "requirements-build.in", "--extra", "test",
                   "--generate-hashes", "--python-version", PYTHON, "--python-platform", PLATFORM,
                   "--custom-compile-command", "python scripts/lock.py", "--upgrade", "-o", str(LOCK.relative_to(REPO))]
     return subprocess.run(cmd, cwd=REPO).returncode

@@ -4,7 +4,7 @@
     python scripts/newest.py --python python3.13   # another interpreter: its newest wheels differ
     python scripts/newest.py --keep DIR            # keep the venv (default: a temporary folder)
 
-The lock (requirements/lock.txt) is what CI and the README install; pyproject.toml keeps ranges,
+The lock (requirements.txt) is what CI and the README install; pyproject.toml keeps ranges,
 since the package is a library that others install beside their own pins.  This script is the
 check that the ranges are true: a fresh venv, `pip install .[test]` with no lock and no cache
 (pip takes the newest allowed release of everything), the FMUs built there, and the suite run
@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-LOCK = REPO / "requirements" / "lock.txt"
+LOCK = REPO / "requirements.txt"
 
 
 def locked() -> dict:
