@@ -3,6 +3,8 @@
     python scripts/regression.py check                               # every case, printed one a line
     python scripts/regression.py check --only driveline-monolithic
     python scripts/regression.py record [--only CASE ...]            # rewrite references (say why in the commit)
+    python scripts/regression.py adopt --old DIR                     # monolithic references another environment
+                                                                     # recorded -> tests/reference/previous
 
 Exact cases (the FMU co-simulation, the compiled engine, the internal-pair sweep) are held bit
 for bit over their whole default run; the reference also keeps the digests of the first rows
@@ -27,7 +29,9 @@ DEFAULT_DEST = REPO / "tests" / "reference"
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("action", choices=("record", "check"))
+    ap.add_argument("action", choices=("record", "check", "adopt"))
+    ap.add_argument("--old", type=Path, help="adopt: the folder of references an older environment recorded")
+    ap.add_argument("--recorded-by", default="an older environment", help="adopt: which (written into the file)")
     ap.add_argument("--dest", type=Path, default=DEFAULT_DEST)
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus")
     ap.add_argument("--only", nargs="*", help="case names (default: all)")
@@ -40,6 +44,18 @@ def main(argv=None):
         print(f"error: unknown case {', '.join(unknown)}; the cases are {', '.join(todo)}", file=sys.stderr)
         return 2
     args.dest.mkdir(parents=True, exist_ok=True)
+    if args.action == "adopt":
+        out = args.dest / "previous"
+        out.mkdir(exist_ok=True)
+        for name in names:
+            case = todo[name]
+            old = args.old / f"{case.reference}.json"
+            if case.exact or case.reference != name or not old.exists():
+                continue
+            ref = case.adopt(json.loads(old.read_text()), args.fmus, args.recorded_by)
+            (out / old.name).write_text(json.dumps(ref))
+            print(f"adopted {old} -> {out / old.name}")
+        return 0
     bad = 0
     for name in names:
         case = todo[name]

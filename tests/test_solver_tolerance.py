@@ -22,7 +22,7 @@ RELEASE_LIKE = {
     "antibacklash": ({"atol": ATOL * (1 + 1e-7)}, 0.4),
     # the power split's steps are all at max_step (ten communication steps), where rtol changes
     # nothing: another max_step in the eighth digit moves every step
-    "powersplit": ({"max_step": 10 * 5e-6 * (1 - 1e-7)}, 0.4),
+    "powersplit": ({"max_step": (1 - 1e-7)}, 0.4),  # times the default max_step, ten steps
 }
 # 1 % on one stiffness of each system, and how far to run it
 PHYSICS = {
@@ -41,7 +41,10 @@ def _reference(name):
 def test_a_release_like_perturbation_of_the_integrator_passes(name, fmu_dir):
     case, ref = CASES[f"{name}-monolithic"], _reference(name)
     solver, share = RELEASE_LIKE[name]
-    stop = None if share is None else share * case.system().stop
+    system = case.system()
+    stop = None if share is None else share * system.stop
+    if "max_step" in solver:  # run_monolithic's default without event location: ten communication steps
+        solver = {"max_step": solver["max_step"] * 10 * system.step}
     res = case.run(fmu_dir, stop=stop, **solver)
     c = case.check(ref, res, partial=share is not None)
     assert c["ok"], c["text"]

@@ -17,7 +17,9 @@ Two kinds of case:
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable, Optional
 
 import numpy as np
@@ -41,18 +43,16 @@ SWEEP_RATIOS = (0.3, 0.6, 1.0, 1.4)  # f_mesh / f_n of the internal pair (script
 SWEEP_PERIODS = 120
 RTOL, ATOL = 1e-10, 1e-13           # the monolithic cases' tolerances (run_monolithic's defaults)
 SCATTER_WINDOWS = 40                 # windows of the long run that measures a statistic's scatter
+REFERENCE = Path(__file__).resolve().parents[2] / "tests" / "reference"
 
 
 def driveline_statistics(res, system) -> dict:
     """Seed 004's RI (eq. 8, from the 0.1 ms samples) and the drive flank's impacts per second,
-    over the metrics' window t >= t_settle."""
-    from .metrics import rattle_index
+    over the metrics' window t >= t_settle: the run folder's own numbers (driveline.metrics)."""
+    from ..topologies import driveline
 
-    window = res.time >= system.info["t_settle"]
-    t = res.time[window]
-    impacts = np.asarray(res["mesh.impacts"])[window]
-    return {"RI": rattle_index(np.asarray(res["gear.a"])[window], np.asarray(res["flywheel.a"])[window]),
-            "impacts_per_s": float((impacts[-1] - impacts[0]) / (t[-1] - t[0]))}
+    m = driveline.metrics(res, system)
+    return {"RI": m["RI"], "impacts_per_s": m["impacts_per_s"]}
 
 
 @dataclass(frozen=True)
@@ -128,6 +128,18 @@ class Case:
                                    "names no statistics for the rest")
             progress(f"{self.name}: predictable to {t_h:.4g} s; measuring the statistics' scatter")
             ref["statistics"] = self.measure_statistics(res)
+        return ref
+
+    def adopt(self, old: dict, fmu_dir, recorded_by: str) -> dict:
+        """A reference another environment recorded (samples only), made checkable: its
+        integration error measured against a tight run of today (tests/reference/previous)."""
+        ref = dict(old)
+        tight = self.run(fmu_dir, stop=self.tight_stop, rtol=RTOL / solver_tolerance.TIGHT,
+                         atol=ATOL / solver_tolerance.TIGHT)
+        today = json.loads((REFERENCE / f"{self.reference}.json").read_text())
+        ref["error"] = solver_tolerance.error_of_summary(old, tight, RENAMED, RTOL, ATOL,
+                                                         today["error"]["steps_per_s"])
+        ref["recorded_by"] = recorded_by
         return ref
 
     def measure_statistics(self, res) -> dict:

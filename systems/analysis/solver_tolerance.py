@@ -57,6 +57,22 @@ def error_section(res, tight, names, rtol, atol) -> dict:
                      for name in names}}
 
 
+def error_of_summary(ref: dict, tight, renamed, rtol, atol, steps_per_s) -> dict:
+    """error_section for a reference that kept only its samples (one recorded by another
+    environment): its samples against today's tight run, with the tolerances and the solver
+    steps per second of today's run at them (the old run's own were not kept)."""
+    renamed = {} if ref.get("names") == "current" else (renamed or {})
+    n = min(ref["n"], len(tight.time))
+    picks = [i for i in _picks(ref["n"]) if i < n]
+    out = {}
+    for name, r in ref["vars"].items():
+        new, factor = renamed.get(name, (name, 1.0))
+        out[name] = [float(v) for v in np.abs(np.asarray(r["samples"])[:len(picks)]
+                                              - factor * np.asarray(tight[new])[picks])]
+    return {"n": n, "t": [float(tight.time[i]) for i in picks], "rtol": rtol, "atol": atol,
+            "steps_per_s": steps_per_s, "vars": out}
+
+
 def horizon(ref: dict) -> float:
     """The last sample time at which every series' error envelope is below PREDICTABLE of its
     scale (the whole recorded time when the error never gets there)."""
