@@ -14,6 +14,7 @@ from typing import Callable, Optional, Sequence
 
 # imported here, not lazily: inside an FMU the package may be found on a path that a freed
 # instance of another FMU of the same build has already deleted
+from .errors import BadInput
 from .runtime import Block
 
 PARAMETER = "parameter"
@@ -21,7 +22,7 @@ INPUT = "input"
 OUTPUT = "output"
 
 
-class ParameterError(ValueError):
+class ParameterError(BadInput):
     """A parameter outside the range its physics allows.
 
     The message names the block, the parameter, the value and the allowed

@@ -25,7 +25,8 @@ from . import guard, runfolder, topologies
 from .analysis.provenance import provenance
 from .analysis.meshes import impact_summary
 from .analysis.resolution import resolution
-from .engines.cosim import RunFailed, run_cosim
+from .engines import run as engines
+from .engines.protocol import RunFailed
 from .guard import BadInput
 from .model import System, SystemError_
 from .topologies import steady
@@ -69,16 +70,6 @@ def list_parameters(mod):
     print(f"{'name':18s} {'value (SI)':>14} {'unit':10s} {'in the paper':>18}  source")
     for k, (v, unit, src) in mod.DEFAULTS.items():
         print(f"{k:18s} {v!r:>14} {unit:10s} {display(v, unit, paper.get(k)):>18}  {src}")
-
-
-def ensure_fmus(fmu_dir: Path, system: System):
-    missing = sorted({b.type for b in system.blocks.values() if b.fmu is None
-                      and not (fmu_dir / f"{b.type}.fmu").exists()})
-    if missing:
-        from components.fmi.build import build
-
-        print(f"building FMUs {', '.join(missing)} into {fmu_dir}", file=sys.stderr)
-        build(missing, fmu_dir, quiet=True)
 
 
 def make_system(name, sets, stop=None):
@@ -182,11 +173,12 @@ def main(argv=None):
     ap.add_argument("--export-ssp", type=Path, metavar="FILE.ssp", help="also write the system as an SSP 1.0 archive")
     ap.add_argument("--export-fmu", type=Path, metavar="FILE.fmu",
                     help="also write the system as one FMU (fmpy Container FMU holding the block FMUs)")
-    ap.add_argument("--engine", choices=("auto", "compiled", "fmu", "fmpy", "libcosim"), default="auto",
+    ap.add_argument("--engine", choices=engines.NAMES, default="auto",
                     help="compiled: the system's kernels in one numba loop (bit for bit the FMU co-simulation, "
                          "~1000x faster); fmu: the FMUs stepped by our master's loop in C; fmpy: the same master "
-                         "in Python (the readable reference); libcosim: the FMUs in libcosim; auto (default): "
-                         "compiled when every block is ours, else fmu")
+                         "in Python (the readable reference); libcosim: the FMUs in libcosim; monolithic: one "
+                         "scipy ODE (DOP853, the yardstick); auto (default): compiled when every block is ours, "
+                         "else fmu")
     ap.add_argument("--force", action="store_true", help="write into an --out folder that holds results")
     ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
     args = ap.parse_args(argv)
@@ -228,22 +220,8 @@ def _export(what, path, write):
 
 
 def _run_engine(engine, system, args, out):
-    progress = not args.no_progress
-    if engine == "libcosim":
-        from .engines.libcosim import run_libcosim
-
-        results = run_libcosim(system, args.fmus, csv_path=out / "results.csv")
-    elif engine == "compiled":
-        from .engines.compiled import run_compiled
-
-        results = run_compiled(system, csv_path=out / "results.csv", progress=progress)
-    elif engine == "fmu":
-        from .engines.fmu_master import run_fmu_compiled
-
-        results = run_fmu_compiled(system, args.fmus, csv_path=out / "results.csv", progress=progress)
-    else:
-        results = run_cosim(system, args.fmus, csv_path=out / "results.csv", progress=progress)
-    return results
+    return engines.run(system, engine, fmu_dir=args.fmus, csv_path=out / "results.csv",
+                       progress=not args.no_progress and engine not in ("libcosim", "monolithic"))
 
 
 def _keep(kept, system, out, why):
@@ -262,16 +240,9 @@ def _main(args):
         list_parameters(topologies.get(args.topology))
         return 0
     system = _load(args)
-    engine = args.engine
-    if engine in ("auto", "compiled"):
-        from .engines.compiled import compilable
-
-        why = compilable(system)
-        if why:
-            print(f"engine: fmu (the FMUs in the compiled FMU master), because {why}", file=sys.stderr)
-            engine = "fmu"
-        else:
-            engine = "compiled"
+    engine, why = engines.choose(system, args.engine)
+    if why:
+        print(f"engine: {engine} (the FMUs in the compiled FMU master), because {why}", file=sys.stderr)
     try:
         out = (runfolder.given_folder(args.out, args.force) if args.out
                else runfolder.new_folder(os.environ.get("BACKLASH_RUNS") or REPO / "runs", system.name))
@@ -285,8 +256,8 @@ def _main(args):
         with contextlib.suppress(OSError):
             out.rmdir()  # the folder just made for a run that will not happen (only if empty)
         raise
-    if engine != "compiled" or args.export_ssp or args.export_fmu:
-        ensure_fmus(args.fmus, system)
+    if engines.NEEDS_FMUS[engine] or args.export_ssp or args.export_fmu:
+        engines.ensure_fmus(args.fmus, system)
     system.to_toml(out / "system.toml")
     if args.export_ssp:
         from .exchange.ssp import export_ssp

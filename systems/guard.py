@@ -6,7 +6,7 @@
 
 SIGTERM and SIGHUP (the terminal closed, an ssh session dropped) are taken like Ctrl-C for the
 whole command; the engines defer both to a clean point of
-their loop (systems.engines.compiled._deferred_interrupts).  Once a command is being interrupted,
+their loop (systems.engines.protocol.deferred_interrupts).  Once a command is being interrupted,
 further signals are ignored, so the cleanup (freeing FMUs, removing their unpacked folders,
 writing error.txt and the metrics) is never cut short.  Every temporary folder of the command
 (the FMUs fmpy unpacks, libcosim's) is made inside one folder of its own, removed at the end
@@ -23,16 +23,13 @@ import tempfile
 import threading
 import traceback
 
+from components.errors import BadInput, RunError
+
+from .engines.protocol import INTERRUPTS
+
+__all__ = ["BadInput", "RunError", "run", "first_line", "shield", "signals", "temp_root"]
+
 EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED = 2, 1, 130
-# the signals that interrupt a run cleanly, here and in every engine's deferred handler
-INTERRUPTS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-
-
-class BadInput(ValueError):
-    """Input the command refuses before it runs anything (exit 2); each line is one problem."""
-
-    def lines(self):
-        return str(self).splitlines() or ["bad input"]
 
 
 def _raise_interrupt(signum, frame):
@@ -88,9 +85,8 @@ def first_line(e: BaseException) -> str:
 
 
 def run(command, debug=False) -> int:
-    """command() -> exit code, with the classes above; prints one 'error:' line per problem."""
-    from .model import SystemError_
-
+    """command() -> exit code, by the kind of what ended it (components.errors): BadInput exit 2,
+    one 'error:' line per problem; RunError and any other failure exit 1, one line."""
     try:
         with signals(), temp_root():
             try:
@@ -98,7 +94,7 @@ def run(command, debug=False) -> int:
             except KeyboardInterrupt:
                 shield()
                 raise
-    except (BadInput, SystemError_) as e:
+    except BadInput as e:
         if debug:
             traceback.print_exc()
         for line in e.lines():
@@ -109,6 +105,12 @@ def run(command, debug=False) -> int:
             traceback.print_exc()
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except RunError as e:  # the run names what failed, where and when
+        if debug:
+            traceback.print_exc()
+        for line in e.lines():
+            print(f"error: {line}", file=sys.stderr)
+        return EXIT_FAILED
     except Exception as e:  # noqa: BLE001 - the one place every other failure becomes one line
         if debug:
             traceback.print_exc()

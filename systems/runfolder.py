@@ -7,11 +7,13 @@ import datetime as _dt
 import re
 from pathlib import Path
 
+from components.errors import BadInput
+
 # what a run writes; --force removes exactly these from a folder it reuses, nothing else
 RESULT_FILES = ("system.toml", "results.csv", "results.npy", "results.parquet", "metrics.json", "error.txt")
 
 
-class FolderError(ValueError):
+class FolderError(BadInput):
     """A run folder that cannot be made or would overwrite results (bad input: exit 2)."""
 
 

@@ -14,8 +14,10 @@ import math
 import re
 from pathlib import Path
 
+from components.errors import BadInput
 
-class UnitError(ValueError):
+
+class UnitError(BadInput):
     """A quantity that does not parse, or whose dimension is not the parameter's; the message
     names the parameter, what was given and what it must be."""
 

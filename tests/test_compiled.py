@@ -21,7 +21,8 @@ pytest.importorskip("numba")
 
 from systems.analysis.results import Results  # noqa: E402
 from systems.engines.compiled import NotCompilable, compilable, run_compiled  # noqa: E402
-from systems.engines.cosim import RunFailed, run_cosim  # noqa: E402
+from systems.engines.cosim import run_cosim
+from systems.engines.protocol import RunFailed  # noqa: E402
 from systems.topologies import antibacklash, driveline, powersplit  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -119,7 +120,8 @@ def test_a_second_process_compiles_nothing(tmp_path):
 INTERRUPTED = textwrap.dedent("""
     import sys
     from systems.topologies import driveline
-    from systems.engines.compiled import RunInterrupted, run_compiled, load, Plan
+    from systems.engines.compiled import run_compiled, load, Plan
+    from systems.engines.protocol import RunInterrupted
     s = driveline.build(stop=2000.0, output_interval=1e-2)
     load(Plan(s))  # compiled before the run starts, so the signal lands inside the loop
     print("running", flush=True)

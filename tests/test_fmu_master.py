@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from systems.analysis.results import Results
-from systems.engines.cosim import RunFailed, run_cosim
+from systems.engines.cosim import run_cosim
+from systems.engines.protocol import RunFailed
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.model import System
 from systems.topologies import antibacklash, driveline, powersplit

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from systems.analysis.results import Results
-from systems.engines.cosim import RunFailed, run_cosim
+from systems.engines.cosim import run_cosim
+from systems.engines.protocol import RunFailed
 from systems.model import System, SystemError_
 from systems.topologies import driveline
 

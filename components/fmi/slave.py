@@ -30,6 +30,7 @@ from xml.etree.ElementTree import Element, SubElement
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
+from ..errors import RunError
 from ..kernel import keep_update
 from ..ports import INPUT, OUTPUT, PARAMETER, BlockSpec
 from ..units import BASE_ORDER, DISPLAY, UNITS
@@ -56,7 +57,7 @@ INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, ERROR = (
     "instantiated", "initialization mode", "slave initialized", "terminated", "error")
 
 
-class FmuCallError(RuntimeError):
+class FmuCallError(RunError):
     """An FMI call refused with fmi2Error; its message is already in the host's log (the binary,
     native/pyfmu.c, sees _pyfmu_logged and adds no traceback)."""
 

@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from components.catalog import SPECS
+from components.errors import BadInput
 from components.mesh import mesh as mesh_kernel
 from components.mesh import stiffness as st
 
@@ -54,7 +55,7 @@ D_W = 1e-6     # [rad/s] and of a speed; the blocks are piecewise linear, so a c
 N_MEAN = 4096  # samples of a mesh period for the mean stiffness
 
 
-class LinearizationError(ValueError):
+class LinearizationError(BadInput):
     pass
 
 

@@ -24,8 +24,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from ..engines.cosim import run_cosim
-from ..engines.monolithic import run_monolithic
+from ..engines import run as engines
 from ..topologies import get
 from ..topologies.internal_pair import internal_pair, natural_frequency
 from . import solver_tolerance
@@ -90,15 +89,11 @@ class Case:
         """The case's run; stop shortens it, edit(system) changes the system (tests only),
         solver: run_monolithic's rtol, atol and max_step for an integrator case."""
         s = self.system(stop, edit)
-        if self.engine == "fmu":
-            return run_cosim(s, fmu_dir)
-        if self.engine == "compiled":
-            from ..engines.compiled import run_compiled
-
-            return run_compiled(s)
-        # the references were recorded without event location
-        return run_monolithic(s, events=False, rtol=solver.get("rtol", RTOL), atol=solver.get("atol", ATOL),
-                              max_step=solver.get("max_step"))
+        if self.engine == "monolithic":  # the references were recorded without event location
+            return engines.run(s, "monolithic", events=False, rtol=solver.get("rtol", RTOL),
+                               atol=solver.get("atol", ATOL), max_step=solver.get("max_step"))
+        # a case's 'fmu' is the FMU co-simulation in Python (fmpy), the readable reference
+        return engines.run(s, {"fmu": "fmpy"}.get(self.engine, self.engine), fmu_dir=fmu_dir)
 
     # --- recording -------------------------------------------------------------------------
     def record_reference(self, fmu_dir, progress=print) -> dict:
@@ -146,14 +141,12 @@ class Case:
         """The statistics of the recorded run, each with the scatter of windows of the same
         length over a long run of the same system (the compiled engine: the same equations,
         a thousand times faster; its statistics agree with the monolithic run's, docs/convergence.md)."""
-        from ..engines.compiled import run_compiled
-
         s = self.system()
         start = s.info["t_settle"]
         window = s.stop - start
         values = self.statistics(res, s)
         long = self.system(stop=start + window * SCATTER_WINDOWS)
-        run = run_compiled(long)
+        run = engines.run(long, "compiled")
         per_window = {k: [] for k in values}
         for i in range(SCATTER_WINDOWS):
             lo, hi = start + i * window, start + (i + 1) * window

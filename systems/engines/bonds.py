@@ -97,6 +97,15 @@ def unknown_bonds(system) -> list:
     return out
 
 
+def with_unknown(meta, system) -> dict:
+    """A run's meta with the torque connections through another tool's FMU whose bond nobody
+    declared (unknown_bonds), if there are any."""
+    unknown = unknown_bonds(system)
+    if unknown:
+        meta["unknown_bonds"] = unknown
+    return meta
+
+
 class BondEnergies(Observer):
     """Sums every bond's delivered and received energy from the values the master transfers
     (its angle is read from the node when the master does not read it anyway)."""

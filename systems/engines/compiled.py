@@ -27,37 +27,29 @@ through, keeping every row recorded so far.
 """
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import importlib.util
 import math
-import signal
 import sys
-import threading
 import time
 
 import numpy as np
 
 from components.catalog import SPECS
+from components.errors import BadInput
 from components.kernel import keep_start, keep_update
 
 from ..analysis.results import Results
-from .rows import Rows
 from ..model.scheduling import order
 from .bonds import find_bonds
 from .master import StepFailed
+from .protocol import Clock, Sink, deferred_interrupts
 
 ENGINE = "compiled"
 
 
-class NotCompilable(ValueError):
+class NotCompilable(BadInput):
     """A system the compiled engine cannot run (a block that is not one of ours)."""
-
-
-class RunInterrupted(KeyboardInterrupt):
-    def __init__(self, results, csv_path=None):
-        super().__init__("interrupted")
-        self.results, self.csv_path = results, csv_path
 
 
 def compilable(system) -> str | None:
@@ -523,33 +515,9 @@ def load(plan: Plan):
 
 
 # -- the run -------------------------------------------------------------------------------------
-@contextlib.contextmanager
-def _deferred_interrupts():
-    """SIGINT, SIGTERM and SIGHUP set a flag that the run checks between chunks, so a chunk's rows are
-    kept whole (in memory and in the CSV alike) and the run stops at a clean point."""
-    flag = {"signal": None}
-    if threading.current_thread() is not threading.main_thread():
-        yield flag
-        return
-
-    def handler(signum, frame):
-        flag["signal"] = signum
-
-    from ..guard import INTERRUPTS
-
-    old = {s: signal.signal(s, handler) for s in INTERRUPTS}
-    try:
-        yield flag
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-
-
 def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=50_000) -> Results:
-    stop = system.stop if stop is None else stop
-    h = system.step
-    every = max(1, int(round((system.output_interval or h) / h)))
-    n_steps = int(round(stop / h))
+    clock = Clock.of(system, stop)
+    h, every, n_steps = clock.h, clock.every, clock.n_steps
     plan = Plan(system)
     t0 = time.perf_counter()
     plan.check_memory_types()  # before the loop is compiled, so that no unchecked loop is cached
@@ -561,35 +529,21 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
           plan.W0(), *plan.alone_args(plan.S0))  # compile/load
     compile_s = time.perf_counter() - t0
-    chunk_steps = max(every, chunk_steps - chunk_steps % every)  # chunks start on output times
-    sink = Rows(system.record, plan.units, csv_path)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n_steps, unit="step", desc=system.name, mininterval=0.5)
+    sink = Sink(system.record, plan.units, clock, csv_path, progress, system.name)
     try:
-        with _deferred_interrupts() as interrupted:
-            _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted)
+        with deferred_interrupts() as interrupted:
+            _loop(plan, chunk, clock, clock.chunk(chunk_steps), bonds, prev, sink, interrupted)
     except KeyboardInterrupt:
-        sink.close()
-        raise RunInterrupted(sink.results(_meta(plan, bonds, h, compile_s)), csv_path) from None
+        raise sink.interrupted(_meta(plan, bonds, h, compile_s)) from None
     except StepFailed as e:
-        from .cosim import RunFailed
-
-        sink.close()
-        where = (f"; results up to t = {sink.last_t:.6g} s are in {csv_path}"
-                     if (csv_path and sink.last_t is not None) else "")
-        raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", sink.results(_meta(plan, bonds, h, compile_s)),
-                        csv_path, e) from None
+        raise sink.failed(system, e, _meta(plan, bonds, h, compile_s)) from None
     finally:
-        if bar is not None:
-            bar.close()
         sink.close()
     return sink.results(_meta(plan, bonds, h, compile_s))
 
 
-def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, interrupted):
+def _loop(plan, chunk, clock, chunk_steps, bonds, prev, sink, interrupted):
+    h, every, n_steps = clock.h, clock.every, clock.n_steps
     W = plan.W0()
     S = list(plan.S0)  # of the blocks passed as arguments (Plan.alone); the others' memory is in W
     nms = len(plan.every_step)
@@ -611,7 +565,7 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, i
                              f"the block") from e
         # rows of [n, n_end): n_end is the chunk's end, or the step that failed (not recorded)
         kept = (n_end - 1 - n) // every + 1 if n_end > n else 0
-        sink.add(rec[:kept], n, every, h)
+        sink.add(rec[:kept], n)
         plan.msq.append(msq[:kept].copy())
         if status:
             t = n_end * h
@@ -620,8 +574,7 @@ def _loop(plan, chunk, n_steps, h, every, chunk_steps, bonds, prev, sink, bar, i
             outs = plan.outputs[bad]
             which = [outs[j] for j in plan.real_outputs[bad] if not math.isfinite(y[j])] or [outs[0]]
             raise StepFailed(plan.names[bad], "/".join(which), t, f"output {which[0]} = {y[outs.index(which[0])]}")
-        if bar is not None:
-            bar.update(min(n_end, n_steps) - min(n, n_steps))
+        sink.advanced(n, n_end)
         n = n_end
         if interrupted["signal"] is not None:
             raise KeyboardInterrupt

@@ -18,6 +18,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi1 import calloc, free
 
+from components.errors import RunError
+
 from ..exchange.modeldescription import read
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
@@ -43,11 +45,24 @@ def _dispatch(env, instance, status, category, message):
 _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
 
 
-class FmuError(RuntimeError):
+class FmuError(RunError):
     def __init__(self, instance, function, status, messages):
         self.instance, self.function, self.status, self.messages = instance, function, status, messages
         text = "; ".join(m for _, m in messages[-5:]) or "no log message"
         super().__init__(f"{instance}: {function} returned {status}: {text}")
+
+
+def instantiate(system, fmu_dir) -> dict:
+    """An Fmu per block of the system, or none (the ones made are freed) if one fails."""
+    fmus = {}
+    try:
+        for name in system.blocks:
+            fmus[name] = Fmu(system.fmu_path(name, fmu_dir), name)
+    except Exception:
+        for f in fmus.values():
+            f.free()
+        raise
+    return fmus
 
 
 class Fmu:

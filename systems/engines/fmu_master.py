@@ -24,13 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .bonds import BondEnergies
-from .compiled import RunInterrupted, _deferred_interrupts
-from .cosim import RunFailed, _instantiate, _with_unknown
-from .fmu import STATUS, FmuError
+from .bonds import BondEnergies, with_unknown
+from .fmu import STATUS, FmuError, instantiate
 from .master import Master, StepFailed
 from .observers import Samples
-from .rows import Rows
+from .protocol import Clock, Sink, deferred_interrupts
 
 ENGINE = "fmu-compiled"
 SOURCE = Path(__file__).resolve().parent / "native" / "fmu_master.c"
@@ -178,31 +176,25 @@ class _Arrays:
 
 def run_fmu_compiled(system, fmu_dir, csv_path=None, progress=False, stop=None, chunk_steps=20_000):
     # SIGINT/SIGTERM wait for the end of a chunk, and a second one cannot cut the FMUs' cleanup short
-    with _deferred_interrupts() as interrupted:
+    with deferred_interrupts() as interrupted:
         return _run(system, fmu_dir, csv_path, progress, stop, chunk_steps, interrupted)
 
 
 def _run(system, fmu_dir, csv_path, progress, stop, chunk_steps, interrupted):
-    stop = system.stop if stop is None else stop
-    h = system.step
-    every = max(1, int(round((system.output_interval or h) / h)))
-    n_steps = int(round(stop / h))
-    chunk_steps = max(every, chunk_steps - chunk_steps % every)
+    clock = Clock.of(system, stop)
+    h, every, n_steps = clock.h, clock.every, clock.n_steps
+    chunk_steps = clock.chunk(chunk_steps)
     system.validate(fmu_dir)
     units = [system.ports(r.split(".", 1)[0], fmu_dir)[r.split(".", 1)[1]].unit for r in system.record]
     lib = library()
-    fmus = _instantiate(system, fmu_dir)
-    rows = bar = None
+    fmus = instantiate(system, fmu_dir)
+    sink = None
     try:
         master = Master(fmus, system.fmu_connections())
-        master.initialize(0.0, stop, {name: b.fmu_parameters() for name, b in system.blocks.items()})
+        master.initialize(0.0, clock.stop, {name: b.fmu_parameters() for name, b in system.blocks.items()})
         samples = Samples(system, master.fmus, every, units)
         plan = _Arrays(master, samples, BondEnergies(system, master, h))  # the observer's own bond taps
-        rows = Rows(system.record, units, csv_path)
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=n_steps, unit="step", desc=system.name, mininterval=0.5)
+        sink = Sink(system.record, units, clock, csv_path, progress, system.name)
         err = (_I * 4)()
         try:
             n = 0
@@ -214,34 +206,26 @@ def _run(system, fmu_dir, csv_path, progress, stop, chunk_steps, interrupted):
                 # rows of [n, n_end); a failed doStep at n_end comes after row n_end was recorded,
                 # as in the Python master, whose observers read before the FMUs step
                 last = n_end if (n_end < n1 and err[0] == E_STEP) else n_end - 1
-                rows.add(rec[:(last - n) // every + 1 if last >= n else 0], n, every, h)
+                sink.add(rec[:(last - n) // every + 1 if last >= n else 0], n)
                 if n_end < n1:
                     raise plan.failure(tuple(err), n_end * h, samples)
-                if bar is not None:
-                    bar.update(min(n_end, n_steps) - min(n, n_steps))
+                sink.advanced(n, n_end)
                 n = n_end
                 if interrupted["signal"] is not None:
                     raise KeyboardInterrupt
         except KeyboardInterrupt:
-            rows.close()
             plan.bond_energies()
-            raise RunInterrupted(rows.results(_meta(plan, h)), csv_path) from None
+            raise sink.interrupted(_meta(plan, h)) from None
         except StepFailed as e:
-            rows.close()
             plan.bond_energies()
-            where = (f"; results up to t = {rows.last_t:.6g} s are in {csv_path}"
-                     if (csv_path and rows.last_t is not None) else "")
-            raise RunFailed(f"run of {system.name!r} stopped: {e}{where}", rows.results(_meta(plan, h)),
-                            csv_path, e) from None
+            raise sink.failed(system, e, _meta(plan, h)) from None
     finally:
-        if bar is not None:
-            bar.close()
-        if rows is not None:
-            rows.close()
+        if sink is not None:
+            sink.close()
         for f in fmus.values():
             f.free()
     plan.bond_energies()
-    return rows.results(_with_unknown(_meta(plan, h), system))
+    return sink.results(with_unknown(_meta(plan, h), system))
 
 
 def _meta(plan, h):

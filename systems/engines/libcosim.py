@@ -37,7 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
+from components.errors import RunError
+
 from ..analysis.results import Results
+from .protocol import INTERRUPTS, Clock, RunInterrupted, Sink, deferred_interrupts, stopped
 
 NS = 1_000_000_000
 ENGINE = "libcosim"
@@ -55,9 +58,6 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None, csv_path=None) -> Results
     """ssp: an SSP archive of the system (systems.exchange.ssp.export_ssp): libcosim then builds the
     execution from the archive (its FMUs, connections and parameter bindings) instead of from
     the System; the System still says what to record and for how long."""
-    from .compiled import RunInterrupted, _deferred_interrupts
-    from .cosim import RunFailed
-
     system.validate(fmu_dir)
     _ns(system.step)
     with tempfile.TemporaryDirectory(prefix="libcosim-") as tmp:
@@ -72,7 +72,7 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None, csv_path=None) -> Results
                 "stop": system.stop if stop is None else stop, "ssp": str(ssp) if ssp else None,
                 "csv": str(csv), "error": str(tmp / "error.json")}
         (tmp / "spec.json").write_text(json.dumps(spec))
-        with open(tmp / "stderr.txt", "w+") as err, _deferred_interrupts() as interrupted:
+        with open(tmp / "stderr.txt", "w+") as err, deferred_interrupts() as interrupted:
             child = subprocess.Popen([sys.executable, "-m", "systems.engines.libcosim", str(tmp / "spec.json")],
                                      stdin=subprocess.DEVNULL, stderr=err, cwd=Path(__file__).resolve().parents[2])
             sent = None
@@ -92,8 +92,6 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None, csv_path=None) -> Results
         return results
     if rc == 130 or sent is not None and rc in (130, -sent):
         raise RunInterrupted(results, csv_path)
-    where = (f"; results up to t = {results.time[-1]:.6g} s are in {csv_path}"
-             if csv_path and len(results.time) else "")
     if error is not None:
         message = error["message"]
     else:  # the child died: libcosim's own last words
@@ -101,7 +99,7 @@ def run_libcosim(system, fmu_dir, stop=None, ssp=None, csv_path=None) -> Results
         lines = [ln for ln in stderr.splitlines() if ln.strip()]
         told = [ln for ln in lines if "error" in ln.lower() or "what()" in ln] or lines
         message = f"libcosim {how}" + (f": {' | '.join(told[-3:])}" if told else "")
-    raise RunFailed(f"run of {system.name!r} stopped: {message}{where}", results, csv_path)
+    raise stopped(system, message, results, csv_path)
 
 
 def _read(system, csv, fmu_dir) -> Results:
@@ -116,8 +114,8 @@ def _read(system, csv, fmu_dir) -> Results:
 
 
 # -- the child ------------------------------------------------------------------------------------
-class _Stop(Exception):
-    pass
+class _Stop(RunError):
+    """The child's own reason to stop, written to error.json for the parent's RunFailed."""
 
 
 def _typed(kind, block, var, value):
@@ -212,15 +210,15 @@ def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
     def sample():
         return [float(last[kind](i, [vr])[0]) for i, vr, kind in refs]
 
-    h = system.step
-    every = max(1, round((system.output_interval or h) / h))
-    n_steps = round(stop / h)
+    clock = Clock.of(system, stop)
+    h, n_steps = clock.h, clock.n_steps
+    every = clock.every
     buf, n0 = [], None
 
     def flush():
         nonlocal buf, n0
         if buf:
-            rows.add(np.array(buf), n0, every, h)
+            rows.add(np.array(buf), n0)
         buf, n0 = [], None
 
     try:
@@ -250,7 +248,6 @@ def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
 
 def _child(spec_path):
     from ..model import System
-    from .rows import Rows
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
     spec = json.loads(Path(spec_path).read_text())
@@ -259,14 +256,12 @@ def _child(spec_path):
     def handler(signum, frame):
         flag["signal"] = signum
 
-    from ..guard import INTERRUPTS
-
     for s in INTERRUPTS:
         signal.signal(s, handler)
     log_output_level(CosimLogLevel.WARNING)
     system = System.from_toml(spec["system"])
     units = [system.ports(r.split(".", 1)[0], spec["fmu_dir"])[r.split(".", 1)[1]].unit for r in system.record]
-    rows = Rows(system.record, units, spec["csv"])
+    rows = Sink(system.record, units, Clock.of(system, spec["stop"]), spec["csv"])
     try:
         code = _simulate(system, spec["fmu_dir"], spec["stop"], spec["ssp"], rows, flag)
     except _Stop as e:

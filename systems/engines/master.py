@@ -22,11 +22,13 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 
+from components.errors import RunError
+
 from .fmu import FmuError
 from ..model import Connection, order
 
 
-class StepFailed(RuntimeError):
+class StepFailed(RunError):
     def __init__(self, block, variable, time, detail):
         self.block, self.variable, self.time = block, variable, time
         super().__init__(f"block {block!r}, variable {variable!r}, t = {time:.9g} s: {detail}")

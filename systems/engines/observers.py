@@ -3,14 +3,15 @@
 The engine loop calls `observe(n, t)` on each observer, in the order given, at every
 communication point t = n h once the inputs at t are set and before doStep, and `close()` when
 the run ends, also after a failure.  The recorded variables are read from the FMUs once per
-output time (Samples) and shared by the observers that use them: the finite-value check, the
-arrays of the results and the CSV file.
+output time (Samples) and shared by the observers that use them: the finite-value check and the
+rows handed to the run's sink (systems.engines.protocol.Sink: the CSV, the .npy, the results).
 """
 from __future__ import annotations
 
 import math
 
-from ..analysis.results import Results, ResultWriter
+import numpy as np
+
 from .fmu import FmuError
 from .master import StepFailed
 
@@ -80,51 +81,38 @@ class FiniteCheck(Observer):
                 raise StepFailed(block, port, t, f"output is {row[i]}")
 
 
-class Series(Observer):
-    """The recorded values in memory, for the Results of the run."""
+class Recording(Observer):
+    """The recorded values handed to the run's sink (systems.engines.protocol.Sink) a block of rows
+    at a time, as every engine's rows are: the CSV, the .npy beside it, or memory."""
 
-    def __init__(self, samples: Samples):
-        self.samples, self.times, self.rows = samples, [], []
+    BLOCK = 1000  # rows per block: a failed run's file holds every row up to the last block
 
-    def observe(self, n, t):
-        row = self.samples.at(n, t)
-        if row is not None:
-            self.times.append(t)
-            self.rows.append(row)
-
-    def results(self, meta=None) -> Results:
-        names = self.samples.names
-        return Results(self.times, {nm: [r[i] for r in self.rows] for i, nm in enumerate(names)},
-                       dict(zip(names, self.samples.units)), meta=meta)
-
-
-class CsvFile(Observer):
-    """The recorded values written to a CSV as the run goes, so a failed run leaves them on disk."""
-
-    def __init__(self, path, samples: Samples):
-        self.samples = samples
-        self.writer = ResultWriter(path, samples.names, samples.units)
+    def __init__(self, samples: Samples, sink):
+        self.samples, self.sink = samples, sink
+        self.rows, self.n0 = [], None
 
     def observe(self, n, t):
         row = self.samples.at(n, t)
-        if row is not None:
-            self.writer.append(t, row)
+        if row is None:
+            return
+        if self.n0 is None:
+            self.n0 = n
+        self.rows.append(row)
+        if len(self.rows) >= self.BLOCK:
+            self.close()
 
     def close(self):
-        self.writer.close()
+        if self.rows:
+            self.sink.add(np.array(self.rows, dtype=float).reshape(len(self.rows), len(self.samples.names)), self.n0)
+        self.rows, self.n0 = [], None
 
 
-class Progress(Observer):
-    """A tqdm bar over the steps of the run."""
+class Ticks(Observer):
+    """The progress bar moved every 1000 points."""
 
-    def __init__(self, n_steps, desc):
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=n_steps, unit="step", desc=desc, mininterval=0.5)
+    def __init__(self, sink):
+        self.sink = sink
 
     def observe(self, n, t):
         if n and n % 1000 == 0:
-            self.bar.update(1000)
-
-    def close(self):
-        self.bar.close()
+            self.sink.advanced(n - 1000, n)

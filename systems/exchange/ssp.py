@@ -24,6 +24,7 @@ from pathlib import Path
 from lxml import etree
 
 from components.catalog import SPECS
+from components.errors import BadInput
 from components.units import BASE_ORDER, UNITS
 
 from ..model import Block, System
@@ -127,7 +128,7 @@ MAX_BYTES = 1 << 30       # everything unpacked
 MAX_SSD_BYTES = 64 << 20  # SystemStructure.ssd alone, read into memory
 
 
-class SspError(ValueError):
+class SspError(BadInput):
     """An archive that is refused: named with the archive and the member or component."""
 
 

@@ -16,12 +16,13 @@ import math
 import numbers
 
 from components.catalog import SPECS
+from components.errors import BadInput
 from components.ports import ParameterError
 
 from .scheduling import order
 
 
-class SystemError_(ValueError):
+class SystemError_(BadInput):
     """Everything wrong with a system description: one line per problem, each naming the system."""
 
     def __init__(self, system, problems):

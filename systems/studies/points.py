@@ -117,11 +117,9 @@ def build_system(study: Study, values: dict, blocks=True) -> System:
 
 def engine_for(study: Study, system: System) -> str:
     """The engine that runs the point, as `run --engine` chooses it."""
-    if study.engine in ("auto", "compiled"):
-        from ..engines.compiled import compilable
+    from ..engines.run import choose
 
-        return "fmu" if compilable(system) else "compiled"
-    return study.engine
+    return choose(system, study.engine)[0]
 
 
 def digest(obj) -> str:

@@ -15,6 +15,7 @@ import time
 from functools import lru_cache
 from pathlib import Path
 
+from ..engines import run as engines
 from ..model import System
 from . import carry
 
@@ -27,24 +28,6 @@ def software() -> dict:
 
     return {"version": package_version(), "git": git_revision(), "python": platform.python_version(),
             "numba": numba.__version__, "host": socket.gethostname()}
-
-
-def run_engine(system, engine, fmu_dir):
-    if engine == "compiled":
-        from ..engines.compiled import run_compiled
-
-        return run_compiled(system)
-    if engine == "fmu":
-        from ..engines.fmu_master import run_fmu_compiled
-
-        return run_fmu_compiled(system, fmu_dir)
-    if engine == "libcosim":
-        from ..engines.libcosim import run_libcosim
-
-        return run_libcosim(system, fmu_dir)
-    from ..engines.cosim import run_cosim
-
-    return run_cosim(system, fmu_dir)
 
 
 def signal_metrics(results, system) -> dict:
@@ -153,6 +136,15 @@ def poincare(r, system, spec) -> dict:
     return {"period_s": float(T), "t0_s": t0, "n": int(tk.size), "section": sec, "orbit": orbit}
 
 
+def failure_kind(e: BaseException) -> str:
+    """What a failed point's error is, by its base in components.errors: 'bad input' (the point's
+    parameters or system are refused: no run happened), 'run failed' (the run started and stopped),
+    or 'internal' (anything else: a defect to report)."""
+    from components.errors import BadInput, RunError
+
+    return "bad input" if isinstance(e, BadInput) else "run failed" if isinstance(e, RunError) else "internal"
+
+
 def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tuple:
     """point: {"system": System dict, "base_dir", "engine"}; state: carried from the previous
     point of a continuation line (or None).  Returns (outcome, end state or None)."""
@@ -170,7 +162,7 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
         system.record = list(system.record) + list(dict.fromkeys(extra))
         if want_state:
             system.record = list(system.record) + carry.record_for(system)
-        results = run_engine(system, point["engine"], fmu_dir)
+        results = engines.run(system, point["engine"], fmu_dir=fmu_dir)
         m = metrics(results, system)
         outcome["metrics"] = m
         outcome["warnings"] = _warnings(results, system)
@@ -184,6 +176,7 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
             outcome["start_state"] = state or {}
     except Exception as e:  # noqa: BLE001 - a point's failure is its result
         outcome["status"] = "failed"
+        outcome["failure"] = failure_kind(e)
         outcome["error"] = f"{type(e).__name__}: {e}".strip()
     outcome["wall_s"] = time.perf_counter() - t0
     return outcome, end

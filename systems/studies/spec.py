@@ -54,6 +54,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from components.errors import BadInput
 from components.units import DEG, NMM
 
 ENGINES = ("auto", "compiled", "fmu", "fmpy", "libcosim")
@@ -70,7 +71,7 @@ UNITS = {
 }
 
 
-class StudyError(ValueError):
+class StudyError(BadInput):
     """A study file that cannot be run: every problem at once, each naming the study."""
 
     def __init__(self, study, problems):

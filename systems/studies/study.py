@@ -96,7 +96,7 @@ def _signals():
                "(send it again to abandon them)" if caught["n"] == 1 else "abandoning the running points")
         print(f"\n{name}: {msg}", file=sys.stderr, flush=True)
 
-    from ..guard import INTERRUPTS
+    from ..engines.protocol import INTERRUPTS
 
     old = {s: signal.signal(s, handler) for s in INTERRUPTS}
     try:
@@ -129,7 +129,7 @@ def run_study(study: Study, out=None, workers=None, scheduler=None, fmu_dir=None
     tasks, not_run, states = plan(points, done, retry_failed)
     todo = sum(len(t) for t in tasks)
     if any(p.engine != "compiled" for t in tasks for p in t):
-        from ..cli import ensure_fmus
+        from ..engines.run import ensure_fmus
         from ..model import System
 
         for engine_point in {p.engine: p for t in tasks for p in t}.values():
@@ -189,7 +189,8 @@ def _drive(study, pool, tasks, states, carry, fmu_dir, store, done, not_run, bar
             elif ev[0] == "lost":
                 _, _, i, status, message = ev
                 p = points[i]
-                rec = _record(study, p, {"status": status, "error": message, "engine": p.engine, "metrics": {},
+                rec = _record(study, p, {"status": status, "failure": "run failed", "error": message,
+                                         "engine": p.engine, "metrics": {},
                                          "warnings": [], "wall_s": study.run.get("timeout") if status == "timeout"
                                          else None})
             else:  # done: a continuation line that broke leaves the rest of it unrun
@@ -217,7 +218,7 @@ def _columns(study, records):
         given += [k for k in r.get("given", {}) if k not in given]
     cont = ["line", "branch", "pos"] if study.continuation else []
     metrics = metric_columns(records, study.keep)
-    tail = ["status", "error", "warnings", "wall_s", "engine", "version", "git", "python", "numba", "host",
+    tail = ["status", "failure", "error", "warnings", "wall_s", "engine", "version", "git", "python", "numba", "host",
             "finished_at", "key"]
     return ["point"] + cont + swept + given + [c for c, _, _ in metrics] + tail, metrics
 
@@ -225,7 +226,7 @@ def _columns(study, records):
 def _row(rec, metrics):
     row = {"point": rec["index"], "line": rec.get("line"), "branch": rec.get("branch"), "pos": rec.get("pos"),
            **rec.get("values", {}), **rec.get("given", {}),
-           "status": rec["status"], "error": rec.get("error", ""), "warnings": "; ".join(rec.get("warnings", [])),
+           "status": rec["status"], "failure": rec.get("failure", ""), "error": rec.get("error", ""), "warnings": "; ".join(rec.get("warnings", [])),
            "wall_s": rec.get("wall_s"), "engine": rec.get("engine")}
     for k in ("version", "git", "python", "numba", "host", "finished_at", "key"):
         row[k] = rec.get(k)
@@ -243,7 +244,8 @@ def _table(study, points, done, not_run, store, result):
     for p in points:
         rec = done.get(p.key)
         if rec is None and p.key in not_run:
-            rec = _record(study, p, {"status": "failed", "error": not_run[p.key], "engine": p.engine, "metrics": {},
+            rec = _record(study, p, {"status": "failed", "failure": "not run", "error": not_run[p.key],
+                                     "engine": p.engine, "metrics": {},
                                      "warnings": [], "wall_s": None})
         if rec is not None:
             records.append(rec)

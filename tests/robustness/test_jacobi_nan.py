@@ -14,7 +14,8 @@ from tests.support.robustness import REPO
 
 SCRIPT = textwrap.dedent('''
     import json, sys
-    from systems.engines.cosim import RunFailed, run_cosim
+    from systems.engines.cosim import run_cosim
+    from systems.engines.protocol import RunFailed
     from systems.model import System
     s = System.from_toml(sys.argv[2])
     s.blocks["spring"].fmu = sys.argv[3]

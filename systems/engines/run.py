@@ -1,0 +1,84 @@
+"""Which engine runs a system, and the one call that runs it: what `run`, `study` and the regression
+cases call.
+
+    results = run(system, engine="auto", fmu_dir="fmus", csv_path=None, progress=False, stop=None)
+    name, why = choose(system, "auto")      # ("compiled", None) or ("fmu", "<why not compiled>")
+
+    engine      what runs                                                    needs built FMUs
+    compiled    the system's kernels in one numba loop (bit for bit the       no
+                FMU co-simulation in Gauss-Seidel order)
+    fmu         the FMUs stepped by our Gauss-Seidel master's loop in C       yes
+    fmpy        the same master in Python over fmpy (the readable reference)  yes
+    libcosim    the FMUs in libcosim (a Jacobi master), in a child process    yes
+    monolithic  the equations as one ODE integrated by scipy's DOP853         no
+    auto        compiled when every block is the library's own, else fmu
+
+Every engine follows systems.engines.protocol (the clock, the interruptions, the sink, RunFailed
+and RunInterrupted).  This module is the only one that imports the engines themselves.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from components.errors import BadInput
+
+NAMES = ("auto", "compiled", "fmu", "fmpy", "libcosim", "monolithic")
+NEEDS_FMUS = {"compiled": False, "fmu": True, "fmpy": True, "libcosim": True, "monolithic": False}
+
+
+def choose(system, engine="auto"):
+    """(the engine that runs the system, why it is not the one asked for or None).  `auto` and
+    `compiled` take the compiled engine when every block is the library's own, else `fmu`."""
+    if engine not in NAMES:
+        raise BadInput(f"engine {engine!r}: expected one of {', '.join(NAMES)}")
+    if engine in ("auto", "compiled"):
+        from .compiled import compilable
+
+        why = compilable(system)
+        return ("fmu", why) if why else ("compiled", None)
+    return engine, None
+
+
+def ensure_fmus(fmu_dir, system, quiet=False):
+    """Build the library's FMUs the system's blocks need that fmu_dir does not hold yet."""
+    fmu_dir = Path(fmu_dir)
+    missing = sorted({b.type for b in system.blocks.values() if b.fmu is None
+                      and not (fmu_dir / f"{b.type}.fmu").exists()})
+    if missing:
+        from components.fmi.build import build
+
+        if not quiet:
+            print(f"building FMUs {', '.join(missing)} into {fmu_dir}", file=sys.stderr)
+        build(missing, fmu_dir, quiet=True)
+
+
+def run(system, engine="auto", fmu_dir=None, csv_path=None, progress=False, stop=None, **options):
+    """Run the system on an engine (choose() resolves `auto`); options go to the engine itself
+    (monolithic: rtol, atol, max_step, events; fmpy: order, initial_transfer).  Results, or
+    RunFailed / RunInterrupted with the rows recorded so far."""
+    engine, _ = choose(system, engine)
+    if NEEDS_FMUS[engine] and fmu_dir is None:
+        raise BadInput(f"engine {engine!r} runs the built FMUs: give fmu_dir")
+    if engine == "compiled":
+        from .compiled import run_compiled
+
+        return run_compiled(system, csv_path=csv_path, progress=progress, stop=stop, **options)
+    if engine == "fmu":
+        from .fmu_master import run_fmu_compiled
+
+        return run_fmu_compiled(system, fmu_dir, csv_path=csv_path, progress=progress, stop=stop, **options)
+    if engine == "fmpy":
+        from .cosim import run_cosim
+
+        return run_cosim(system, fmu_dir, csv_path=csv_path, progress=progress, stop=stop, **options)
+    if engine == "libcosim":
+        from .libcosim import run_libcosim
+
+        return run_libcosim(system, fmu_dir, stop=stop, csv_path=csv_path, **options)
+    from .monolithic import run_monolithic
+
+    results = run_monolithic(system, stop=stop, **options)
+    if csv_path is not None:  # an adaptive run is not a row stream: its output times are written at the end
+        results.write(csv_path)
+    return results
