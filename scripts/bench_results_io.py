@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from systems.analysis.results import Results
+from systems.results import Results
 
 
 def best(f, n=5):

@@ -17,7 +17,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
-from systems.analysis.convergence import fitted_order, local_order, table
+from systems.verification.convergence import fitted_order, local_order, table
 
 
 def main(argv=None):

@@ -388,7 +388,7 @@ def analyse(data):
     res["lyapunov_summary"] = ensemble([p["lambda"] for p in lyap]) if lyap else (math.nan, math.nan)
     # trajectories
     res["traj"] = []
-    from systems.analysis.convergence import fitted_order
+    from systems.verification.convergence import fitted_order
 
     for tr in sorted(data["trajectory"], key=lambda r: list(TRAJ).index(r["name"])):
         hs = [r["step"] for r in tr["rows"]]

@@ -10,7 +10,7 @@ Exact cases (the FMU co-simulation, the compiled engine, the internal-pair sweep
 for bit over their whole default run; the reference also keeps the digests of the first rows
 (its prefix), which is how far tests/test_regression.py runs the slow FMU cases.  The monolithic
 cases go through scipy's integrator and are held to their own integration error over their
-predictable horizon, and by statistics beyond it (systems/analysis/solver_tolerance.py).
+predictable horizon, and by statistics beyond it (systems/verification/solver_tolerance.py).
 Recording an integrator case also runs the error-estimating tight run and, where the run is
 not predictable to its end, a long compiled run that measures the statistics' scatter.
 """
@@ -21,7 +21,7 @@ import json
 import sys
 from pathlib import Path
 
-from systems.analysis.regression import cases
+from systems.verification.regression import cases
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DEST = REPO / "tests" / "reference"

@@ -1,5 +1,5 @@
 import sys
 
-from .cli import main
+from systems.commands.run import main
 
 sys.exit(main())

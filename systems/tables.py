@@ -15,7 +15,7 @@ import csv
 import re
 from pathlib import Path
 
-from .units import UnitError, to_unit
+from systems.units import UnitError, to_unit
 
 _HEAD = re.compile(r"^(?P<name>.*?)\s*\[(?P<unit>[^\]]*)\]\s*$")
 VALUE_UNIT = {"TorqueSource": "N.m", "SpeedSource": "rad/s"}

@@ -19,7 +19,7 @@ import pytest
 
 pytest.importorskip("numba")
 
-from systems.analysis.results import Results  # noqa: E402
+from systems.results import Results  # noqa: E402
 from systems.engines.compiled import NotCompilable, compilable, run_compiled  # noqa: E402
 from systems.engines.cosim import run_cosim
 from systems.engines.protocol import RunFailed  # noqa: E402

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from systems.analysis.convergence import fitted_order, table
+from systems.verification.convergence import fitted_order, table
 
 
 @pytest.mark.slow
@@ -25,7 +25,7 @@ def test_rattle_case_converges(fmu_dir):
 def test_orders_of_degenerate_inputs_are_nan_not_a_crash():
     import math
 
-    from systems.analysis.convergence import local_order
+    from systems.verification.convergence import local_order
 
     assert abs(fitted_order([2e-5, 1e-5, 5e-6], [16.0, 4.0, 1.0]) - 2.0) < 1e-12
     assert math.isnan(fitted_order([1e-5], [1.0]))              # one step: no slope (was 0/0)

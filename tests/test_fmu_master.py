@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from systems.analysis.results import Results
+from systems.results import Results
 from systems.engines.cosim import run_cosim
 from systems.engines.protocol import RunFailed
 from systems.engines.fmu_master import run_fmu_compiled

@@ -159,13 +159,13 @@ def test_system_file_and_the_modes_command(tmp_path):
     k, rb, J = 2e8, 0.05, 1e-3
     want = math.sqrt(k * 2 * rb**2 / J) / (2 * math.pi)
     env = dict(os.environ, PYTHONPATH=str(root))
-    p = subprocess.run([sys.executable, "-m", "systems.analysis.modes_cli", "--system",
+    p = subprocess.run([sys.executable, "-m", "systems.commands.modes", "--system",
                         str(root / "studies" / "systems" / "sdof_backlash.toml"), "--out", str(tmp_path)],
                        capture_output=True, text=True, env=env, cwd=root)
     assert p.returncode == 0, p.stderr
     d = json.loads((tmp_path / "modes.json").read_text())
     assert [m["f_Hz"] for m in d["modes"]] == pytest.approx([0.0, want], rel=1e-6, abs=1e-3)
     assert d["modes"][1]["strain_energy"] == pytest.approx({"mesh": 1.0}, rel=1e-9)
-    bad = subprocess.run([sys.executable, "-m", "systems.analysis.modes_cli", "powersplit", "--at", "nope=1"],
+    bad = subprocess.run([sys.executable, "-m", "systems.commands.modes", "powersplit", "--at", "nope=1"],
                          capture_output=True, text=True, env=env, cwd=root)
     assert bad.returncode == 2 and "'nope' is not an inertia" in bad.stderr

@@ -106,7 +106,7 @@ def test_a_bad_table_is_a_named_error():
 
 
 def test_a_csv_trace_reaches_the_system_in_si(tmp_path):
-    from systems.cli import make_system
+    from systems.commands.run import make_system
 
     trace = tmp_path / "trace.csv"
     trace.write_text("angle [deg],tau [N*mm]\n0,2000\n180,2500\n360,2000\n")

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from systems import cli
+from systems.commands import run as cli
 from systems.engines.compiled import run_compiled
 from systems.topologies import driveline
 

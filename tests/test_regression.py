@@ -1,4 +1,4 @@
-"""The regression cases of systems/analysis/regression.py against tests/reference: our own
+"""The regression cases of systems/verification/regression.py against tests/reference: our own
 arithmetic (FMU co-simulation, compiled engine, the internal-pair sweep) bit for bit, the FMU
 cases over the first rows of their default runs (the prefix the reference keeps; the compiled
 engine, their twin to the bit, runs the whole default horizon against the whole reference);
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from systems.analysis.regression import cases
+from systems.verification.regression import cases
 
 REFERENCE = Path(__file__).parent / "reference"
 CASES = cases()

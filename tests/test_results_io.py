@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from systems.analysis.results import ResultWriter, Results
+from systems.results import ResultWriter, Results
 
 
 def sample():

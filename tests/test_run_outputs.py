@@ -12,7 +12,7 @@ import pytest
 from systems import topologies
 from systems.analysis.metrics import impact_statistics, welch_db
 from systems.analysis.plots import make_plots
-from systems.analysis.results import Results
+from systems.results import Results
 
 
 # -- Welch spectra --------------------------------------------------------------------------------

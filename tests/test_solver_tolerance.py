@@ -1,4 +1,4 @@
-"""The monolithic regression check is right-sized (systems/analysis/solver_tolerance.py): it
+"""The monolithic regression check is right-sized (systems/verification/solver_tolerance.py): it
 still passes when scipy's integrator is perturbed the way a new release perturbs it (another
 rtol or atol in the eighth digit: another step sequence, another rounding of every step), and
 it fails for a change of the physics as small as 1 % of one stiffness.
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from systems.analysis.regression import ATOL, RTOL, cases
+from systems.verification.regression import ATOL, RTOL, cases
 
 REFERENCE = Path(__file__).parent / "reference"
 CASES = cases()

@@ -140,7 +140,7 @@ keep = ["mesh.x.amp"]
 
 def _start(path, out):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    return subprocess.Popen([sys.executable, "-m", "systems.studies.cli", str(path), "--workers", "1", "--out",
+    return subprocess.Popen([sys.executable, "-m", "systems.commands.study", str(path), "--workers", "1", "--out",
                              str(out), "--no-progress"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from systems.analysis.results import Results
+from systems.results import Results
 from systems.engines.cosim import run_cosim
 from systems.engines.protocol import RunFailed
 from systems.model import System, SystemError_
@@ -191,7 +191,8 @@ def test_cli_reports_an_invalid_system_before_anything_runs(tmp_path):
 def test_a_block_parameter_set_on_the_command_line_reaches_metrics_and_plots(tmp_path, fmu_dir):
     """run driveline --set mesh.b=2e-4: the mesh block owns b, so fraction_separated counts the
     2e-4 gap and the DTE and phase plots draw x from the drive flank at b/2 = 1e-4 m."""
-    from systems import cli, topologies
+    from systems import topologies
+    from systems.commands import run as cli
     from systems.analysis.plots import make_plots
 
     out = tmp_path / "run"

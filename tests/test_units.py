@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from systems.guard import BadInput
-from systems.cli import main, make_system
+from systems.commands.guard import BadInput
+from systems.commands.run import main, make_system
 from systems.units import UnitError, display, to_unit
 
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .linear import LinearizationError
+from systems.analysis.linear import LinearizationError
 
 RPM = 2 * math.pi / 60
 

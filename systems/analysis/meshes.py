@@ -3,7 +3,7 @@
 (systems.analysis.metrics.impact_statistics)."""
 from __future__ import annotations
 
-from .metrics import impact_statistics
+from systems.analysis.metrics import impact_statistics
 
 
 def impact_summary(window, system) -> dict:

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from scipy.linalg import eig, eigh
 
-from .linear import Linearizer, LinearizationError
+from systems.analysis.linear import Linearizer, LinearizationError
 
 TWO_PI = 2.0 * math.pi
 

@@ -24,7 +24,7 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .metrics import db_reference, impacts, welch_db  # noqa: E402
+from systems.analysis.metrics import db_reference, impacts, welch_db  # noqa: E402
 
 RUN_UP = 0.10  # a reference speed whose range over the window exceeds this fraction of its mean: a run-up
 
@@ -238,7 +238,7 @@ def make_plots(results, system, out: Path, window="steady", spec=None, derived=N
     window shaded ("all").  spec: the topology's PLOTS; derived(results, system) -> Results with
     the columns a topology plots beside its outputs (e.g. the power split's output acceleration on
     the line of action).  Returns {plot: what it drew}."""
-    from ..topologies import steady
+    from systems.results import steady
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from components.catalog import SPECS
 from components.interfaces import bond_energy
 
-from .observers import Observer
+from systems.engines.observers import Observer
 
 
 @dataclass

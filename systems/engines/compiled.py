@@ -39,11 +39,11 @@ from components.catalog import SPECS
 from components.errors import BadInput
 from components.kernel import keep_start, keep_update
 
-from ..analysis.results import Results
-from ..model.scheduling import order
-from .bonds import find_bonds
-from .master import StepFailed
-from .protocol import Clock, Sink, deferred_interrupts
+from systems.results import Results
+from systems.model.scheduling import order
+from systems.engines.bonds import find_bonds
+from systems.engines.master import StepFailed
+from systems.engines.protocol import Clock, Sink, deferred_interrupts
 
 ENGINE = "compiled"
 

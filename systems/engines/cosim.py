@@ -10,12 +10,12 @@ CSV file; then every FMU steps.  Results.meta holds the bonds' energy residuals 
 """
 from __future__ import annotations
 
-from .algorithms import algorithm
-from .bonds import BondEnergies, with_unknown
-from .fmu import instantiate
-from .master import Master, StepFailed
-from .observers import FiniteCheck, Recording, Samples, Ticks
-from .protocol import Clock, Sink, deferred_interrupts
+from systems.engines.algorithms import algorithm
+from systems.engines.bonds import BondEnergies, with_unknown
+from systems.engines.fmu import instantiate
+from systems.engines.master import Master, StepFailed
+from systems.engines.observers import FiniteCheck, Recording, Samples, Ticks
+from systems.engines.protocol import Clock, Sink, deferred_interrupts
 
 
 def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None, order="gauss-seidel",

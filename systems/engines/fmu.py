@@ -20,7 +20,7 @@ from fmpy.fmi1 import calloc, free
 
 from components.errors import RunError
 
-from ..exchange.modeldescription import read
+from systems.model.modeldescription import read
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 

@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .bonds import BondEnergies, with_unknown
-from .fmu import STATUS, FmuError, instantiate
-from .master import Master, StepFailed
-from .observers import Samples
-from .protocol import Clock, Sink, deferred_interrupts
+from systems.engines.bonds import BondEnergies, with_unknown
+from systems.engines.fmu import STATUS, FmuError, instantiate
+from systems.engines.master import Master, StepFailed
+from systems.engines.observers import Samples
+from systems.engines.protocol import Clock, Sink, deferred_interrupts
 
 ENGINE = "fmu-compiled"
 SOURCE = Path(__file__).resolve().parent / "native" / "fmu_master.c"

@@ -39,8 +39,8 @@ import numpy as np
 
 from components.errors import RunError
 
-from ..analysis.results import Results
-from .protocol import INTERRUPTS, Clock, RunInterrupted, Sink, deferred_interrupts, stopped
+from systems.results import Results
+from systems.engines.protocol import INTERRUPTS, Clock, RunInterrupted, Sink, deferred_interrupts, stopped
 
 NS = 1_000_000_000
 ENGINE = "libcosim"
@@ -247,7 +247,7 @@ def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
 
 
 def _child(spec_path):
-    from ..model import System
+    from systems.model import System
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
     spec = json.loads(Path(spec_path).read_text())

@@ -24,8 +24,8 @@ from collections import defaultdict
 
 from components.errors import RunError
 
-from .fmu import FmuError
-from ..model import Connection, order
+from systems.engines.fmu import FmuError
+from systems.model import Connection, order
 
 
 class StepFailed(RunError):

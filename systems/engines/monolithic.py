@@ -28,9 +28,9 @@ from scipy.integrate import DOP853
 
 from components.catalog import SPECS
 
-from ..model import order
-from ..analysis.results import Results
-from .events import Switches, bracket
+from systems.model import order
+from systems.results import Results
+from systems.engines.events import Switches, bracket
 
 # the blocks whose motion states the ODE integrates: per axis (position output, speed output,
 # acceleration output, position start parameter, speed start parameter), the outputs by index

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from .fmu import FmuError
-from .master import StepFailed
+from systems.engines.fmu import FmuError
+from systems.engines.master import StepFailed
 
 
 class Observer:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 from components.errors import RunError
 
-from .rows import Rows
+from systems.engines.rows import Rows
 
 # the signals that interrupt a run cleanly: every engine's deferred handler, and the commands' guard
 INTERRUPTS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.results import ArrayWriter, Results, ResultWriter
+from systems.results import ArrayWriter, Results, ResultWriter
 
 
 class Rows:

@@ -33,7 +33,7 @@ def choose(system, engine="auto"):
     if engine not in NAMES:
         raise BadInput(f"engine {engine!r}: expected one of {', '.join(NAMES)}")
     if engine in ("auto", "compiled"):
-        from .compiled import compilable
+        from systems.engines.compiled import compilable
 
         why = compilable(system)
         return ("fmu", why) if why else ("compiled", None)
@@ -61,22 +61,22 @@ def run(system, engine="auto", fmu_dir=None, csv_path=None, progress=False, stop
     if NEEDS_FMUS[engine] and fmu_dir is None:
         raise BadInput(f"engine {engine!r} runs the built FMUs: give fmu_dir")
     if engine == "compiled":
-        from .compiled import run_compiled
+        from systems.engines.compiled import run_compiled
 
         return run_compiled(system, csv_path=csv_path, progress=progress, stop=stop, **options)
     if engine == "fmu":
-        from .fmu_master import run_fmu_compiled
+        from systems.engines.fmu_master import run_fmu_compiled
 
         return run_fmu_compiled(system, fmu_dir, csv_path=csv_path, progress=progress, stop=stop, **options)
     if engine == "fmpy":
-        from .cosim import run_cosim
+        from systems.engines.cosim import run_cosim
 
         return run_cosim(system, fmu_dir, csv_path=csv_path, progress=progress, stop=stop, **options)
     if engine == "libcosim":
-        from .libcosim import run_libcosim
+        from systems.engines.libcosim import run_libcosim
 
         return run_libcosim(system, fmu_dir, stop=stop, csv_path=csv_path, **options)
-    from .monolithic import run_monolithic
+    from systems.engines.monolithic import run_monolithic
 
     results = run_monolithic(system, stop=stop, **options)
     if csv_path is not None:  # an adaptive run is not a row stream: its output times are written at the end

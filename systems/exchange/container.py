@@ -24,8 +24,8 @@ import tempfile
 import uuid
 from pathlib import Path
 
-from ..model import order
-from .modeldescription import read
+from systems.model import order
+from systems.model.modeldescription import read
 
 
 def export_container(system, fmu_dir, path, parallel=False) -> Path:

@@ -27,8 +27,8 @@ from components.catalog import SPECS
 from components.errors import BadInput
 from components.units import BASE_ORDER, UNITS
 
-from ..model import Block, System
-from .modeldescription import read
+from systems.model import Block, System
+from systems.model.modeldescription import read
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",

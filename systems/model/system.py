@@ -44,9 +44,9 @@ import tomli_w
 
 from components.catalog import SPECS
 
-from ..exchange.modeldescription import read
-from .connection import Connection
-from .validation import SystemError_, validate
+from systems.model.modeldescription import read
+from systems.model.connection import Connection
+from systems.model.validation import SystemError_, validate
 
 
 FMU = "fmu"  # the block type of an arbitrary FMU, described by its own modelDescription

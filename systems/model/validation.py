@@ -19,7 +19,7 @@ from components.catalog import SPECS
 from components.errors import BadInput
 from components.ports import ParameterError
 
-from .scheduling import order
+from systems.model.scheduling import order
 
 
 class SystemError_(BadInput):
@@ -151,7 +151,7 @@ def _open_block(system, name, b, fmu_dir):
     if not path.exists():
         return None, [f"{label}: FMU file {str(path)!r} does not exist"]
     try:
-        from ..exchange.modeldescription import read
+        from systems.model.modeldescription import read
 
         description = read(path)
         ports = system.ports(name, fmu_dir)
@@ -197,7 +197,7 @@ def _value_problem(p, value):
 
 
 def _start(system, name, port, fmu_dir):
-    from ..exchange.modeldescription import read
+    from systems.model.modeldescription import read
 
     return read(system.fmu_path(name, fmu_dir)).variables[port].start
 

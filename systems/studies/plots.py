@@ -232,9 +232,9 @@ def main(argv) -> int:
         elif a.kind == "speed":
             c = None
             if a.modes:
-                from ..analysis.campbell import campbell
-                from ..analysis.modes import modes
-                from ..topologies import get
+                from systems.analysis.campbell import campbell
+                from systems.analysis.modes import modes
+                from systems.topologies import get
 
                 system = get(a.modes).build()
                 xs = s.col(a.x)

@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 
 from components.catalog import SPECS
 
-from .. import topologies
-from ..model import System
-from .spec import RUN_KEYS, Study, StudyError
+from systems import topologies
+from systems.model import System
+from systems.studies.spec import RUN_KEYS, Study, StudyError
 
 
 @dataclass
@@ -117,7 +117,7 @@ def build_system(study: Study, values: dict, blocks=True) -> System:
 
 def engine_for(study: Study, system: System) -> str:
     """The engine that runs the point, as `run --engine` chooses it."""
-    from ..engines.run import choose
+    from systems.engines.run import choose
 
     return choose(system, study.engine)[0]
 

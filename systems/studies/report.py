@@ -30,7 +30,7 @@ def run_studies(studies_dir: Path, data_dir: Path, workers: int, out_root: Path 
     results.csv to data_dir/<stem>.csv and, with artefacts, the ok points' artefacts to
     data_dir/<stem>.artefacts.json ({point index: artefacts}, thin(artefacts) applied first).
     timing.json keeps the wall time of the run that computed a study whole."""
-    from . import load, run_study
+    from systems.studies import load, run_study
 
     data_dir.mkdir(parents=True, exist_ok=True)
     timing = {}

@@ -15,14 +15,14 @@ import time
 from functools import lru_cache
 from pathlib import Path
 
-from ..engines import run as engines
-from ..model import System
-from . import carry
+from systems.engines import run as engines
+from systems.model import System
+from systems.studies import carry
 
 
 @lru_cache(maxsize=1)
 def software() -> dict:
-    from ..analysis.provenance import git_revision, package_version
+    from systems.analysis.provenance import git_revision, package_version
 
     import numba
 
@@ -33,8 +33,8 @@ def software() -> dict:
 def signal_metrics(results, system) -> dict:
     """Metrics of a system that is no topology: each recorded signal's mean, rms, min, max and
     amplitude (max - min)/2 over the settle window (t >= info.t_settle, or the second half)."""
-    from ..analysis.metrics import rms
-    from ..topologies import steady
+    from systems.analysis.metrics import rms
+    from systems.results import steady
 
     r = steady(results, system)
     out = {}
@@ -50,15 +50,15 @@ def signal_metrics(results, system) -> dict:
 
 def metrics(results, system) -> dict:
     if system.kind:
-        from .. import topologies
+        from systems import topologies
 
         return topologies.get(system.kind).metrics(results, system)
     return signal_metrics(results, system)
 
 
 def _warnings(results, system) -> list:
-    from ..analysis.resolution import resolution
-    from ..topologies import steady
+    from systems.analysis.resolution import resolution
+    from systems.results import steady
 
     return resolution(steady(results, system), system, results.meta.get("bonds", []))["warnings"]
 
@@ -71,8 +71,8 @@ def artefacts(results, system, spec) -> dict:
     orbit_periods periods kept whole for phase diagrams)."""
     import numpy as np
 
-    from ..analysis.metrics import spectrum
-    from ..topologies import steady
+    from systems.analysis.metrics import spectrum
+    from systems.results import steady
 
     r = steady(results, system)
     out = {"spectra": {}, "states": {}}

@@ -20,9 +20,9 @@ import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .points import Point, expand
-from .spec import Study
-from .store import Store, metric_columns
+from systems.studies.points import Point, expand
+from systems.studies.spec import Study
+from systems.studies.store import Store, metric_columns
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -96,7 +96,7 @@ def _signals():
                "(send it again to abandon them)" if caught["n"] == 1 else "abandoning the running points")
         print(f"\n{name}: {msg}", file=sys.stderr, flush=True)
 
-    from ..engines.protocol import INTERRUPTS
+    from systems.engines.protocol import INTERRUPTS
 
     old = {s: signal.signal(s, handler) for s in INTERRUPTS}
     try:
@@ -129,8 +129,8 @@ def run_study(study: Study, out=None, workers=None, scheduler=None, fmu_dir=None
     tasks, not_run, states = plan(points, done, retry_failed)
     todo = sum(len(t) for t in tasks)
     if any(p.engine != "compiled" for t in tasks for p in t):
-        from ..engines.run import ensure_fmus
-        from ..model import System
+        from systems.engines.run import ensure_fmus
+        from systems.model import System
 
         for engine_point in {p.engine: p for t in tasks for p in t}.values():
             if engine_point.engine != "compiled":
@@ -148,7 +148,7 @@ def run_study(study: Study, out=None, workers=None, scheduler=None, fmu_dir=None
                    file=sys.stderr, disable=not progress, mininterval=0.5)
         try:
             with _signals() as caught:
-                from .pool import DaskPool, LocalPool
+                from systems.studies.pool import DaskPool, LocalPool
 
                 pool = (DaskPool(scheduler, timeout) if scheduler is not None
                         else LocalPool(min(workers or os.cpu_count() or 1, len(tasks)), timeout))

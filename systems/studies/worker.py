@@ -39,8 +39,8 @@ def _reader(tasks: queue.Queue, stop: threading.Event):
 
 
 def serve(out):
-    from ..engines import compiled  # noqa: F401 - numba and the engines imported before the first point's clock
-    from .runner import run_point, software
+    from systems.engines import compiled  # noqa: F401 - numba and the engines imported before the first point's clock
+    from systems.studies.runner import run_point, software
 
     tasks: queue.Queue = queue.Queue()
     stop = threading.Event()

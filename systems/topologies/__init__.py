@@ -49,12 +49,6 @@ def _typed(topology, name, value, default):
     return value
 
 
-def steady(results, system):
-    """The recorded part used for metrics: from t_settle on, or the second half of a shorter run."""
-    end = float(results.time[-1]) if len(results.time) else 0.0
-    return results.after(min(system.info.get("t_settle", 0.0), 0.5 * end))
-
-
 def base_radii(system, mesh):
     """(rb_a, rb_b) of a GearMesh block: its parameters, or m z cos(alpha) / 2 where one is 0,
     as the block itself takes them."""

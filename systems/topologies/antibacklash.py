@@ -34,8 +34,9 @@ from components.mesh.contact import equivalent_mass
 from components.mesh.geometry import base_radius, transverse_contact_ratio
 from components.units import DEG, NMM
 
-from ..model import System
-from . import resolve, steady
+from systems.model import System
+from systems.results import steady
+from systems.topologies import resolve
 
 RPM = 2 * math.pi / 60
 
@@ -160,7 +161,7 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from ..analysis.metrics import odte, rdte
+    from systems.analysis.metrics import odte, rdte
 
     r = steady(results, system)
     out = {}

@@ -27,8 +27,9 @@ from components.mesh.geometry import transverse_pressure_angle
 from components.mesh.stiffness import SEED004_TABLE1
 from components.units import DEG
 
-from ..model import System
-from . import resolve, steady
+from systems.model import System
+from systems.results import steady
+from systems.topologies import resolve
 
 DEFAULTS = {
     "gear": (5, "1", "seed 004 Table 1 gear pair 1..5 (5th: highest rattle index in the paper)"),
@@ -172,7 +173,7 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from ..analysis.metrics import rattle_index, rattle_index_interval, rms
+    from systems.analysis.metrics import rattle_index, rattle_index_interval, rms
 
     r = steady(results, system)
     b = system.param("mesh", "b")
@@ -212,7 +213,7 @@ def rattle_sources(results, r, system) -> dict:
     with its batch-means interval and the sampling it was made from (issue #10 item 3).  The
     acceleration peaks of an impact last a few tens of us, so a 0.1 ms sampling sees each impact
     at a random phase: its RI scatters about the every-step one (docs/convergence.md)."""
-    from ..analysis.metrics import every_step_ms, ms_ratio_interval, on_grid
+    from systems.analysis.metrics import every_step_ms, ms_ratio_interval, on_grid
 
     out = {}
     grid = on_grid(r.time, PAPER_SAMPLING)

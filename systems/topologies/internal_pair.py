@@ -18,7 +18,7 @@ import numpy as np
 from components.mesh.geometry import base_radius, transverse_contact_ratio
 from components.mesh.stiffness import rectangular_mean
 
-from ..model import System
+from systems.model import System
 
 Z_P, Z_G, M, ALPHA, WIDTH = 21, 84, 5e-3, 0.35, 50e-3  # seed 001 Table 1
 STUDY = {
@@ -127,7 +127,7 @@ PLOTS = {
 
 
 def build(**overrides) -> System:
-    from . import resolve
+    from systems.topologies import resolve
 
     p = resolve(DEFAULTS, overrides, "internal_pair")
     f = float(p["f_mesh"])
@@ -152,7 +152,7 @@ def metrics(results, system) -> dict:
     """Over the metrics' window: the share of time in each of the five states, the DTE's mean and
     amplitude, the mesh force's extremes and how often it reverses (back-flank contacts), the
     impacts per mesh period, and the Poincare section's spread (period-1 or not)."""
-    from . import steady
+    from systems.results import steady
 
     r = steady(results, system)
     T = system.info["excitation_period"]

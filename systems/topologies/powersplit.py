@@ -35,8 +35,9 @@ import numpy as np
 from components.mesh.geometry import transverse_pressure_angle
 from components.units import DEG
 
-from ..model import System
-from . import resolve, steady
+from systems.model import System
+from systems.results import steady
+from systems.topologies import resolve
 
 RPM = 2 * math.pi / 60
 SETS = ("H", "L")
@@ -126,7 +127,7 @@ def derived(results, system):
     """The output gear's acceleration on the line of action, rb6 theta6'' [m/s2] (out.a_t): the
     quantity the metrics report, so that the plots and the metrics read the same; the power each
     input delivers, tau w [W] (in<s>.P), for the HP/LP sharing."""
-    from ..analysis.results import Results
+    from systems.results import Results
 
     rb6 = system.param("m46H", "rb_b")
     data, units = dict(results.data), {**results.units, "out.a_t": "m/s2"}
@@ -295,7 +296,7 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from ..analysis.metrics import rms
+    from systems.analysis.metrics import rms
 
     r = steady(results, system)
     rb6 = system.param("m46H", "rb_b")  # the output gear's base radius, in each of its meshes

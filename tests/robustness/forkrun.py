@@ -20,7 +20,7 @@ def _child(case, out_path, err_path):
         f = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
         os.dup2(f, fd)
         os.close(f)
-    from systems.cli import main
+    from systems.commands.run import main
 
     try:
         code = main(case["argv"])
@@ -32,7 +32,7 @@ def _child(case, out_path, err_path):
 
 
 def main(path):
-    import systems.cli  # noqa: F401 - imported once, before the forks
+    import systems.commands.run  # noqa: F401 - imported once, before the forks
 
     cases = json.loads(open(path).read())
     results = []

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from tests.support.robustness import PAIR, REPO
-from systems.runfolder import new_folder, safe_name
+from systems.commands.runfolder import new_folder, safe_name
 
 
 def test_same_second_gives_distinct_folders(tmp_path):

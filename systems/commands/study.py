@@ -19,15 +19,15 @@ import shlex
 import sys
 from pathlib import Path
 
-from .points import expand
-from .spec import StudyError, load
-from .study import run_study
+from systems.studies.points import expand
+from systems.studies.spec import StudyError, load
+from systems.studies.study import run_study
 
 
 def main(argv=None):
     argv = list(argv if argv is not None else sys.argv[1:])
     if argv[:1] == ["plot"]:
-        from .plots import main as plot_main
+        from systems.studies.plots import main as plot_main
 
         return plot_main(argv[1:])
     ap = argparse.ArgumentParser(prog="study", description=__doc__.split("\n\n")[0])

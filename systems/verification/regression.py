@@ -13,7 +13,7 @@ Two kinds of case:
   arithmetic, and the compiled engine, its twin to the bit, runs the whole horizon.
 * integrator: the monolithic reference, whose numbers go through scipy's DOP853.  Held to its
   own integration error over its predictable horizon, and by statistics beyond it
-  (systems.analysis.solver_tolerance says how, and why).
+  (systems.verification.solver_tolerance says how, and why).
 """
 from __future__ import annotations
 
@@ -24,11 +24,11 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from ..engines import run as engines
-from ..topologies import get
-from ..topologies.internal_pair import internal_pair, natural_frequency
-from . import solver_tolerance
-from .compare import compare, summarize
+from systems.engines import run as engines
+from systems.topologies import get
+from systems.topologies.internal_pair import internal_pair, natural_frequency
+from systems.verification import solver_tolerance
+from systems.verification.compare import compare, summarize
 
 # outputs renamed or re-signed since the references were recorded: old -> (new, factor)
 RENAMED: dict = {
@@ -48,7 +48,7 @@ REFERENCE = Path(__file__).resolve().parents[2] / "tests" / "reference"
 def driveline_statistics(res, system) -> dict:
     """Seed 004's RI (eq. 8, from the 0.1 ms samples) and the drive flank's impacts per second,
     over the metrics' window t >= t_settle: the run folder's own numbers (driveline.metrics)."""
-    from ..topologies import driveline
+    from systems.topologies import driveline
 
     m = driveline.metrics(res, system)
     return {"RI": m["RI"], "impacts_per_s": m["impacts_per_s"]}

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .compare import _picks
+from systems.verification.compare import _picks
 
 TIGHT = 100.0        # rtol and atol of the error-estimating run: the reference's over this
 K = 10.0             # how many times the reference's own error a new run may differ by

@@ -25,7 +25,7 @@ import traceback
 
 from components.errors import BadInput, RunError
 
-from .engines.protocol import INTERRUPTS
+from systems.engines.protocol import INTERRUPTS
 
 __all__ = ["BadInput", "RunError", "run", "first_line", "shield", "signals", "temp_root"]
 

@@ -173,3 +173,9 @@ def _read_body(path, n_cols):
             return np.zeros((0, n_cols))
         raise ValueError(f"{path}: {e}") from None
     return np.column_stack([table.column(n).to_numpy() for n in names]) if table.num_rows else np.zeros((0, n_cols))
+
+
+def steady(results, system):
+    """The recorded part used for metrics: from t_settle on, or the second half of a shorter run."""
+    end = float(results.time[-1]) if len(results.time) else 0.0
+    return results.after(min(system.info.get("t_settle", 0.0), 0.5 * end))

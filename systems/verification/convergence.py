@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import math
 
-from ..engines.cosim import run_cosim
-from ..engines.monolithic import run_monolithic
-from ..topologies import driveline
-from .metrics import rms
+from systems.engines.cosim import run_cosim
+from systems.engines.monolithic import run_monolithic
+from systems.topologies import driveline
+from systems.analysis.metrics import rms
 
 
 def fitted_order(steps, errors):

@@ -21,83 +21,29 @@ import os
 import sys
 from pathlib import Path
 
-from . import guard, runfolder, topologies
-from .analysis.provenance import provenance
-from .analysis.meshes import impact_summary
-from .analysis.resolution import resolution
-from .engines import run as engines
-from .engines.protocol import RunFailed
-from .guard import BadInput
-from .model import System, SystemError_
-from .topologies import steady
+from systems import topologies
+from systems.commands import guard, runfolder
+from systems.analysis.provenance import provenance
+from systems.analysis.meshes import impact_summary
+from systems.analysis.resolution import resolution
+from systems.engines import run as engines
+from systems.engines.protocol import RunFailed
+from systems.commands.guard import BadInput
+from systems.model import System
+from systems.commands.sets import make_system
+from systems.results import steady
 
-REPO = Path(__file__).resolve().parents[1]
-
-
-def _value(text):
-    for conv in (int, float):
-        try:
-            return conv(text)
-        except ValueError:
-            pass
-    return text
-
-
-def _quantity(value, unit, name):
-    """A --set value with a unit ("0.1 N*m/deg") in the parameter's own unit; others as given."""
-    from .units import UnitError, convert
-
-    try:
-        return convert(value, unit, f"--set {name}")
-    except UnitError as e:
-        raise BadInput(str(e)) from None
-
-
-def _block_unit(system, block, param):
-    from components.catalog import SPECS
-
-    try:
-        return SPECS[system.blocks[block].type].var(param).unit
-    except KeyError:
-        return ""  # a foreign FMU's parameter, or none: the block's own check says so
+REPO = Path(__file__).resolve().parents[2]
 
 
 def list_parameters(mod):
     """run --list: each topology parameter in SI, in the paper's unit beside it, and its source."""
-    from .units import display
+    from systems.units import display
 
     paper = getattr(mod, "PAPER_UNITS", {})
     print(f"{'name':18s} {'value (SI)':>14} {'unit':10s} {'in the paper':>18}  source")
     for k, (v, unit, src) in mod.DEFAULTS.items():
         print(f"{k:18s} {v!r:>14} {unit:10s} {display(v, unit, paper.get(k)):>18}  {src}")
-
-
-def make_system(name, sets, stop=None):
-    top_over, block_over = {}, {}
-    for item in sets:
-        if "=" not in item:
-            raise BadInput(f"--set {item!r}: expected NAME=VALUE")
-        key, val = item.split("=", 1)
-        (block_over if "." in key else top_over)[key.strip()] = _value(val.strip())
-    mod = topologies.get(name)
-    top_over = {k: _quantity(v, mod.DEFAULTS[k][1] if k in mod.DEFAULTS else "", k) for k, v in top_over.items()}
-    try:
-        system = mod.build(**top_over)
-    except (KeyError, ValueError, TypeError) as e:  # the topology names the parameter and what it takes
-        raise BadInput(f"--set: {e.args[0] if e.args else e}") from None
-    for key, val in block_over.items():
-        block, param = key.split(".", 1)
-        if block not in system.blocks:
-            raise BadInput(f"--set {key}: no block {block!r}; blocks: {', '.join(system.blocks)}")
-        system.blocks[block].params[param] = _quantity(val, _block_unit(system, block, param), key)
-    if stop is not None:
-        system.stop = stop
-    from .tables import resolve_tables
-
-    try:
-        return resolve_tables(system)  # --set engine.table=@trace.csv: the file's table, in SI
-    except (OSError, ValueError) as e:
-        raise BadInput(str(e)) from None
 
 
 def _recorded_only(spec: dict, names: set) -> dict:
@@ -120,7 +66,7 @@ def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
         mod = topologies.get(system.kind)
         summary["metrics"] = mod.metrics(results, system)
         if plots and len(results.time) > 8:
-            from .analysis.plots import make_plots
+            from systems.analysis.plots import make_plots
 
             # a topology's file edited to hold other blocks (docs/open_systems.md) may not record them all
             spec = _recorded_only(getattr(mod, "PLOTS", {}), set(results.names))
@@ -260,11 +206,11 @@ def _main(args):
         engines.ensure_fmus(args.fmus, system)
     system.to_toml(out / "system.toml")
     if args.export_ssp:
-        from .exchange.ssp import export_ssp
+        from systems.exchange.ssp import export_ssp
 
         _export("ssp", args.export_ssp, lambda: export_ssp(system, args.fmus, args.export_ssp))
     if args.export_fmu:
-        from .exchange.container import export_container
+        from systems.exchange.container import export_container
 
         _export("fmu", args.export_fmu, lambda: export_container(system, args.fmus, args.export_fmu))
     try:

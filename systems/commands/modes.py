@@ -18,11 +18,11 @@ import json
 import sys
 from pathlib import Path
 
-from .. import topologies
-from ..cli import _value, make_system
-from ..model import System, SystemError_
-from .linear import LinearizationError
-from .modes import modes
+from systems import topologies
+from systems.commands.sets import parse_value, make_system
+from systems.model import System, SystemError_
+from systems.analysis.linear import LinearizationError
+from systems.analysis.modes import modes
 
 
 def _pairs(items, what):
@@ -60,7 +60,7 @@ def main(argv=None):
             for item in args.set:
                 key, val = item.split("=", 1)
                 block, param = key.split(".", 1)
-                system.blocks[block].params[param] = _value(val)
+                system.blocks[block].params[param] = parse_value(val)
         m = modes(system, at=_pairs(args.at, "at") or None, speeds=_pairs(args.speed, "speed") or None,
                   load=not args.unloaded, closed=not args.open)
     except (LinearizationError, SystemError_, ValueError, KeyError) as e:
@@ -71,7 +71,7 @@ def main(argv=None):
     path = m.write_json(args.out / "modes.json")
     print(f"-> {path}")
     if args.campbell:
-        from .campbell import campbell, plot
+        from systems.analysis.campbell import campbell, plot
 
         try:
             lo, hi = (float(x) for x in args.campbell.split(":"))
