@@ -22,19 +22,15 @@ x_tor = rb2 (theta2 - theta3) is the seed's DTE of the spring.
 """
 from __future__ import annotations
 
-import sys
 
-from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
-from .kernel import keep_start, keep_update, kernel, never, no_memory
+from .interfaces import COMPLIANT, FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
+from .kernel import Kernel, kernel
 from .ports import BlockSpec, out, param
 from .spring_damper import spring_damper_torque
 
 
 def prepare(p):
     return (p["ktor"], p["c23"], -p["Tpre"] / p["ktor"], p["rb"])
-
-
-initial, has_memory, start, update = no_memory, never, keep_start, keep_update
 
 
 @kernel
@@ -58,6 +54,6 @@ SPEC = BlockSpec(
         *compliant_outputs("the fixed gear g2", "Spring torque T23 = ktor (Tpre/ktor + theta3 - theta2) + c23 (w3 - w2)"),
         out("x_tor", "m", "Spring DTE on the line of action, rb (theta2 - theta3)"),
     ],
-    kernel=sys.modules[__name__],
+    kernel=Kernel(prepare=prepare, evaluate=evaluate, outputs=COMPLIANT + ("x_tor",)),
     bonds=FLANGE_BONDS,
 )

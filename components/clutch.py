@@ -43,10 +43,9 @@ work), so an energy balance of a system can be closed.
 """
 from __future__ import annotations
 
-import sys
 
-from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, loss_output
-from .kernel import kernel
+from .interfaces import COMPLIANT, FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, loss_output
+from .kernel import Kernel, kernel
 from .ports import BlockSpec, out, param, rule
 from .units import DEG
 
@@ -135,8 +134,13 @@ def prepare(p):
     return (p["k1"], p["k2"], p["theta12"], p["H1"], p["H2"], p["d"], p["k_h"], p["H_start"])
 
 
+MEMORY = ("H", "dtheta", "E_diss")  # hysteresis torque, committed dtheta (set in start), energy dissipated
+OUTPUTS = COMPLIANT + ("H", "stage", "E_diss")
+
+
 def initial(P):
-    return (P[7], 0.0, 0.0)  # hysteresis torque H, committed dtheta (set in start), E_diss
+    H_start = P[7]  # prepare()'s last
+    return (H_start, 0.0, 0.0)
 
 
 def has_memory(P):
@@ -146,7 +150,9 @@ def has_memory(P):
 @kernel
 def start(P, S, t, u):
     """The hysteresis element starts at the first relative angle it sees."""
-    return (S[0], u[0] - u[2], S[2])
+    H, _, E_diss = S
+    phi_a, phi_b = u[0], u[2]
+    return (H, phi_a - phi_b, E_diss)
 
 
 @kernel
@@ -165,8 +171,9 @@ def evaluate(P, S, t, u):
 @kernel
 def update(P, S, t, h, u, y, z):
     dtheta, H, dE, dw = z
+    d, E_diss = P[5], S[2]  # prepare()'s d, MEMORY's E_diss
     # the viscous power d*dw^2 is held over the step like the torque it comes from
-    return (H, dtheta, S[2] + (dE + P[5] * dw * dw * h))
+    return (H, dtheta, E_diss + (dE + d * dw * dw * h))
 
 
 # -- switching functions (the event-located reference, components.kernel) ---------------------
@@ -197,6 +204,11 @@ def switches(P, S, t, u):
             dw if at_hi else 1.0, dw if at_lo else -1.0)
 
 
+def mean(name, p):
+    """The linear model's clutch: its stage stiffness only, no hysteresis."""
+    return dict(p, H1=0.0, H2=0.0, H_start=0.0), f"{name}: hysteresis H1 = H2 = 0 (stage stiffness only)"
+
+
 SPEC = BlockSpec(
     name="Clutch",
     description="Clutch damper: two-stage stiffness k1/k2 at theta12 with idle/drive hysteresis H1/H2 (seed 004 eq. 1-3)",
@@ -219,7 +231,9 @@ SPEC = BlockSpec(
             type="Integer"),
         loss_output("hysteresis and viscous damping"),
     ],
-    kernel=sys.modules[__name__],
+    kernel=Kernel(prepare=prepare, evaluate=evaluate, initial=initial, start=start, update=update,
+                  has_memory=has_memory, SWITCHES=SWITCHES, switches=switches, outputs=OUTPUTS, memory=MEMORY),
+    mean=mean,
     bonds=FLANGE_BONDS,
     cross_checks=(rule(("H2", "H1"), lambda p: p["H2"] >= p["H1"],
                        "H2 >= H1 (seed 004: the drive-stage hysteresis is at least the idle-stage one)"),),

@@ -27,11 +27,10 @@ the current inputs, so no algebraic loop forms through a damper.
 """
 from __future__ import annotations
 
-import sys
 
 from .interfaces import NODE_TORQUES, node_torque_inputs
-from .kernel import keep_start, kernel
-from .ports import BlockSpec, out, param
+from .kernel import Kernel, keep_start, kernel
+from .ports import Axis, BlockSpec, out, param
 
 TORQUE_INPUTS = NODE_TORQUES
 
@@ -89,6 +88,8 @@ SPEC = BlockSpec(
         out("w", "rad/s", "Absolute angular speed (synchronous estimate at the communication point)", depends=()),
         out("a", "rad/s2", "Angular acceleration from the torques currently applied"),
     ],
-    kernel=sys.modules[__name__],
+    kernel=Kernel(prepare=prepare, evaluate=evaluate, initial=initial, start=start, update=update, has_memory=has_memory,
+                  outputs=("phi", "w", "a"), memory=("phi", "w_half", "a_prev", "h_prev", "started")),
     node=("phi", "w", TORQUE_INPUTS),
+    states=(Axis("phi", "w", "a", "phi_start", "w_start"),),
 )

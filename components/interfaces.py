@@ -66,6 +66,9 @@ def bond_energy(tau, w, phi, phi_now, h):
     return tau * w * h, tau * (phi_now - phi)
 
 
+COMPLIANT = ("tau_a", "tau_b", "tau", "phi_rel", "w_rel")  # what compliant() returns, in its order
+
+
 @kernel
 def compliant(tau, phi_rel, w_rel):
     """(tau_a, tau_b, tau, phi_rel, w_rel): the flange torques of PartialCompliant, in one place."""

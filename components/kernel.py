@@ -30,10 +30,15 @@ and, where its right-hand side has state-dependent switches, for the event-locat
 The monolithic reference locates each sign change on its dense output, commits the memory there
 (update) and restarts the solver (docs/engines.md).  A block without SWITCHES is smooth.
 
-`@kernel` only records a function, so that components.jit can find every function a kernel may
-call; it does not change it.
+A block declares these in one `Kernel` record (the only way to declare a block's physics; the
+catalog checks every block's record when it loads: `check`).  `@kernel` only records a
+function, so that components.jit can find every function a kernel may call; it does not change it.
 """
 from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass
+from typing import Callable, Optional
 
 KERNELS: dict = {}
 
@@ -60,3 +65,67 @@ def keep_start(P, S, t, u):
 @kernel
 def keep_update(P, S, t, h, u, y, z):
     return S
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """A block's physics: the functions above (those left out: no memory, nothing at the start,
+    nothing to commit), and its switching surfaces.  Optional, beside them:
+
+    explain(P, S, t, u) -> str        why the kernel refuses an input (a wedged mesh), for messages
+    with_states(P, S, q, v) -> S      a block with state axes (BlockSpec.states) whose other outputs
+                                      depend on its positions q and speeds v: its memory with them
+                                      put in, so that an integrator that owns (q, v) evaluates the
+                                      block at its own state (without it: they depend on the inputs only)
+    """
+
+    prepare: Callable
+    evaluate: Callable
+    initial: Callable = no_memory
+    start: Callable = keep_start
+    update: Callable = keep_update
+    has_memory: Callable = never
+    SWITCHES: tuple = ()
+    switches: Optional[Callable] = None
+    explain: Optional[Callable] = None
+    with_states: Optional[Callable] = None
+    # the names of evaluate's outputs y, in the order it returns them (the catalog checks them against
+    # the BlockSpec's outputs), and of the memory S's slots, in initial()'s order
+    outputs: tuple = ()
+    memory: tuple = ()
+
+
+ARITY = {"prepare": 1, "initial": 1, "has_memory": 1, "start": 4, "evaluate": 4, "update": 7, "switches": 4,
+         "explain": 4,
+         "with_states": 4}
+STEP = ("start", "evaluate", "update", "switches")  # called inside the loops: numba compiles them
+
+
+def check(block: str, k) -> list:
+    """What is wrong with block's kernel record (an empty list: nothing)."""
+    if not isinstance(k, Kernel):
+        return [f"{block}: kernel is a {type(k).__name__}, not a components.kernel.Kernel"]
+    problems = []
+    for name, n in ARITY.items():
+        f = getattr(k, name)
+        if f is None:
+            continue
+        if not callable(f):
+            problems.append(f"{block}: kernel.{name} is not a function")
+            continue
+        try:
+            params = inspect.signature(f).parameters.values()
+        except (TypeError, ValueError):
+            continue
+        positional = [q for q in params if q.kind in (q.POSITIONAL_ONLY, q.POSITIONAL_OR_KEYWORD)]
+        if len(positional) != n:
+            problems.append(f"{block}: kernel.{name} takes {len(positional)} arguments, the protocol {n}")
+        if name in STEP and f"{f.__module__}.{f.__qualname__}" not in KERNELS:
+            problems.append(f"{block}: kernel.{name} ({f.__qualname__}) is not marked @kernel, so numba "
+                            f"cannot compile it")
+    if bool(k.SWITCHES) != (k.switches is not None):
+        problems.append(f"{block}: SWITCHES and switches() come together")
+    for entry in k.SWITCHES:
+        if not (isinstance(entry, tuple) and len(entry) == 2 and isinstance(entry[0], str) and entry[1] in (-1, 0, 1)):
+            problems.append(f"{block}: SWITCHES entry {entry!r} is not (name, direction in -1, 0, +1)")
+    return problems

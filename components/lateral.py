@@ -36,8 +36,8 @@ from __future__ import annotations
 
 import math
 
-from .kernel import keep_start, keep_update, kernel, never, no_memory
-from .ports import BlockSpec, inp, out, param
+from .kernel import Kernel, kernel
+from .ports import Axis, BlockSpec, inp, out, param
 
 FORCE_INPUTS = ("a", "b", "c", "d")
 
@@ -91,9 +91,16 @@ def bearing_update(P, S, t, h, u, y, z):
     return (x + vxh * h, yy + vyh * h, vxh, vyh, ax, ay, h, 1.0)
 
 
-class _Bearing:
-    prepare, initial, has_memory, start = bearing_prepare, bearing_initial, bearing_has_memory, keep_start
-    evaluate, update = bearing_evaluate, bearing_update
+def bearing_with_states(P, S, q, v):
+    """The memory of a body at centre q = (x, y) moving at v = (vx, vy), started (its bearing
+    forces then follow the integrator's state)."""
+    return (q[0], q[1], v[0], v[1], 0.0, 0.0, 0.0, 1.0)
+
+
+BEARING_KERNEL = Kernel(prepare=bearing_prepare, evaluate=bearing_evaluate, initial=bearing_initial,
+                        update=bearing_update, has_memory=bearing_has_memory, with_states=bearing_with_states,
+                        outputs=("x", "y", "vx", "vy", "ax", "ay", "F_bx", "F_by"),
+                        memory=("x", "y", "vx_half", "vy_half", "ax_prev", "ay_prev", "h_prev", "started"))
 
 
 LATERAL_BEARING = BlockSpec(
@@ -121,7 +128,8 @@ LATERAL_BEARING = BlockSpec(
         out("F_bx", "N", "Bearing force on the body along x, -k_x x - c_x vx (the support load, reversed)", depends=()),
         out("F_by", "N", "Bearing force on the body along y, -k_y y - c_y vy", depends=()),
     ],
-    kernel=_Bearing,
+    kernel=BEARING_KERNEL,
+    states=(Axis("x", "vx", "ax", "x_start", "vx_start"), Axis("y", "vy", "ay", "y_start", "vy_start")),
 )
 
 
@@ -139,9 +147,8 @@ def loa_evaluate(P, S, t, u):
     return (phi_a + p / rb_a, w_a + p_dot / rb_a, -F * cp, -F * sp, F * cp, F * sp, p, p_dot), ()
 
 
-class _LineOfAction:
-    prepare, initial, has_memory, start, update = loa_prepare, no_memory, never, keep_start, keep_update
-    evaluate = loa_evaluate
+LOA_KERNEL = Kernel(prepare=loa_prepare, evaluate=loa_evaluate,
+                    outputs=("phi_eff", "w_eff", "Fx_a", "Fy_a", "Fx_b", "Fy_b", "p", "p_dot"))
 
 
 LINE_OF_ACTION = BlockSpec(
@@ -170,5 +177,5 @@ LINE_OF_ACTION = BlockSpec(
             depends=("x_a", "y_a", "x_b", "y_b")),
         out("p_dot", "m/s", "Its rate", depends=("vx_a", "vy_a", "vx_b", "vy_b")),
     ],
-    kernel=_LineOfAction,
+    kernel=LOA_KERNEL,
 )

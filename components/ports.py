@@ -15,7 +15,7 @@ from typing import Callable, Optional, Sequence
 # imported here, not lazily: inside an FMU the package may be found on a path that a freed
 # instance of another FMU of the same build has already deleted
 from .errors import BadInput
-from .runtime import Block
+from .runtime import BoundBlock
 
 PARAMETER = "parameter"
 INPUT = "input"
@@ -32,6 +32,18 @@ class ParameterError(BadInput):
     def __init__(self, block: str, name: str, value, allowed: str):
         self.block, self.name, self.value, self.allowed = block, name, value, allowed
         super().__init__(f"{block}: parameter {name} = {value!r} is out of range; allowed: {allowed}")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One degree of freedom whose motion an integrator owns: its position, speed and acceleration
+    outputs, and the parameters that start them."""
+
+    position: str
+    speed: str
+    acceleration: str
+    position_start: str
+    speed_start: str
 
 
 @dataclass(frozen=True)
@@ -143,7 +155,7 @@ class BlockSpec:
 
     `kernel` is the module with the block's physics as plain functions (components.kernel:
     prepare, initial, start, evaluate, update, has_memory); build() binds it to checked
-    parameters as a components.runtime.Block, which the FMU wrapper and the monolithic
+    parameters as a components.runtime.BoundBlock, which the FMU wrapper and the monolithic
     reference drive.  `cross_checks` are rules between parameters (ports.rule), checked
     wherever the ranges are: by the host's validation before any FMU starts, and by the FMU.
     """
@@ -162,6 +174,24 @@ class BlockSpec:
     # its angle and speed outputs and the torque inputs that load it.
     bonds: Sequence[tuple] = ()
     node: Optional[tuple] = None  # (phi output, w output, (torque inputs, ...))
+    # What engines, studies and the linearisation need of the block, declared with it (so that a
+    # new block touches components/ only):
+    # * states: the motion states an integrator owns (the monolithic reference integrates them;
+    #   a continuation starts the next point from their end values), one Axis per degree of freedom;
+    # * continuation(params, end, T) -> {parameter: value}: what else carries into the next point
+    #   of a continuation line, from `end` ({output: its final value}, the outputs `continued`)
+    #   and the run's length T; drive_speed(params, T): a speed source's speed at T (a sweep of
+    #   it rescales the rotational states' speeds, systems.studies.carry);
+    # * mean(name, params) -> (params, note): the parameters of the block's linear model about its
+    #   operating point (a mesh's mean stiffness, hysteresis off), for systems.analysis.linear;
+    # * tables: {parameter: unit of the table's values}: a parameter that takes a measured table
+    #   (x against time in s or angle in rad, by the block's `against`); "@file.csv" reads a file.
+    states: Sequence["Axis"] = ()
+    continuation: Optional[Callable] = None
+    continued: Sequence[str] = ()
+    drive_speed: Optional[Callable] = None
+    mean: Optional[Callable] = None
+    tables: dict = field(default_factory=dict)
 
     @property
     def parameters(self):
@@ -209,6 +239,45 @@ class BlockSpec:
                 raise CrossCheckError(self.name, names, {n: merged.get(n) for n in names}, text)
         return checked
 
+    def problems(self) -> list:
+        """What does not hold in this declaration (checked when the catalog loads)."""
+        from .kernel import check
+
+        out = check(self.name, self.kernel)
+        names = {v.kind: set() for v in self.variables}
+        for v in self.variables:
+            names[v.kind].add(v.name)
+        outs, pars, ins = names.get(OUTPUT, set()), names.get(PARAMETER, set()), names.get(INPUT, set())
+        for axis in self.states:
+            for o in (axis.position, axis.speed, axis.acceleration):
+                if o not in outs:
+                    out.append(f"{self.name}: state axis {axis}: no output {o!r}")
+            for q in (axis.position_start, axis.speed_start):
+                if q not in pars:
+                    out.append(f"{self.name}: state axis {axis}: no parameter {q!r}")
+        out += [f"{self.name}: continued output {o!r} does not exist" for o in self.continued if o not in outs]
+        out += [f"{self.name}: table parameter {q!r} does not exist" for q in self.tables if q not in pars]
+        if self.tables and "against" not in pars:
+            out.append(f"{self.name}: a table block needs an 'against' parameter (time or angle)")
+        for port in ((self.node[0], self.node[1]) if self.node else ()):
+            if port not in outs:
+                out.append(f"{self.name}: node output {port!r} does not exist")
+        for torque, speed in self.bonds:
+            if torque not in outs or speed not in ins:
+                out.append(f"{self.name}: bond ({torque!r}, {speed!r}) needs an output and an input")
+        expected = [v.name for v in self.outputs]
+        if len(set(expected)) != len(expected):
+            out.append(f"{self.name}: two outputs of one name")
+        if not out and tuple(self.kernel.outputs) != tuple(expected):
+            out.append(f"{self.name}: the kernel returns its outputs as {tuple(self.kernel.outputs)}, the spec "
+                       f"declares {tuple(expected)}: one order for both")
+        if not out:
+            n = len(self.kernel.initial(self.kernel.prepare(self.checked({}))))
+            if n != len(self.kernel.memory):
+                out.append(f"{self.name}: initial() gives {n} memory slots, kernel.memory names "
+                           f"{len(self.kernel.memory)}")
+        return out
+
     def build(self, **params):
         """The block's kernel bound to these parameters (raises ParameterError)."""
-        return Block(self.kernel, self.checked(params))
+        return BoundBlock(self.kernel, self.checked(params))

@@ -11,7 +11,7 @@ No physics here: components.kernel says what each function does.
 from __future__ import annotations
 
 
-class Block:
+class BoundBlock:
     __slots__ = ("kernel", "P", "S", "has_memory", "_started", "_key", "_y", "_z", "_evaluate", "_update",
                  "switch_names", "switch_directions", "_switches")
 
@@ -24,10 +24,10 @@ class Block:
         self._key = None
         self._y = self._z = None
         self._evaluate, self._update = kernel.evaluate, kernel.update
-        table = getattr(kernel, "SWITCHES", ())
+        table = kernel.SWITCHES
         self.switch_names = tuple(name for name, _ in table)
         self.switch_directions = tuple(direction for _, direction in table)
-        self._switches = getattr(kernel, "switches", None)
+        self._switches = kernel.switches
 
     def outputs(self, t, u):
         key = (t, u)
@@ -55,5 +55,5 @@ class Block:
 
     def explain(self, t, u):
         """Why the outputs at (t, u) are not finite, if the block can tell."""
-        f = getattr(self.kernel, "explain", None)
+        f = self.kernel.explain
         return f(self.P, self.S, t, u) if f else None

@@ -24,22 +24,11 @@ from __future__ import annotations
 import math
 
 from .interfaces import NODE_TORQUES, node_torque_inputs
-from .kernel import keep_start, keep_update, kernel, never, no_memory
+from .kernel import Kernel, kernel
 from .ports import BlockSpec, inp, out, param, rule
 
 TWO_PI = 2.0 * math.pi
 TORQUE_INPUTS = NODE_TORQUES
-
-
-class _Kernel:
-    """A namespace per block, so that each BlockSpec names the module-like object of its kernel."""
-
-    def __init__(self, **functions):
-        self.__dict__.update(functions)
-
-
-def _stateless():
-    return {"initial": no_memory, "has_memory": never, "start": keep_start, "update": keep_update}
 
 
 # -- tables: x strictly increasing, linear between the points -----------------------------------------
@@ -254,10 +243,18 @@ def load_update(P, S, t, h, u, y, z):
     return (S[0] + y[1] * h,)
 
 
-TORQUE_KERNEL = _Kernel(prepare=torque_prepare, evaluate=torque_evaluate, **_stateless())
-SPEED_KERNEL = _Kernel(prepare=speed_prepare, evaluate=speed_evaluate, **_stateless())
-LOAD_KERNEL = _Kernel(prepare=load_prepare, initial=lambda P: (0.0,), has_memory=lambda P: True, start=keep_start,
-                      evaluate=load_evaluate, update=load_update)
+def load_initial(P):
+    return (0.0,)  # the energy the load has taken
+
+
+def load_has_memory(P):
+    return True
+
+
+TORQUE_KERNEL = Kernel(prepare=torque_prepare, evaluate=torque_evaluate, outputs=("tau",))
+SPEED_KERNEL = Kernel(prepare=speed_prepare, evaluate=speed_evaluate, outputs=("phi", "w", "a", "tau"))
+LOAD_KERNEL = Kernel(prepare=load_prepare, evaluate=load_evaluate, initial=load_initial, update=load_update,
+                     has_memory=load_has_memory, outputs=("tau", "P", "E_diss"), memory=("E_diss",))
 
 HARMONICS = []
 for _k, (_A, _f) in enumerate(((0.5, 25.0), (0.0, 50.0), (0.0, 75.0)), start=1):
@@ -301,6 +298,26 @@ def _orders_rule(p):
 
 _orders_rule.names, _orders_rule.text = ("orders",), "orders"
 
+# -- what a continuation and the linearisation take of a source (BlockSpec) -----------------------
+def torque_continuation(params, end, T):
+    """Each harmonic's phase at the end T of the run, p_k + 2 pi f_k T, so that the next point's
+    excitation goes on without a jump although its clock starts at 0."""
+    return {f"p{k}": math.fmod(float(params[f"p{k}"]) + TWO_PI * float(params[f"f{k}"]) * T, TWO_PI)
+            for k in (1, 2, 3)}
+
+
+def torque_mean(name, p):
+    return dict(p, A1=0.0, A2=0.0, A3=0.0), f"{name}: mean torque tau0 = {p['tau0']:.6g} N.m"
+
+
+def speed_continuation(params, end, T):
+    return {"phi0": float(end["phi"])}  # the angle goes on; the speed is the next point's own
+
+
+def speed_at(params, T):
+    return float(params["w0"]) + float(params["dwdt"]) * T
+
+
 TORQUE_MODES = {"harmonics": HARMONIC, "orders": ORDERS, "table": TABLE}
 SPEED_MODES = {"ramp": RAMP, "table": 1}
 
@@ -322,6 +339,9 @@ TORQUE_SOURCE = BlockSpec(
         out("tau", "N.m", "Torque applied to the connected inertia", depends=("phi",)),
     ],
     kernel=TORQUE_KERNEL,
+    continuation=torque_continuation,
+    mean=torque_mean,
+    tables={"table": "N.m"},
     stop_time=1.0,
     step_size=1e-4,
     cross_checks=(_table_rule(TABLE), _orders_rule),
@@ -346,6 +366,10 @@ SPEED_SOURCE = BlockSpec(
     ],
     kernel=SPEED_KERNEL,
     node=("phi", "w", TORQUE_INPUTS),
+    continuation=speed_continuation,
+    continued=("phi",),
+    drive_speed=speed_at,
+    tables={"table": "rad/s"},  # against angle: the fluctuation dw about w0, also in rad/s
     cross_checks=(_table_rule(1), rule(("dwdt", "w0", "mode", "against"),
                                        lambda p: not (p["mode"] == 1 and p["against"] == 1)
                                        or (p["dwdt"] == 0.0 and p["w0"] != 0.0),

@@ -7,10 +7,9 @@ at flange a is +tau, at flange b -tau.
 """
 from __future__ import annotations
 
-import sys
 
-from .interfaces import FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
-from .kernel import keep_start, keep_update, kernel, never, no_memory
+from .interfaces import COMPLIANT, FLANGE_BONDS, FLANGE_INPUTS, compliant, compliant_outputs, relative
+from .kernel import Kernel, kernel
 from .ports import BlockSpec, param
 
 
@@ -21,9 +20,6 @@ def spring_damper_torque(c, d, phi_rel0, phi_rel, w_rel):
 
 def prepare(p):
     return (p["c"], p["d"], p["phi_rel0"])
-
-
-initial, has_memory, start, update = no_memory, never, keep_start, keep_update
 
 
 @kernel
@@ -43,6 +39,6 @@ SPEC = BlockSpec(
         *FLANGE_INPUTS,
         *compliant_outputs("", "Transmitted torque c (phi_rel - phi_rel0) + d w_rel (Modelica's flange_b.tau)"),
     ],
-    kernel=sys.modules[__name__],
+    kernel=Kernel(prepare=prepare, evaluate=evaluate, outputs=COMPLIANT),
     bonds=FLANGE_BONDS,
 )

@@ -18,7 +18,6 @@ from pathlib import Path
 from systems.units import UnitError, to_unit
 
 _HEAD = re.compile(r"^(?P<name>.*?)\s*\[(?P<unit>[^\]]*)\]\s*$")
-VALUE_UNIT = {"TorqueSource": "N.m", "SpeedSource": "rad/s"}
 
 
 def read_table(path, x_unit: str, v_unit: str) -> str:
@@ -48,18 +47,18 @@ def _factor(unit, target, path):
 
 
 def resolve_tables(system):
-    """Every block parameter `table = "@file.csv"` of a source replaced by the file's table in SI
-    (x in s against time, rad against angle)."""
+    """Every table parameter (BlockSpec.tables) given as "@file.csv" replaced by the file's table in
+    SI: x in s against time, rad against angle (the block's `against`), values in the unit the
+    block declares."""
     from components.catalog import SPECS
 
     for name, block in system.blocks.items():
-        value = block.params.get("table")
-        if not (isinstance(value, str) and value.startswith("@")) or block.type not in VALUE_UNIT:
-            continue
-        against = block.params.get("against", SPECS[block.type].var("against").start)
-        angle = against in (1, "angle")
-        v_unit = VALUE_UNIT[block.type]
-        if block.type == "SpeedSource" and angle:
-            v_unit = "rad/s"  # the fluctuation dw about the mean speed
-        block.params["table"] = read_table(value[1:], "rad" if angle else "s", v_unit)
+        spec = SPECS.get(block.type)
+        for param, v_unit in (spec.tables.items() if spec is not None else ()):
+            value = block.params.get(param)
+            if not (isinstance(value, str) and value.startswith("@")):
+                continue
+            against = block.params.get("against", spec.var("against").start)
+            angle = against in (1, "angle")
+            block.params[param] = read_table(value[1:], "rad" if angle else "s", v_unit)
     return system

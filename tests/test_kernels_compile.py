@@ -71,7 +71,7 @@ def test_compiled_equals_interpreted(block, params):
     k = spec.kernel
     P = k.prepare(spec.checked(params))
     ev, up, st = compiled(k.evaluate), compiled(k.update), compiled(k.start)
-    sw = compiled(k.switches) if hasattr(k, "switches") else None
+    sw = compiled(k.switches) if k.switches is not None else None
     rng = random.Random(7)
     S = S_c = k.initial(P)
     t, h = 0.0, 1e-5

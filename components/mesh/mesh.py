@@ -45,10 +45,9 @@ Back flank stiffness (k_back):
 from __future__ import annotations
 
 import math
-import sys
 
 from ..interfaces import FLANGE_BONDS, FLANGE_INPUTS, loss_output
-from ..kernel import keep_start, kernel
+from ..kernel import Kernel, keep_start, kernel
 from ..ports import BlockSpec, inp, out, param, rule
 from ..units import DEG
 from . import contact as ct
@@ -94,8 +93,29 @@ def pair(p):
                     thin_a=p["thin_a"])
 
 
+# -- named slots: P, S and y by name (numba reads module-level ints as constants) ------------------
+# P, the prepared parameters: one part per sub-model
+P_KIN, P_GAP, P_STIFFNESS, P_CONTACT, P_BACK, P_FRICTION, P_N_RESOLVE = range(7)
+# P[P_CONTACT], the contact law's constants
+C_LAW, C_DAMPING, C_GAMMA, C_CHI, C_V_FLOOR, C_ALWAYS, C_CLIP = range(7)
+# S, the memory: the committed side, the approach speeds (drive, back), the friction and damping work,
+# then what the last step left for the work integrals (a flag that it did, the flange angles, the
+# friction torques, x, the damping force), then the steps in the current contact, the impacts and
+# the short contacts so far
+MEMORY = ("side", "v_drive", "v_back", "E_fric", "E_damp", "has_prev", "phi_a_prev", "phi_b_prev",
+          "tau_fric_a_prev", "tau_fric_b_prev", "x_prev", "F_damp_prev", "n_in_contact", "impacts",
+          "short_contacts")
+(S_SIDE, S_V_DRIVE, S_V_BACK, S_E_FRIC, S_E_DAMP, S_HAS_PREV, S_PHI_A_PREV, S_PHI_B_PREV, S_TAU_FRIC_A_PREV,
+ S_TAU_FRIC_B_PREV, S_X_PREV, S_F_DAMP_PREV, S_N_IN_CONTACT, S_IMPACTS, S_SHORT_CONTACTS) = range(15)
+# y, the outputs (the SPEC's, in its order; the catalog checks that the two agree)
+OUTPUTS = ("tau_a", "tau_b", "F", "x", "x_dot", "k_mesh", "side", "s", "v_minus", "b_eff", "E_fric", "state",
+           "E_diss", "impacts", "short_contacts")
+(Y_TAU_A, Y_TAU_B, Y_F, Y_X, Y_X_DOT, Y_K_MESH, Y_SIDE, Y_S, Y_V_MINUS, Y_B_EFF, Y_E_FRIC, Y_STATE, Y_E_DISS,
+ Y_IMPACTS, Y_SHORT_CONTACTS) = range(15)
+
+
 def prepare(p):
-    """P = (kin, gap, stiffness, contact, back, friction, n_resolve), each part's constants."""
+    """P = (kin, gap, stiffness, contact, back, friction, n_resolve), each part's constants (P_*)."""
     rb_a, rb_b = radii(p)
     internal = bool(p["internal"])
     K = prepare_stiffness(p)
@@ -131,10 +151,8 @@ def has_memory(P):
 
 
 def initial(P):
-    v_floor = P[3][4]
-    # side, approach speeds (drive, back), friction work, damping work, then what the last step
-    # left for the work integrals: valid flag, phi_a, phi_b, friction torques, x, damping force;
-    # then the steps in the current contact, the impacts and the short contacts so far
+    v_floor = P[P_CONTACT][C_V_FLOOR]
+    # in MEMORY's order: no side yet, the approach speeds at their floor, nothing done
     return (0, v_floor, v_floor, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
@@ -144,10 +162,12 @@ start = keep_start  # nothing to take from the first inputs
 # -- the step (kernels) ------------------------------------------------------------------------
 @kernel
 def evaluate(P, S, t, u):
-    kin, gap, K, con, fric = P[0], P[1], P[2], P[3], P[5]
-    use_back, mirror, back_offset = P[4]
-    side_c, vd_c, vb_c, E_fric_c, E_damp_c, has_prev, pa0, pb0, fa0, fb0, x0, Fd0 = (
-        S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8], S[9], S[10], S[11])
+    kin, gap, K, con, fric = P[P_KIN], P[P_GAP], P[P_STIFFNESS], P[P_CONTACT], P[P_FRICTION]
+    use_back, mirror, back_offset = P[P_BACK]
+    side_c, vd_c, vb_c, E_fric_c, E_damp_c, has_prev = (S[S_SIDE], S[S_V_DRIVE], S[S_V_BACK], S[S_E_FRIC],
+                                                        S[S_E_DAMP], S[S_HAS_PREV])
+    pa0, pb0, fa0, fb0, x0, Fd0 = (S[S_PHI_A_PREV], S[S_PHI_B_PREV], S[S_TAU_FRIC_A_PREV], S[S_TAU_FRIC_B_PREV],
+                                   S[S_X_PREV], S[S_F_DAMP_PREV])
     phi_a, w_a, phi_b, w_b, da = u
     rb_a, rb_b = kin[1], kin[2]
     x, x_dot, s = fl.kinematics(kin, phi_a, w_a, phi_b, w_b)
@@ -181,7 +201,7 @@ def evaluate(P, S, t, u):
     fa = fb = 0.0
     mu_model = fric[0]
     if mu_model:
-        mu0, mu_max, kappa, u_A, u_B, pb_, L = fric[1], fric[2], fric[3], fric[4], fric[5], fric[6], fric[7]
+        _, mu0, mu_max, kappa, u_A, u_B, pb_, L = fric  # prepare()'s friction part, in its order
         # each flank's normal force on its own pairs (torques gives 0 for a flank not pushing, F_n <= 0)
         ta, tb, _ = fr.torques(mu_model, F_d, s, w_a, w_b, u_A, u_B, pb_, L, mu0, mu_max, kappa)
         fa += ta
@@ -200,16 +220,21 @@ def evaluate(P, S, t, u):
     # the pairs of the stiffness model's zones: on the back flank at s* only where k_back mirrors them
     # (sb is also the friction's place, which k_back = 0 does not make the stiffness's)
     state = fl.meshing_state(side, st.pairs_in_contact(K, sb if (side == fl.BACK and mirror) else s))
+    # in OUTPUTS' order: tau_a, tau_b, F, x, x_dot, k_mesh, side, s, v_minus, b_eff, E_fric, state,
+    # E_diss, impacts, short_contacts
     y = (tau_a, tau_b, F, x, x_dot, k, side, s, v_minus, 2.0 * half_b, E_fric, state, E_fric + E_damp,
-         int(S[13]), int(S[14]))
+         int(S[S_IMPACTS]), int(S[S_SHORT_CONTACTS]))
     return y, (side, vd, vb, fa, fb, F - elastic, E_damp)
 
 
 @kernel
 def update(P, S, t, h, u, y, z):
     side, vd, vb, fa, fb, F_damp, E_damp = z
-    n_in, impacts, short = fl.count_contacts(S[0], side, S[12], S[13], S[14], P[6])
-    return (side, vd, vb, y[10], E_damp, 1.0, u[0], u[2], fa, fb, y[3], F_damp, n_in, impacts, short)
+    n_in, impacts, short = fl.count_contacts(S[S_SIDE], side, S[S_N_IN_CONTACT], S[S_IMPACTS], S[S_SHORT_CONTACTS],
+                                             P[P_N_RESOLVE])
+    phi_a, phi_b = u[0], u[2]
+    # in MEMORY's order
+    return (side, vd, vb, y[Y_E_FRIC], E_damp, 1.0, phi_a, phi_b, fa, fb, y[Y_X], F_damp, n_in, impacts, short)
 
 
 # -- switching functions (the event-located reference, components.kernel) ---------------------
@@ -231,9 +256,9 @@ def _breakpoint(n, s_i, v, active):
 
 @kernel
 def switches(P, S, t, u):
-    kin, gap, K, con = P[0], P[1], P[2], P[3]
-    _, mirror, back_offset = P[4]
-    side_c, vd_c, vb_c = S[0], S[1], S[2]
+    kin, gap, K, con = P[P_KIN], P[P_GAP], P[P_STIFFNESS], P[P_CONTACT]
+    _, mirror, back_offset = P[P_BACK]
+    side_c, vd_c, vb_c = S[S_SIDE], S[S_V_DRIVE], S[S_V_BACK]
     phi_a, w_a, phi_b, w_b, da = u
     x, x_dot, s = fl.kinematics(kin, phi_a, w_a, phi_b, w_b)
     half_b = fl.half_backlash(gap, da)
@@ -261,10 +286,11 @@ def switches(P, S, t, u):
 
 def explain(P, S, t, u):
     """Why an evaluation is not finite, where the inputs say so."""
-    gap, da = P[1], u[4]
+    gap, da = P[P_GAP], u[4]
+    _, rb_sum, _, a_ref, _ = gap  # prepare()'s gap part: the base-radius sum and the reference centre distance
     if not math.isfinite(fl.half_backlash(gap, da)):
-        return (f"input da = {da!r} m is out of range; allowed: ({gap[1] - gap[3]!r}, +inf) m "
-                f"(the centre distance must exceed the base-radius sum {gap[1]!r} m)")
+        return (f"input da = {da!r} m is out of range; allowed: ({rb_sum - a_ref!r}, +inf) m "
+                f"(the centre distance must exceed the base-radius sum {rb_sum!r} m)")
     return None
 
 
@@ -336,6 +362,24 @@ CROSS_CHECKS = (
     _tip_rules,
     _stiffness_rules,
 )
+
+
+# -- the linear model's mesh (systems.analysis.linear) -----------------------------------------------
+N_MEAN = 4096  # samples of a mesh period for the mean stiffness
+
+
+def linear_mean(name, p):
+    """GearMesh parameters for the linear model: constant mean stiffness, the damping it had,
+    mean STE only, no friction.  p: the block's checked parameters."""
+    K = prepare_stiffness(p)
+    k_mean = sum(st.stiffness(K, (j + 0.5) / N_MEAN) for j in range(N_MEAN)) / N_MEAN
+    c = prepare(p)[P_CONTACT][C_DAMPING]
+    q = dict(p)
+    q.update(k_model=st.CONSTANT, k=k_mean, c=c, zeta=0.0, mu_model=0, k_back=0, e1=0.0)
+    for n in range(2, 7):
+        q[f"e{n}"] = 0.0
+    note = f"{name}: mean mesh stiffness {k_mean:.6g} N/m, damping c = {c:.6g} N.s/m, STE harmonics and friction off"
+    return q, note
 
 
 SPEC = BlockSpec(
@@ -435,7 +479,10 @@ SPEC = BlockSpec(
         out("short_contacts", "1", "Contacts that ended after fewer than n_resolve steps: rebounds the step "
             "does not resolve", type="Integer", depends=()),
     ],
-    kernel=sys.modules[__name__],
+    kernel=Kernel(prepare=prepare, evaluate=evaluate, initial=initial, start=start, update=update,
+                  has_memory=has_memory, SWITCHES=SWITCHES, switches=switches, explain=explain,
+                  outputs=OUTPUTS, memory=MEMORY),
     bonds=FLANGE_BONDS,
     cross_checks=CROSS_CHECKS,
+    mean=linear_mean,
 )

@@ -14,7 +14,7 @@ an AntibacklashSpring ktor, a Load its d_load as damping, a TorqueSource nothing
 
 What "about the operating point" means for the parts of a block that are not a tangent:
 
-* the excitation is removed (MEAN_PARAMETERS): a TorqueSource keeps its mean tau0; a GearMesh
+* the excitation is removed (each block's BlockSpec.mean): a TorqueSource keeps its mean tau0; a GearMesh
   keeps the mean e0 of its static transmission error and loses the harmonics, whose slope
   de/dphi_a would otherwise read as a stiffness;
 * a time-varying mesh stiffness is replaced by its mean over one mesh period, sampled from the
@@ -46,45 +46,14 @@ import numpy as np
 
 from components.catalog import SPECS
 from components.errors import BadInput
-from components.mesh import mesh as mesh_kernel
-from components.mesh import stiffness as st
 
 D_PHI = 1e-8   # [rad] finite-difference step of an angle: far below any deflection of interest,
 D_W = 1e-6     # [rad/s] and of a speed; the blocks are piecewise linear, so a central difference is exact
                # within a piece up to rounding
-N_MEAN = 4096  # samples of a mesh period for the mean stiffness
 
 
 class LinearizationError(BadInput):
     pass
-
-
-# -- the blocks at their mean ------------------------------------------------------------------
-def _mesh_mean(name, p):
-    """GearMesh parameters for the linear model: constant mean stiffness, the damping it had,
-    mean STE only, no friction.  p: the block's checked parameters."""
-    K = mesh_kernel.prepare_stiffness(p)
-    k_mean = sum(st.stiffness(K, (j + 0.5) / N_MEAN) for j in range(N_MEAN)) / N_MEAN
-    c = mesh_kernel.prepare(p)[3][1]
-    q = dict(p)
-    q.update(k_model=st.CONSTANT, k=k_mean, c=c, zeta=0.0, mu_model=0, k_back=0, e1=0.0)
-    for n in range(2, 7):
-        q[f"e{n}"] = 0.0
-    note = f"{name}: mean mesh stiffness {k_mean:.6g} N/m, damping c = {c:.6g} N.s/m, STE harmonics and friction off"
-    return q, note
-
-
-def _clutch_mean(name, p):
-    q = dict(p, H1=0.0, H2=0.0, H_start=0.0)
-    return q, f"{name}: hysteresis H1 = H2 = 0 (stage stiffness only)"
-
-
-def _torque_mean(name, p):
-    q = dict(p, A1=0.0, A2=0.0, A3=0.0)
-    return q, f"{name}: mean torque tau0 = {p['tau0']:.6g} N.m"
-
-
-MEAN_PARAMETERS = {"GearMesh": _mesh_mean, "Clutch": _clutch_mean, "TorqueSource": _torque_mean}
 
 
 def mean_parameters(system):
@@ -96,7 +65,7 @@ def mean_parameters(system):
                                      f"library's own kernels")
         spec = SPECS[b.type]
         p = spec.checked(b.params)
-        rule = MEAN_PARAMETERS.get(b.type)
+        rule = spec.mean  # the block's own linear model (BlockSpec.mean)
         if rule is not None:
             p, note = rule(name, p)
             p = spec.checked(p)

@@ -32,14 +32,6 @@ from systems.model import order
 from systems.results import Results
 from systems.engines.events import Switches, bracket
 
-# the blocks whose motion states the ODE integrates: per axis (position output, speed output,
-# acceleration output, position start parameter, speed start parameter), the outputs by index
-STATE_BLOCKS = {
-    "Inertia": ((0, 1, 2, "phi_start", "w_start"),),
-    "LateralBearing": ((0, 2, 4, "x_start", "vx_start"), (1, 3, 5, "y_start", "vy_start")),
-}
-
-
 class Assembly:
     def __init__(self, system):
         for name, b in system.blocks.items():
@@ -51,12 +43,16 @@ class Assembly:
         self.types = {n: b.type for n, b in system.blocks.items()}
         self.objs = {n: SPECS[b.type].build(**b.params) for n, b in system.blocks.items()}
         self.specs = {n: SPECS[b.type] for n, b in system.blocks.items()}
-        self.states = [n for n in system.blocks if self.types[n] in STATE_BLOCKS]
+        # the blocks whose motion states the ODE integrates: those that declare state axes (BlockSpec.states)
+        self.states = [n for n in system.blocks if self.specs[n].states]
         self.axes, self.sidx, i = {}, {}, 0
         for n in self.states:  # sidx: output index -> (state index, 0 position / 1 speed / 2 acceleration)
             self.axes[n] = []
             self.sidx[n] = {}
-            for pos, vel, acc, p0, v0 in STATE_BLOCKS[self.types[n]]:
+            index = {v.name: j for j, v in enumerate(self.specs[n].outputs)}
+            for axis in self.specs[n].states:
+                pos, vel, acc = index[axis.position], index[axis.speed], index[axis.acceleration]
+                p0, v0 = axis.position_start, axis.speed_start
                 self.axes[n].append((i, acc, p0, v0))
                 self.sidx[n].update({pos: (i, 0), vel: (i, 1), acc: (i, 2)})
                 i += 2
@@ -103,13 +99,12 @@ class Assembly:
         """A state block's outputs, its kernel evaluated at the ODE's state (positions and speeds
         replaced in its memory), so that its accelerations and forces follow y."""
         obj, spec = self.objs[name], self.specs[name]
-        if self.types[name] == "Inertia":
+        put = spec.kernel.with_states
+        if put is None:  # its other outputs follow from the inputs alone (an Inertia's acceleration)
             return obj.outputs(self._t, tuple(self.u[name]))
-        S = list(obj.S)  # LateralBearing: (x, y, vx_half, vy_half, ax, ay, h, started)
-        (ix, _, _, _), (iy, _, _, _) = self.axes[name]
-        S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7] = self._y[ix], self._y[iy], self._y[ix + 1], self._y[iy + 1], \
-            0.0, 0.0, 0.0, 1.0
-        y, _ = spec.kernel.evaluate(obj.P, tuple(S), self._t, tuple(self.u[name]))
+        axes = self.axes[name]
+        S = put(obj.P, obj.S, tuple(float(self._y[i]) for i, *_ in axes), tuple(float(self._y[i + 1]) for i, *_ in axes))
+        y, _ = spec.kernel.evaluate(obj.P, S, self._t, tuple(self.u[name]))
         return y
 
     def evaluate(self, t, y):
@@ -144,7 +139,7 @@ class Assembly:
 
 def run_monolithic(system, stop=None, rtol=1e-10, atol=1e-13, max_step=None, events=True, probes=3) -> Results:
     """The system as one ODE.  max_step: None is no limit with events, and ten communication steps
-    without them (the path as it was).  probes: points inside each step, besides its end, where
+    without them (the regression references' setting).  probes: points inside each step, besides its end, where
     the switching functions are checked for a switch crossed twice within the step."""
     if events:
         return _run_events(system, stop, rtol, atol, max_step, probes)

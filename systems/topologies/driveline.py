@@ -62,7 +62,7 @@ DEFAULTS = {
                                 "the helix barely moves the mean stiffness; Cai's k_p(beta) is not in the seed)"),
     "step": (5e-6, "s", "communication step: the mesh's contacts last ~100 us; at 1e-5 s 24 % of them last fewer "
                         "than the 10 steps that keep a rebound's restitution within 0.5 %, at 5e-6 s none "
-                        "(closing note of issue #9/#10; the run warns when it is under-resolved); "
+                        "(docs/convergence.md; the run warns when it is under-resolved); "
                         "docs/convergence.md: RI's long-window statistics at 5e-6 s lie inside those of "
                         "steps down to 1e-7 s"),
     "stop": (2.0, "s", "seed 004 §5.1 reads the operating point after 2 s"),
@@ -210,7 +210,7 @@ def metrics(results, system) -> dict:
 
 def rattle_sources(results, r, system) -> dict:
     """RI from the recorded samples at the paper's 0.1 ms and from every step of the run, each
-    with its batch-means interval and the sampling it was made from (issue #10 item 3).  The
+    with its batch-means interval and the sampling it was made from.  The
     acceleration peaks of an impact last a few tens of us, so a 0.1 ms sampling sees each impact
     at a random phase: its RI scatters about the every-step one (docs/convergence.md)."""
     from systems.analysis.metrics import every_step_ms, ms_ratio_interval, on_grid

@@ -85,8 +85,8 @@ def state_fractions(results, system, skip_periods=100):
 #
 # Seed 001's pair as a topology a study can sweep: the same geometry, the seed's contact law
 # (Johnson's explicit force with Lankarani-Nikravesh dissipation, eq. (1) and (6), restitution
-# ce = 0.8) instead of the viscous one of internal_pair() above (kept as it was: the regression
-# cases and scripts/meshing_states.py run it).  The excitation frequency f_mesh is the parameter;
+# ce = 0.8) instead of the viscous one of internal_pair() above (which the regression cases and
+# scripts/meshing_states.py run).  The excitation frequency f_mesh is the parameter;
 # step, stop and the metrics' window follow from it in mesh periods, so every point of a
 # frequency sweep is resolved alike.  Everything but Table 1 and ce is chosen (the copy of the
 # seed has no other value); docs/studies/seed001.md shows what each choice does.

@@ -12,7 +12,7 @@ from components import lateral as la
 from tests.support.param_checks import lower_bound
 
 approx = lambda x: pytest.approx(x, rel=1e-12, abs=1e-14)  # noqa: E731
-B = la._Bearing
+B = la.BEARING_KERNEL
 HAND = {"m": 2.0, "k_x": 100.0, "k_y": 300.0, "c_x": 4.0, "c_y": 6.0, "g": 9.81,
         "x_start": 0.01, "y_start": -0.02, "vx_start": 0.5, "vy_start": -0.25}
 U8 = (1.0, 2.0, 4.0, 8.0, 16.0, -32.0, 0.5, 0.25)  # Fx_a..Fx_d (sum 15), Fy_a..Fy_d (sum -15.25)

@@ -13,9 +13,9 @@ def test_torque_by_hand():
     tau = 200 (0.3 - 0.01) + 3 (-4) = 58 - 12 = 46."""
     assert sd.spring_damper_torque(200.0, 3.0, 0.01, 0.3, -4.0) == pytest.approx(46.0, rel=1e-14)
     P = sd.prepare({"c": 200.0, "d": 3.0, "phi_rel0": 0.01})
-    y, z = sd.evaluate(P, sd.initial(P), 0.0, (0.2, 5.0, 0.5, 1.0))
+    y, z = sd.evaluate(P, sd.SPEC.kernel.initial(P), 0.0, (0.2, 5.0, 0.5, 1.0))
     assert y == pytest.approx((46.0, -46.0, 46.0, 0.3, -4.0), rel=1e-14) and z == ()
-    assert sd.has_memory(P) is False
+    assert sd.SPEC.kernel.has_memory(P) is False
 
 
 def test_spec_defaults_and_ranges():
