@@ -1,7 +1,7 @@
 """All blocks of the library by name (the FMU build and the systems layer read this).  Adding a
 block: its module in components/, its SPEC in the list below; each spec is checked here when the
 catalog loads (its Kernel record and its declarations, BlockSpec.problems)."""
-from . import antibacklash, clutch, inertia, lateral, sources, spring_damper
+from . import antibacklash, clutch, ground, inertia, lateral, sources, spring_damper
 from .mesh import mesh
 
 SPECS = {
@@ -17,6 +17,7 @@ SPECS = {
         sources.LOAD,
         lateral.LATERAL_BEARING,
         lateral.LINE_OF_ACTION,
+        ground.SPEC,
     )
 }
 

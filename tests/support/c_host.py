@@ -18,6 +18,7 @@ INPUTS = {
     "Load": [("T_load", 1.5), ("d_load", 0.1), ("w", 20.0)],
     "LateralBearing": [("Fx_a", 100.0), ("Fy_b", -50.0)],
     "LineOfAction": [("phi_a", 0.01), ("w_a", 1.0), ("x_a", 1e-6), ("vy_b", 1e-3), ("F", 200.0)],
+    "GroundSpringDamper": [("c", 50.0), ("d", 0.2), ("phi", 0.02), ("w", 3.0)],
 }
 
 
