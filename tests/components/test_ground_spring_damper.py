@@ -75,3 +75,12 @@ def test_dissipated_energy_closes_the_balance(runs):
     lost = start - stored
     assert lost[-1] > 0.5 * start  # zeta wn T = 0.5: most of it is gone, so the check has teeth
     assert np.max(np.abs(r["mount.E_diss"] - lost)) < 2e-3 * start
+
+
+def test_linearised_mode_is_the_oscillators():
+    # the linearisation takes the block from its kernel like any other: f = sqrt(c/J)/2 pi, zeta = d/(2 sqrt(cJ))
+    from systems.analysis.modes import modes
+
+    m = modes(system())
+    assert m.frequencies[0] == pytest.approx(WN / (2.0 * math.pi), rel=1e-6)
+    assert m.zeta[0] == pytest.approx(ZETA, rel=1e-6)
