@@ -93,6 +93,10 @@ class Kernel:
     # the BlockSpec's outputs), and of the memory S's slots, in initial()'s order
     outputs: tuple = ()
     memory: tuple = ()
+    # paths into P (index tuples) of the tuples of floats whose length is the data's: a measured
+    # table's points, a list of engine orders.  A compiled loop takes each as an array, so that
+    # the loop's types, and its compile, do not depend on how long the data is.
+    arrays: tuple = ()
 
 
 ARITY = {"prepare": 1, "initial": 1, "has_memory": 1, "start": 4, "evaluate": 4, "update": 7, "switches": 4,

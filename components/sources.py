@@ -21,6 +21,7 @@ Load           tau = -(T_load + d_load w): a constant resisting torque and a
 """
 from __future__ import annotations
 
+import functools
 import math
 
 from .interfaces import NODE_TORQUES, node_torque_inputs
@@ -38,9 +39,11 @@ AGAINST = {"time": 0, "angle": 1}
 PERIODIC = {"no": 0, "yes": 1}
 
 
+@functools.lru_cache(maxsize=8)
 def parse_pairs(text):
     """'x0 v0; x1 v1; ...' (pairs split by ';' or new lines, x and v by a comma or spaces) ->
-    (xs, vs) as tuples of floats; ValueError if it is not pairs of numbers."""
+    (xs, vs) as tuples of floats; ValueError if it is not pairs of numbers.  Remembered for the
+    last few texts: a measured table of 10^6 points is read once, not by every check and prepare."""
     xs, vs = [], []
     for row in text.replace("\n", ";").split(";"):
         parts = row.replace(",", " ").split()
@@ -61,9 +64,9 @@ def table_problem(text):
         return f"pairs 'x v; x v; ...' of numbers ({e})"
     if len(xs) < 2:
         return "at least two pairs 'x v; x v; ...'"
-    if not all(math.isfinite(v) for v in xs + vs):
+    if not (all(map(math.isfinite, xs)) and all(map(math.isfinite, vs))):
         return "finite numbers"
-    if any(b <= a for a, b in zip(xs, xs[1:])):
+    if any(map(float.__le__, xs[1:], xs)):  # some x_{i+1} <= x_i
         return "x strictly increasing"
     return None
 
@@ -85,12 +88,33 @@ NO_TABLE = prepare_table("0 0; 1 0", PERIODIC["no"])
 @kernel
 def table_segment(T, x):
     """(i, x in the table's range) with xs[i] <= x <= xs[i+1]: periodic tables wrap x into
-    [x0, x0 + period), others clamp to the first or last segment; binary search."""
+    [x0, x0 + period), others clamp to the first or last segment.  i is the largest index in
+    [0, n-2] with xs[i] <= x (0 if there is none): found from the index x would have in an evenly
+    spaced table, by a galloping search out from it, then bisection.  A trace sampled at a fixed
+    rate is found at once, O(1) per lookup whatever its length; any table in O(log n)."""
     xs, periodic, x0, period = T[0], T[3], T[4], T[5]
     n = len(xs)
     if periodic:
         x = x - period * math.floor((x - x0) / period)
-    lo, hi = 0, n - 1
+    f = (x - x0) / period * (n - 1)
+    g = 0
+    if f >= n - 2:  # also +inf; NaN fails both tests and starts at 0
+        g = n - 2
+    elif f > 0.0:
+        g = int(f)
+    step = 1
+    if xs[g] > x:  # gallop down to a bracket xs[lo] <= x < xs[hi] (or lo = 0)
+        hi, lo = g, g - 1 if g > 0 else 0
+        while lo > 0 and xs[lo] > x:
+            hi = lo
+            step *= 2
+            lo = hi - step if hi > step else 0
+    else:  # gallop up to a bracket (or hi = n - 1)
+        lo, hi = g, g + 1
+        while hi < n - 1 and xs[hi] <= x:
+            lo = hi
+            step *= 2
+            hi = lo + step if lo + step < n - 1 else n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if xs[mid] <= x:
@@ -251,8 +275,13 @@ def load_has_memory(P):
     return True
 
 
-TORQUE_KERNEL = Kernel(prepare=torque_prepare, evaluate=torque_evaluate, outputs=("tau",))
-SPEED_KERNEL = Kernel(prepare=speed_prepare, evaluate=speed_evaluate, outputs=("phi", "w", "a", "tau"))
+# where the data of a length of its own sits in P: a table's xs, vs and cumulative integral, the orders
+TABLE_DATA = (0, 1, 2)
+TORQUE_ORDERS, TORQUE_TABLE, SPEED_TABLE = 4, 5, 3
+TORQUE_KERNEL = Kernel(prepare=torque_prepare, evaluate=torque_evaluate, outputs=("tau",),
+                       arrays=((TORQUE_ORDERS,),) + tuple((TORQUE_TABLE, i) for i in TABLE_DATA))
+SPEED_KERNEL = Kernel(prepare=speed_prepare, evaluate=speed_evaluate, outputs=("phi", "w", "a", "tau"),
+                      arrays=tuple((SPEED_TABLE, i) for i in TABLE_DATA))
 LOAD_KERNEL = Kernel(prepare=load_prepare, evaluate=load_evaluate, initial=load_initial, update=load_update,
                      has_memory=load_has_memory, outputs=("tau", "P", "E_diss"), memory=("E_diss",))
 

@@ -131,3 +131,34 @@ def test_the_compiled_engine_and_the_fmus_run_a_table_alike(fmu_dir):
     assert a["j.w"].tobytes() == b["j.w"].tobytes() and a["src.tau"].tobytes() == b["src.tau"].tobytes()
     impulse = 0.5 * 2 * 0.02 - 0.5 * 1 * 0.01 - 1 * 0.01  # the table's integral to 0.04 s (held at -1)
     assert a["j.w"][-1] == pytest.approx(impulse / 0.5, abs=2 * 1e-4 * 2 / 0.5)
+
+
+def test_a_long_table_compiles_once_whatever_its_length(fmu_dir):
+    """A table reaches the compiled loop as arrays (Kernel.arrays): a torque table of 20 001 points
+    and one of 3 run the same generated loop (one source, so one compile for any length), and the
+    long one equals the FMU co-simulation (the C master) to the bit, on a torque and on a speed table."""
+    import numpy as np
+
+    from systems.engines.compiled import Plan, _source
+    from systems.engines.run import run
+    from systems.model import System
+
+    t = np.linspace(0.0, 0.05, 20_001)
+    long = "; ".join(f"{a!r} {b!r}" for a, b in zip(t.tolist(), (2.0 + np.sin(2 * np.pi * 40 * t)).tolist()))
+    speed = "; ".join(f"{a!r} {b!r}" for a, b in zip(t.tolist(), (10.0 + t).tolist()))
+
+    def system(torque, w):
+        return System("tables", {"src": {"type": "TorqueSource", "params": {"mode": "table", "table": torque}},
+                                 "j": {"type": "Inertia", "params": {"J": 0.5}},
+                                 "spring": {"type": "SpringDamper", "params": {"c": 50.0, "d": 0.1}},
+                                 "drive": {"type": "SpeedSource", "params": {"mode": "table", "table": w}}},
+                      ["src.tau -> j.tau_a", "j.phi -> spring.phi_a", "j.w -> spring.w_a", "drive.phi -> spring.phi_b",
+                       "drive.w -> spring.w_b", "spring.tau_a -> j.tau_b", "spring.tau_b -> drive.tau_a"],
+                      record=["src.tau", "j.w", "drive.phi", "spring.tau"], step=1e-4, stop=0.04, output_interval=1e-4)
+
+    short = system("0 0; 0.01 2; 0.05 1", "0 10; 0.05 11")
+    assert _source(Plan(system(long, speed))) == _source(Plan(short))
+    a, b = run(system(long, speed), "compiled"), run(system(long, speed), "fmu", fmu_dir=fmu_dir)
+    for name in ("src.tau", "j.w", "drive.phi", "spring.tau"):
+        assert a[name].tobytes() == b[name].tobytes(), name
+    assert a["src.tau"][100] == pytest.approx(2.0 + np.sin(2 * np.pi * 40 * 0.01), abs=1e-6)

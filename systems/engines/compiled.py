@@ -84,21 +84,45 @@ def _kind(value, what):
     raise NotCompilable(f"{what}: a {type(value).__name__} ({value!r}); the compiled engine stores numbers only")
 
 
-def _shape(value, what):
-    """The nested tuple structure of value with its leaves' kinds ('f', 'i', 'b')."""
+def _shape(value, what, arrays=(), path=()):
+    """The nested tuple structure of value with its leaves' kinds ('f', 'i', 'b'), and 'a' for the
+    tuples of floats at the paths `arrays` (Kernel.arrays: data of a length of its own), which the
+    loop takes as arrays: not in W, and not in the shape by their length."""
+    if path in arrays:
+        if not (isinstance(value, tuple) and np.asarray(value).dtype.kind in "fi"):
+            raise NotCompilable(f"{what}: P{list(path)} is declared an array of numbers, got {type(value).__name__}")
+        return "a"
     if isinstance(value, tuple):
-        return tuple(_shape(v, what) for v in value)
+        return tuple(_shape(v, what, arrays, path + (i,)) for i, v in enumerate(value))
     return _kind(value, what)
 
 
 def _count(shape):
+    if shape == "a":
+        return 0
     return sum(_count(s) for s in shape) if isinstance(shape, tuple) else 1
 
 
-def _flat(value):
-    if isinstance(value, tuple):
-        return [x for v in value for x in _flat(v)]
+def _has_arrays(shape):
+    return shape == "a" or (isinstance(shape, tuple) and any(_has_arrays(s) for s in shape))
+
+
+def _flat(value, shape):
+    """The float leaves of value (of shape) that live in W: its arrays do not."""
+    if shape == "a":
+        return []
+    if isinstance(shape, tuple):
+        return [x for v, s in zip(value, shape) for x in _flat(v, s)]
     return [float(value)]
+
+
+def _loop_value(value, shape):
+    """value as the loop takes it: its array leaves as float64 arrays."""
+    if shape == "a":
+        return np.asarray(value, dtype=np.float64)
+    if isinstance(shape, tuple):
+        return tuple(_loop_value(v, s) for v, s in zip(value, shape))
+    return value
 
 
 def _unflat(shape, values, i=0):
@@ -158,6 +182,7 @@ class Layout:
         self.size = self.ou + self.nu
         self.real_outputs, self.flanges = real_outputs, flanges
         self.key = (type_, P, S, n_u)
+        self.has_arrays = _has_arrays(P)
         self.has_start = kernel.start is not keep_start
         self.has_update = kernel.update is not keep_update
 
@@ -222,7 +247,8 @@ class Plan:
         at = 0
         for b, (name, t, k, P, S, u) in enumerate(zip(self.names, self.types, self.kernels, self.P, self.S0, self.u0)):
             what = f"block {name!r} ({t})"
-            lay = Layout(t, k, _shape(P, what), _shape(S, what), len(u), self.real_outputs[b], self.flanges[b])
+            lay = Layout(t, k, _shape(P, what, tuple(k.arrays)), _shape(S, what), len(u), self.real_outputs[b],
+                         self.flanges[b])
             lay = self.layouts.setdefault(lay.key, lay)
             self.layout.append(lay)
             self.base.append(at)
@@ -233,14 +259,16 @@ class Plan:
         count = {}
         for lay in self.layout:
             count[lay.key] = count.get(lay.key, 0) + 1
-        self.shared = {key for key, c in count.items() if c > 1}
+        # a layout with arrays always comes in as arguments: numba unboxes arrays of any length as one type
+        self.shared = {key for key, c in count.items() if c > 1 and not self.layouts[key].has_arrays}
         self.alone = [b for b, lay in enumerate(self.layout) if lay.key not in self.shared]
+        self.P_loop = [_loop_value(P, lay.P) for P, lay in zip(self.P, self.layout)]
 
     def check_memory_types(self):
         """Before the loop is compiled (and cached): every block's memory keeps its types (see
         memory_type_error), once per layout."""
         done = set()
-        for name, k, lay, P, S, u in zip(self.names, self.kernels, self.layout, self.P, self.S0, self.u0):
+        for name, k, lay, P, S, u in zip(self.names, self.kernels, self.layout, self.P_loop, self.S0, self.u0):
             if lay.key not in done:
                 done.add(lay.key)
                 why = memory_type_error(name, k, lay.has_start, lay.has_update, P, S, u)
@@ -248,7 +276,7 @@ class Plan:
                     raise NotCompilable(why)
 
     def alone_args(self, S):
-        return [x for b in self.alone for x in (self.P[b], S[b])]
+        return [x for b in self.alone for x in (self.P_loop[b], S[b])]
 
     def at_u(self, b, i):
         return self.base[b] + self.layout[b].ou + i
@@ -259,8 +287,8 @@ class Plan:
         W = np.zeros(max(self.size, 1))
         for b, lay in enumerate(self.layout):
             o = self.base[b]
-            W[o:o + lay.nP] = _flat(self.P[b])
-            W[o + lay.oS:o + lay.oS + lay.nS] = _flat(self.S0[b])
+            W[o:o + lay.nP] = _flat(self.P[b], lay.P)
+            W[o + lay.oS:o + lay.oS + lay.nS] = _flat(self.S0[b], lay.S)
             W[o + lay.ou:o + lay.ou + lay.nu] = self.u0[b]
         return W
 
