@@ -1,5 +1,5 @@
 """The jump of a preloaded gear pair with backlash, swept up and down by continuation: the
-exploration that chose the case of tests/test_studies.py (studies/jump_sdof.toml).
+exploration that chose the case of tests/studies/test_studies.py (studies/jump_sdof.toml).
 
     python scripts/jump_sdof.py [--n 41] [--out runs/studies/jump_sdof_fine]
 

@@ -9,7 +9,7 @@ in order of importance).  Each module is mutated in a copy of the repository of 
 (/tmp/backlash-mutation/<module>/repo: cosmic-ray writes every mutant into the file it tests, so the
 work tree is never touched).
 
-Stage 1 judges every mutant with the module's kernel tests, tests/kernels/test_<module>_kernel.py:
+Stage 1 judges every mutant with the module's kernel tests, tests/components/kernels/test_<module>_kernel.py:
 the kernel functions called directly against hand values and independent scipy solutions, no FMU
 build, about a second a mutant.  Stage 2 re-judges only the stage-1 survivors with the module's
 system subset (MODULES: FMUs built from the mutated copy and run by fmpy, seconds to a minute a
@@ -42,38 +42,38 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 WORK = Path(os.environ.get("MUTATION_WORK", "/tmp/backlash-mutation"))
 
-# module -> (file, stage-2 tests: pytest arguments).  Stage 1 is tests/kernels/test_<module>_kernel.py.
+# module -> (file, stage-2 tests: pytest arguments).  Stage 1 is tests/components/kernels/test_<module>_kernel.py.
 # The stage-2 subsets are the system tests that check that module's equations against independent
 # values, without the slow drop tests of test_gear_mesh.py (10 s each) where faster tests see the
 # same code: a mutant that only those would kill is listed as a survivor.
 MODULES = {
     "contact": ("components/mesh/contact.py", [
-        "tests/test_back_flank_impact.py", "tests/test_mesh_laws.py", "tests/test_gear_mesh.py", "-k",
+        "tests/components/test_back_flank_impact.py", "tests/components/test_mesh_laws.py", "tests/components/test_gear_mesh.py", "-k",
         "back_flank or lumped or linear_contact or elasto or dead_zone or dissipated or wedg"]),
     "stiffness": ("components/mesh/stiffness.py", [
-        "tests/test_gear_mesh.py", "tests/test_back_side.py", "tests/test_block_values.py", "-k",
+        "tests/components/test_gear_mesh.py", "tests/components/test_back_side.py", "tests/components/test_block_values.py", "-k",
         "rectangular or cai_ or fourier or table or back_flank_stiffness or wedged or pairs or breakpoints"]),
     "flanks": ("components/mesh/flanks.py", [
-        "tests/test_block_values.py", "tests/test_gear_mesh.py", "tests/test_back_side.py", "tests/test_mesh_laws.py",
+        "tests/components/test_block_values.py", "tests/components/test_gear_mesh.py", "tests/components/test_back_side.py", "tests/components/test_mesh_laws.py",
         "-k", "dte_rate or s0 or wedged or dead_zone or transmission_error or dynamic_backlash or counted "
         "or back_flank_stiffness or harmonic"]),
     "friction": ("components/mesh/friction.py", [
-        "tests/test_gear_mesh.py", "tests/test_block_values.py", "-k", "friction"]),
+        "tests/components/test_gear_mesh.py", "tests/components/test_block_values.py", "-k", "friction"]),
     "geometry": ("components/mesh/geometry.py", [
-        "tests/test_back_side.py", "tests/test_gear_mesh.py", "-k", "not restitution and not pulls and not dissipated"]),
+        "tests/components/test_back_side.py", "tests/components/test_gear_mesh.py", "-k", "not restitution and not pulls and not dissipated"]),
     "mesh": ("components/mesh/mesh.py", [
-        "tests/test_block_values.py", "tests/test_back_flank_impact.py", "tests/test_back_side.py",
-        "tests/test_mesh_laws.py", "tests/test_gear_mesh.py", "-k", "not johnson_restitution and not hunt_crossley_"
+        "tests/components/test_block_values.py", "tests/components/test_back_flank_impact.py", "tests/components/test_back_side.py",
+        "tests/components/test_mesh_laws.py", "tests/components/test_gear_mesh.py", "-k", "not johnson_restitution and not hunt_crossley_"
         "restitution and not never_pulls and not dissipated and not elasto"]),
-    "clutch": ("components/clutch.py", ["tests/test_block_values.py", "tests/test_clutch.py", "-k", "clutch"]),
-    "inertia": ("components/inertia.py", ["tests/test_inertia.py", "tests/test_two_inertia_spring.py"]),
+    "clutch": ("components/clutch.py", ["tests/components/test_block_values.py", "tests/components/test_clutch.py", "-k", "clutch"]),
+    "inertia": ("components/inertia.py", ["tests/components/test_inertia.py", "tests/components/test_two_inertia_spring.py"]),
     "sources": ("components/sources.py", [
-        "tests/test_block_values.py", "tests/test_antibacklash_and_sources.py", "tests/test_measured_excitation.py",
+        "tests/components/test_block_values.py", "tests/components/test_antibacklash_and_sources.py", "tests/components/test_measured_excitation.py",
         "-k", "source or harmonic or measured or excitation"]),
-    "antibacklash": ("components/antibacklash.py", ["tests/test_block_values.py", "tests/test_antibacklash_and_sources.py",
+    "antibacklash": ("components/antibacklash.py", ["tests/components/test_block_values.py", "tests/components/test_antibacklash_and_sources.py",
                                                     "-k", "antibacklash"]),
-    "spring_damper": ("components/spring_damper.py", ["tests/test_two_inertia_spring.py"]),
-    "lateral": ("components/lateral.py", ["tests/test_lateral.py"]),
+    "spring_damper": ("components/spring_damper.py", ["tests/components/test_two_inertia_spring.py"]),
+    "lateral": ("components/lateral.py", ["tests/components/test_lateral.py"]),
 }
 
 # operators left out (regular expressions on cosmic-ray's names), see the docstring
@@ -85,7 +85,7 @@ EXCLUDE = ("core/RemoveDecorator", r"core/ReplaceBinaryOperator_.*_(BitAnd|BitOr
 
 
 def fast_tests(name: str) -> list[str]:
-    return [f"tests/kernels/test_{name}_kernel.py"]
+    return [f"tests/components/kernels/test_{name}_kernel.py"]
 
 
 def _pytest(tests: list[str], quote: bool = False) -> list[str]:

@@ -8,7 +8,7 @@
 
 Exact cases (the FMU co-simulation, the compiled engine, the internal-pair sweep) are held bit
 for bit over their whole default run; the reference also keeps the digests of the first rows
-(its prefix), which is how far tests/test_regression.py runs the slow FMU cases.  The monolithic
+(its prefix), which is how far tests/verification/test_regression.py runs the slow FMU cases.  The monolithic
 cases go through scipy's integrator and are held to their own integration error over their
 predictable horizon, and by statistics beyond it (systems/verification/solver_tolerance.py).
 Recording an integrator case also runs the error-estimating tight run and, where the run is

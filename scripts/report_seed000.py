@@ -216,7 +216,7 @@ independent and ODTE(xtor) is near ODTE(x2) ({fmt(od('xtor', kmin) * UM, 3)} vs 
 
 **The preload at large ktor (eq. 9a/9b of the paper).** With Tpre defined at closed, undeformed flanks, the teeth's
 deflection relaxes a stiff spring: at rest T23 = (Tpre - ktor L2/(rb2² k)) / (1 + 2 ktor/(rb2² k)) (L2 = -T2 the load on
-g2; tests/test_topologies.py checks it), and the mesh on the unloaded flank opens where T23 < T2 (positive rotation):
+g2; tests/systems/test_topologies.py checks it), and the mesh on the unloaded flank opens where T23 < T2 (positive rotation):
 ktor > (Tpre/T2 - 1) k_s rb2² = {k_open_pos / NMM:.3g} N.mm/rad in the single-tooth zone (reverse, where the load is on
 g1g2 directly: T23 < 0 above Tpre/T2 k_s rb2² = {k_open_rev / NMM:.3g}). Ours first separates at {fmt(first_sep, 2)} N.mm/rad (a
 dynamic opening, a share of the time in the separated columns) and more than half the time from 3.2e8 on: the stiffer

@@ -40,7 +40,7 @@ Back flank stiffness (k_back):
        angle by which a pinion tooth's back flank trails its drive flank on the operating
        pitch circle (components.mesh.geometry.GearPair; thin_a thins the pinion's teeth).
        With the argument the actual pinion angle this is eq. (5)/(7) of seed 002 re-read for
-       the angle the pinion has in back contact (tests/test_back_side.py).
+       the angle the pinion has in back contact (tests/components/test_back_side.py).
 """
 from __future__ import annotations
 

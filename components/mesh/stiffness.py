@@ -131,7 +131,7 @@ def prepare(model, k, k_s, k_d, eps_alpha, eps, C_a, k_p, harmonics=(0.0,) * 8, 
         values = tuple(parse_table(table))
         total = 0.0
         for v in values:  # left to right, not sum(): CPython 3.12's sum() compensates, and the FMUs must
-            total += v    # give the same bits on every Python (tests/test_portability.py)
+            total += v    # give the same bits on every Python (tests/fmi/test_portability.py)
         k_mean = total / len(values)  # mean of the linear interpolant over a period
     elif model == RECTANGULAR:
         k_mean = rectangular_mean(k_s, k_d, eps_alpha)

@@ -8,7 +8,7 @@ the host exactly as for run_cosim (systems.engines.fmu over fmpy); then the valu
 the value buffers and the FMUs' own fmi2GetReal / fmi2SetReal / fmi2GetInteger / fmi2DoStep
 function pointers go to the C loop once, and Python runs only between chunks (CSV rows, the
 progress bar, Ctrl-C).  The calls, their order and their arguments are the Python master's, so
-the results are the same bit for bit (tests/test_fmu_master.py); the Python master stays the
+the results are the same bit for bit (tests/engines/test_fmu_master.py); the Python master stays the
 readable reference engine.
 
 The loop is compiled with the system's C compiler on first use, into the kernels' cache folder

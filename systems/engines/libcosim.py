@@ -7,7 +7,7 @@ connection: a Jacobi master.  Our force elements carry their flange angles
 to the end of each step (components.fmi.slave), so the torques libcosim
 reads after doStep belong to t + h.  The result equals our master in the
 Jacobi order (run_cosim(..., order="jacobi")) and differs from its default
-Gauss-Seidel order by what the two orders differ in (tests/test_libcosim.py
+Gauss-Seidel order by what the two orders differ in (tests/engines/test_libcosim.py
 states both).
 
 Times in libcosim are integer nanoseconds: the step must be a whole number

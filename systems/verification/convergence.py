@@ -1,6 +1,6 @@
 """Error of the co-simulation against the monolithic reference as the communication step shrinks,
 in the default idle-rattle driveline (the gear flies inside the backlash and hits the flanks):
-scripts/convergence.py prints it, tests/test_convergence.py checks its orders."""
+scripts/convergence.py prints it, tests/verification/test_convergence.py checks its orders."""
 from __future__ import annotations
 
 import math

@@ -1,6 +1,6 @@
 """The regression cases: every topology's default run through the FMUs, the compiled engine and
 the monolithic reference, and four points of seed 001's internal-pair sweep.  Their results are
-in tests/reference (scripts/regression.py records and checks them; tests/test_regression.py
+in tests/reference (scripts/regression.py records and checks them; tests/verification/test_regression.py
 runs them).
 
 Two kinds of case:
@@ -72,7 +72,7 @@ class Case:
 
     @property
     def suite_stop(self) -> Optional[float]:
-        """How far tests/test_regression.py runs the case (None: its whole default run)."""
+        """How far tests/verification/test_regression.py runs the case (None: its whole default run)."""
         return self.prefix_stop if self.engine == "fmu" else self.partial_stop
 
     def system(self, stop=None, edit=None):
@@ -206,7 +206,7 @@ def cases() -> dict:
     # how far the suite runs each FMU case (about a tenth of its CPU), and each integrator case's
     # error-estimating run (the driveline's trajectories part at about 0.12 s).  The suite runs the
     # driveline's monolithic case to 0.3 s, past its horizon (its statistics over the whole run
-    # are checked by tests/test_solver_tolerance.py's release-like run, which is the same check
+    # are checked by tests/verification/test_solver_tolerance.py's release-like run, which is the same check
     # on a run that did part from the reference); the antibacklash gear and the power split are
     # predictable over their whole runs, and the suite runs 40 % of them
     prefix = {"driveline": 0.2, "antibacklash": 0.01, "powersplit": 0.04}

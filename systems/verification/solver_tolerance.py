@@ -25,7 +25,7 @@ error stays at 1e-8 of its scales and scatters from sample to sample, so its mea
 alone is no bound at the first samples),
 and beyond the horizon if each statistic (RI, impacts per second) lies within the scatter of
 two independent windows of that length, measured from a long run of the same system
-(`window_scatter`).  tests/test_solver_tolerance.py shows that this passes for release-like
+(`window_scatter`).  tests/verification/test_solver_tolerance.py shows that this passes for release-like
 perturbations of the integrator and fails for a 1 % change of a stiffness.
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Run extracted FMUs in fmpy under whichever Python runs this script, and print their Real
 outputs as JSON, each value as float.hex (exact).  Needs fmpy only, never this project:
-tests/test_portability.py runs it in virtual environments of other CPython versions.
+tests/fmi/test_portability.py runs it in virtual environments of other CPython versions.
 
     python run_fmus.py PLAN.json
 

@@ -1,6 +1,6 @@
 """Engine `compiled`: the system's kernels in one numba loop, the FMU co-simulation's twin.
 The full default horizons are held bit for bit against the FMU path's references in
-tests/test_regression.py; here: short runs against the FMUs directly (every recorded variable,
+tests/verification/test_regression.py; here: short runs against the FMUs directly (every recorded variable,
 the bond energies), a Johnson/friction mesh, the disk cache of a second process, a failure
 that names the block, Ctrl-C keeping the rows, and a foreign FMU refused in one line."""
 from __future__ import annotations
@@ -12,7 +12,6 @@ import subprocess
 import sys
 import textwrap
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,8 +23,8 @@ from systems.engines.compiled import NotCompilable, compilable, run_compiled  # 
 from systems.engines.cosim import run_cosim
 from systems.engines.protocol import RunFailed  # noqa: E402
 from systems.topologies import antibacklash, driveline, powersplit  # noqa: E402
+from tests.support.paths import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 
 
 def _same(a, b):

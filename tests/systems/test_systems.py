@@ -5,7 +5,6 @@ import json
 import subprocess
 import sys
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,8 @@ from systems.engines.cosim import run_cosim
 from systems.engines.protocol import RunFailed
 from systems.model import System, SystemError_
 from systems.topologies import driveline
+from tests.support.paths import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 
 
 # -- validation -------------------------------------------------------------------------------

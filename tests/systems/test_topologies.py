@@ -17,7 +17,7 @@ def test_driveline_clutch_operating_point(fmu_dir):
     """With the drag c_s downstream of the clutch, the mean engine torque 2 N.m passes the clutch:
     dtheta = theta12 + (2 - k1 theta12) / k2 = 4.16 deg (seed 004 Fig. 7), without hysteresis."""
     s = driveline.build(H1=0.0, H2=0.0, stop=1.2, step=2e-5, output_interval=1e-3)
-    # the compiled engine: the FMU co-simulation's twin to the bit (tests/test_regression.py), a
+    # the compiled engine: the FMU co-simulation's twin to the bit (tests/verification/test_regression.py), a
     # hundred times faster over the 1.2 s the clutch needs to settle
     r = run_compiled(s).after(1.0)
     k1, k2, th = 0.1 / DEG, 10 / DEG, 4 * DEG

@@ -4,19 +4,19 @@ cases over the first rows of their default runs (the prefix the reference keeps;
 engine, their twin to the bit, runs the whole default horizon against the whole reference);
 the monolithic reference, which goes through scipy's integrator, to its own integration error
 over its predictable horizon (the antibacklash gear's and the power split's whole runs are
-predictable, and are run over 40 %) and by statistics beyond it (tests/test_solver_tolerance.py shows
+predictable, and are run over 40 %) and by statistics beyond it (tests/verification/test_solver_tolerance.py shows
 that bound is right-sized), both against today's reference and against the one the previous
 environment recorded (tests/reference/previous)."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
 from systems.verification.regression import cases
+from tests.support.paths import TESTS
 
-REFERENCE = Path(__file__).parent / "reference"
+REFERENCE = TESTS / "reference"
 CASES = cases()
 
 

@@ -155,7 +155,7 @@ def test_back_flank_phase_follows_neither_da_nor_b(load):
     Expected phase: the plane construction of tests/involute_plane.py (seed 002's pair, 41/32 teeth,
     25 deg, pinion thinned 0.03 p, gear 0.07 p), which puts k_d where two pairs touch the back line
     at a pinion angle.  On that line the pairs follow the pinion's angle and its own thinning alone
-    (the gear's thinning, i.e. the rest of b, does not move them: tests/test_back_side.py), so the
+    (the gear's thinning, i.e. the rest of b, does not move them: tests/components/test_back_side.py), so the
     expected zones are the same for every b; da is by design not followed (the phase is fixed at
     set-up, da = 0; a real centre-distance change would move it, seed 002 eq. 8).  GearMesh told
     b = 0.1 p cos(alpha) (the construction's) and twice that, each with da = 0, +0.1 mm and -0.05 mm,

@@ -9,9 +9,9 @@ import os
 import re
 import subprocess
 import sys
-from pathlib import Path
+from tests.support.paths import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 
 RUN = """
 [run]

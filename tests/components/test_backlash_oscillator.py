@@ -1,7 +1,7 @@
 """A 2-DOF backlash oscillator written here as a scipy right-hand side (no library code), against the
 co-simulation of the real FMUs Inertia + GearMesh + Inertia (with a TorqueSource and a Load),
 stepped by the compiled FMU master (bit for bit the Python master over fmpy,
-tests/test_fmu_master.py).
+tests/engines/test_fmu_master.py).
 
     J_a phi_a'' = A sin(2 pi f t) - rb_a F,      J_b phi_b'' = rb_b F - d_g phi_b'
     x = rb_a phi_a - rb_b phi_b - e1 sin(z_a phi_a + psi),   s = frac(z_a phi_a / 2 pi)

@@ -27,12 +27,13 @@ from systems.engines.libcosim import run_libcosim
 from systems.exchange.ssp import export_ssp, import_ssp, validate_ssp
 from systems.model import System, SystemError_
 from systems.topologies import driveline
+from tests.support.paths import TESTS
 
-HERE = Path(__file__).parent
+HERE = TESTS
 STOP = 4e-3  # 800 steps of the driveline's 5 us: enough to cross the governor's switches
 COMPARE = ["flywheel.w", "hub.w", "shaft.phi", "gear.phi", "gear.w", "mesh.F", "clutch.tau"]
 # libcosim samples after it has stepped and transferred: its states are our Jacobi master's
-# (tests/test_libcosim.py), a force element's output is read there before it sees its new inputs
+# (tests/engines/test_libcosim.py), a force element's output is read there before it sees its new inputs
 STATES = ["flywheel.w", "hub.w", "shaft.phi", "gear.phi", "gear.w"]
 
 

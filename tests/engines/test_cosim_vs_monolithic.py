@@ -1,5 +1,5 @@
 """Co-simulation (the FMUs, stepped by our C master, the fmpy master's twin to the bit:
-tests/test_fmu_master.py; the Jacobi cases by the fmpy master, which alone has that order)
+tests/engines/test_fmu_master.py; the Jacobi cases by the fmpy master, which alone has that order)
 against the monolithic scipy solution of the same equations, on every topology, in a case where
 the teeth stay in contact."""
 from __future__ import annotations

@@ -17,14 +17,14 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
 from systems.studies import StudyError, load, parse, run_study
 from systems.studies.points import expand
+from tests.support.paths import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 SDOF = ROOT / "studies" / "systems" / "sdof_backlash.toml"
 # the oscillator's numbers, from the blocks of SDOF (its header derives them)
 K, M_E, ZETA, F_M, F_A, B = 2e8, 0.2, 0.05, 1000.0, 200.0, 5e-5

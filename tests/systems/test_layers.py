@@ -6,8 +6,9 @@ from __future__ import annotations
 import ast
 from functools import lru_cache
 from pathlib import Path
+from tests.support.paths import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 
 # bottom first; a module may import its own layer's modules and any layer below
 LAYERS = [

@@ -32,7 +32,6 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -41,8 +40,8 @@ from scipy.optimize import root
 
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.topologies.internal_pair import internal_pair, poincare, state_fractions
+from tests.support.paths import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 
 # seed 001 Table 1 geometry and the topology's chosen values (systems/topologies/internal_pair.py STUDY)
 Z_P, Z_G, M, ALPHA = 21, 84, 5e-3, 0.35

@@ -4,9 +4,8 @@ install step and lets a test import another test's module."""
 from __future__ import annotations
 
 import re
-from pathlib import Path
+from tests.support.paths import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 EDIT = re.compile(r"\bsys\s*\.\s*path\s*\.\s*(insert|append|extend)\b|\bsys\s*\.\s*path\s*(\+=|=)")
 
 

@@ -29,9 +29,10 @@ from components.fmi.build import running_libpython
 from components.mesh.contact import equivalent_mass, mesh_damping
 from components.mesh.mesh import radii
 from tests.support.c_host import INPUTS, fmpy_values, host_args, host_plan
+from tests.support.paths import REPO, TESTS
 
-HERE = Path(__file__).parent
-REPO = HERE.parent
+HERE = TESTS
+
 RUN_FMUS = HERE / "portable" / "run_fmus.py"
 
 # A stiffness table whose mean, and the mesh damping c = 2 zeta sqrt(k_mean m_e) made from it,

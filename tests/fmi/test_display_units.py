@@ -1,6 +1,6 @@
 """The FMUs keep SI and tell FMI tools how to show it: every Real in rad, rad/s or N.m/rad names
 a displayUnit, defined in UnitDefinitions with the factor pint gives for the same conversion; the
-FMUs still pass fmpy's own validation (tests/test_fmu_standard.py runs it on every FMU)."""
+FMUs still pass fmpy's own validation (tests/fmi/test_fmu_standard.py runs it on every FMU)."""
 from __future__ import annotations
 
 import fmpy

@@ -12,6 +12,7 @@ from systems.engines.protocol import RunFailed
 from systems.engines.fmu_master import run_fmu_compiled
 from systems.model import System
 from systems.topologies import antibacklash, driveline, powersplit
+from tests.support.paths import REPO
 
 
 def _same(a, b, bonds=True):
@@ -57,7 +58,6 @@ def test_the_cli_runs_a_system_with_a_foreign_fmu_in_the_fmu_master(fmu_dir, for
     import json
     import subprocess
     import sys
-    from pathlib import Path
 
     s = pair_system(spring={"type": "SpringDamper", "fmu": str(foreign_fmu), "params": {"c": 4e4},
                             "map": {"c": "stiffness", "d": "damping", "phi_rel0": "angleOffset", "phi_a": "angleA",
@@ -66,7 +66,7 @@ def test_the_cli_runs_a_system_with_a_foreign_fmu_in_the_fmu_master(fmu_dir, for
     path = s.to_toml(tmp_path / "pair.toml")
     proc = subprocess.run([sys.executable, "-m", "systems", "--system", str(path), "--fmus", str(fmu_dir),
                            "--out", str(tmp_path / "run"), "--no-progress", "--stop", "0.01"], capture_output=True,
-                          text=True, cwd=Path(__file__).resolve().parents[1], timeout=300)
+                          text=True, cwd=REPO, timeout=300)
     assert proc.returncode == 0, proc.stderr
     notes = [line for line in proc.stderr.splitlines() if line.startswith("engine:")]
     assert len(notes) == 1 and "spring" in notes[0] and "another tool's FMU" in notes[0]

@@ -3,7 +3,7 @@ matrices assembled by hand here, for each topology, about operating points worke
 
 The hand matrices are written independently of the library (levers of each element's deflection:
 a mesh rb_a on the pinion, -rb_b on the gear, docs/conventions.md; a shaft -1, +1), as in
-tests/test_modes.py, which checks the same matrices against the co-simulation's free response: so
+tests/systems/test_modes.py, which checks the same matrices against the co-simulation's free response: so
 the library's generic K (finite differences of each block's kernel) meets the free response
 through them.  Also checked by hand: the static equilibrium the library solves for (the clutch
 angle of the driveline's steady state, the anti-backlash preload balance, the power split's
@@ -21,6 +21,7 @@ from systems.analysis.campbell import campbell
 from systems.analysis.modes import modes
 from systems.topologies import antibacklash, driveline, powersplit
 from tests.support.hand_matrices import stiffness  # tests/hand_matrices.py: the hand assembly both modal tests use
+from tests.support.paths import REPO
 
 
 def hand_hz(M, K):
@@ -47,7 +48,7 @@ def test_driveline_steady_drive_stage():
     np.testing.assert_allclose(m.M, M, rtol=1e-12)
     np.testing.assert_allclose(m.K, K, rtol=1e-6, atol=1e-6 * np.abs(K).max())
     np.testing.assert_allclose(m.frequencies, hand_hz(M, K), rtol=1e-6, atol=1e-3)
-    assert m.frequencies[1:] == pytest.approx([45.68, 447.5, 5132.3], rel=1e-3)  # tests/test_modes.py
+    assert m.frequencies[1:] == pytest.approx([45.68, 447.5, 5132.3], rel=1e-3)  # tests/systems/test_modes.py
     T, k1, th12 = p["T_mean"], p["k1"], p["theta12"]
     assert m.q[0] - m.q[1] == pytest.approx(th12 + (T - k1 * th12) / p_k2, rel=1e-9)
     assert math.degrees(m.q[0] - m.q[1]) == pytest.approx(4.16, abs=0.005)
@@ -71,8 +72,8 @@ def test_driveline_unloaded_idle_stage_and_open_mesh():
 
 def test_antibacklash_preload_balance_and_modes():
     """g1 against g2 (back flank) and g3 (drive flank), the spring between g2 and g3; constant mesh
-    stiffness.  The equilibrium's preload T23 from the hand formula (tests/test_topologies.py
-    derives it), the frequencies 0, 9552.6, 21317.5 Hz of tests/test_modes.py."""
+    stiffness.  The equilibrium's preload T23 from the hand formula (tests/systems/test_topologies.py
+    derives it), the frequencies 0, 9552.6, 21317.5 Hz of tests/systems/test_modes.py."""
     s = antibacklash.build(speed_rpm=0.0, preload_at=0)  # Tpre at theta2 = theta3
     k = 1.0e8
     for name in ("mesh12", "mesh13"):
@@ -153,9 +154,8 @@ def test_system_file_and_the_modes_command(tmp_path):
     import os
     import subprocess
     import sys
-    from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = REPO
     k, rb, J = 2e8, 0.05, 1e-3
     want = math.sqrt(k * 2 * rb**2 / J) / (2 * math.pi)
     env = dict(os.environ, PYTHONPATH=str(root))

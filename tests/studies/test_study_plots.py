@@ -1,13 +1,12 @@
 """Plots of study results (systems.studies.plots) and the per-point artefacts ([artefacts]: binned
 spectra, state shares) on a real study of the preloaded gear pair with backlash of
-studies/systems/sdof_backlash.toml (tests/test_studies.py derives its numbers), in its linear
+studies/systems/sdof_backlash.toml (tests/studies/test_studies.py derives its numbers), in its linear
 regime (the teeth never separate), where the response is known in closed form:
 amplitude (F_a/k) / |1 - r^2 + 2 i zeta r| at the excitation frequency.  The plots are checked by
 the data they return, not by pixels."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,9 @@ import pytest
 from systems.analysis.campbell import Campbell, Crossing, Order
 from systems.studies import parse, run_study
 from systems.studies import plots
+from tests.support.paths import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 SDOF = ROOT / "studies" / "systems" / "sdof_backlash.toml"
 K, M_E, ZETA, F_A = 2e8, 0.2, 0.05, 200.0
 F_N = math.sqrt(K / M_E) / (2 * math.pi)

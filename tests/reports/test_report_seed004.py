@@ -8,15 +8,15 @@ import os
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 from components.mesh.stiffness import seed004_pair
 from components.units import DEG
 from systems.topologies.driveline import modified_pair
+from tests.support.paths import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 
 TINY = {
     "fig6a_k1_undamped": """

@@ -9,13 +9,13 @@ the power split stay predictable over their whole runs, and are run over 40 % of
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
 from systems.verification.regression import ATOL, RTOL, cases
+from tests.support.paths import TESTS
 
-REFERENCE = Path(__file__).parent / "reference"
+REFERENCE = TESTS / "reference"
 CASES = cases()
 RELEASE_LIKE = {
     "driveline": ({"rtol": RTOL * (1 + 1e-7)}, None),

@@ -168,7 +168,7 @@ def test_linear_contact_without_clip_is_the_damped_oscillator(fmu_dir):
     """clip = 'off', damping in contact: seed 001 eq. (6), F = k p + c p_dot on the flank in
     contact.  A drop test is then a damped linear oscillator until p returns to 0: it lasts
     pi / omega_d and gives the restitution exp(-zeta pi / sqrt(1 - zeta^2)); the force pulls
-    (-c e v) as the teeth part.  The clipped law (today's default) keeps more: tests/test_gear_mesh.py."""
+    (-c e v) as the teeth part.  The clipped law (today's default) keeps more: tests/components/test_gear_mesh.py."""
     J_a, J_b, v, zeta = 1e-3, 4e-3, 0.1, 0.2
     m_e = 1.0 / (RB_A**2 / J_a + RB_B**2 / J_b)
     c = 2 * zeta * math.sqrt(K * m_e)
