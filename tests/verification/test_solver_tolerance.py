@@ -3,9 +3,11 @@ still passes when scipy's integrator is perturbed the way a new release perturbs
 rtol or atol in the eighth digit: another step sequence, another rounding of every step), and
 it fails for a change of the physics as small as 1 % of one stiffness.
 
-The release-like runs are full default runs for the driveline, whose trajectories part at
-about 0.1 s, so its statistics beyond the horizon are checked too; the antibacklash gear and
-the power split stay predictable over their whole runs, and are run over 40 % of them."""
+The release-like runs cover the trajectory part of each check: the driveline to 0.15 s, past its
+0.1 s horizon (its statistics beyond it take the full 2 s run, 45 s of the suite's time: the
+whole check, statistics included, is `python scripts/regression.py check`, which a release of
+numpy or scipy goes through); the antibacklash gear and the power split stay predictable over
+their whole runs, and are run over 40 % of them."""
 from __future__ import annotations
 
 import json
@@ -18,7 +20,7 @@ from tests.support.paths import TESTS
 REFERENCE = TESTS / "reference"
 CASES = cases()
 RELEASE_LIKE = {
-    "driveline": ({"rtol": RTOL * (1 + 1e-7)}, None),
+    "driveline": ({"rtol": RTOL * (1 + 1e-7)}, 0.075),
     "antibacklash": ({"atol": ATOL * (1 + 1e-7)}, 0.4),
     # the power split's steps are all at max_step (ten communication steps), where rtol changes
     # nothing: another max_step in the eighth digit moves every step
@@ -49,10 +51,6 @@ def test_a_release_like_perturbation_of_the_integrator_passes(name, fmu_dir):
     c = case.check(ref, res, partial=share is not None)
     assert c["ok"], c["text"]
     assert c["detail"]["trajectory"][0] > 0.0, "the perturbation did not move the run: it shows nothing"
-    if name == "driveline":
-        # the perturbation did move the trajectory: the runs parted, and only the statistics agree
-        assert c["detail"]["statistics"] and c["detail"]["horizon"] < 0.5 * res.time[-1]
-        assert abs(c["detail"]["statistics"]["RI"]["run"] - ref["statistics"]["RI"]["value"]) > 1e-6
 
 
 @pytest.mark.slow
