@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from systems.analysis.metrics import mean_interval, t_quantile
+
 REPO = Path(__file__).resolve().parents[1]
 
 DOC = REPO / "docs" / "convergence.md"
@@ -238,12 +240,6 @@ def compute(workers):
 
 
 # -- analysis ----------------------------------------------------------------------------------------
-def tcrit(n):
-    from scipy.special import stdtrit
-
-    return float(stdtrit(n - 1, 0.975))
-
-
 def run_stats(blocks):
     """Window statistics of one run from its 1 s blocks."""
     g, f, x2, n = (np.asarray(blocks[k]) for k in ("g", "f", "x2", "n"))
@@ -263,15 +259,8 @@ def batch_ci(blocks, batches=10, key_g="g", key_f="f"):
         return math.nan, math.nan
     gb = g[:m * batches].reshape(batches, m).sum(axis=1) / n[:m * batches].reshape(batches, m).sum(axis=1)
     ri2 = gb / (f.sum() / n.sum())
-    half = tcrit(batches) * ri2.std(ddof=1) / math.sqrt(batches)
+    half = t_quantile(batches) * ri2.std(ddof=1) / math.sqrt(batches)
     return math.sqrt(max(ri2.mean() - half, 0)), math.sqrt(ri2.mean() + half)
-
-
-def ensemble(values):
-    v = np.asarray(values, float)
-    if len(v) < 2:
-        return float(v.mean()), math.nan
-    return float(v.mean()), tcrit(len(v)) * float(v.std(ddof=1)) / math.sqrt(len(v))
 
 
 def pooled_blocks(runs, key="sampled"):
@@ -313,7 +302,7 @@ def analyse(data):
                     "bond": r["bond_relative"], "short": r["short"], "contacts": r["contacts"],
                     "back": r["back_fraction"]})
     res["ensemble"] = per
-    res["ensemble_summary"] = {k: ensemble([p[k] for p in per]) for k in ("RI_every", "RI_01", "rms_dte", "rate", "v",
+    res["ensemble_summary"] = {k: mean_interval([p[k] for p in per]) for k in ("RI_every", "RI_01", "rms_dte", "rate", "v",
                                                                           "back")}
     # window length: relative sd of RI over windows of T s, and the T for +-5 % (95 %)
     spread = []
@@ -366,7 +355,7 @@ def analyse(data):
         # the co-simulation's ensemble over the same window: RI over [SETTLE, MONO_STOP] per run
         mm = int(round((m["stop"] - SETTLE) / BLOCK))
         same = [math.sqrt(sum(r["sampled"]["g"][:mm]) / sum(r["sampled"]["f"][:mm])) for r in ens]
-        res["mono"]["cosim_same_window"] = ensemble(same)
+        res["mono"]["cosim_same_window"] = mean_interval(same)
         res["mono"]["cosim_same_window_range"] = (min(same), max(same))
     # Lyapunov: slope of log(envelope) while it grows from 1e3 to 1e-3 of the half backlash
     lyap = []
@@ -385,7 +374,7 @@ def analyse(data):
         lyap.append({"phase": p["phase"], "lambda": lam, "t_from": float(t[idx[0]]), "t_to": float(t[idx[-1]]),
                      "t_sat": float(t[stop_i]) if stop_i < len(t) else math.nan})
     res["lyapunov"] = lyap
-    res["lyapunov_summary"] = ensemble([p["lambda"] for p in lyap]) if lyap else (math.nan, math.nan)
+    res["lyapunov_summary"] = mean_interval([p["lambda"] for p in lyap]) if lyap else (math.nan, math.nan)
     # trajectories
     res["traj"] = []
     from systems.verification.convergence import fitted_order

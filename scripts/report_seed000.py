@@ -16,6 +16,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, img, missing, rows_where, values, verdict)
+from systems.topologies.antibacklash import flank_rdte, reference_geometry as geometry
 
 import matplotlib
 
@@ -31,25 +32,6 @@ DIRS = ((0.0, "positive"), (1.0, "reverse"))
 CHOICES = (("", "held speed, Tpre at closed flanks (paper's condition; the default preload)"),
            ("_aligned", "held speed, Tpre at theta2 = theta3"),
            ("_torque", "torque-driven g1 (T1 = 100 N.mm), Tpre at closed flanks"))
-
-
-def geometry():
-    """rb2, the backlash, the mesh stiffnesses and T2 from the topology's DEFAULTS (not from a run)."""
-    from systems.topologies.antibacklash import DEFAULTS
-
-    p = {k: v[0] for k, v in DEFAULTS.items()}
-    rb2 = 0.5 * p["m"] * p["z2"] * math.cos(p["alpha"])
-    return {"rb2": rb2, "b": p["backlash"], "k_s": p["k_s"], "k_d": p["k_d"], "T2": p["T2"], "Tpre": p["Tpre"],
-            "ktor": p["ktor"]}
-
-
-def flank_rdte(r, dte, b):
-    """RDTE of the DTE measured from the flank it touches: our x is measured from the middle of the gap
-    (x1, x2 sit near +-b/2, xtor near b), the paper's gear has no gap; mean = sqrt(RDTE^2 - ODTE^2)."""
-    rd, od = r.get(f"RDTE_{dte}_m", NAN), r.get(f"ODTE_{dte}_m", NAN)
-    m = math.sqrt(max(rd * rd - od * od, 0.0))
-    off = b if dte == "xtor" else b / 2
-    return math.sqrt((m - off) ** 2 + od * od)
 
 
 def ratio(a, b):

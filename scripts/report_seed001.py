@@ -22,6 +22,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from systems.topologies.internal_pair import E_MODULUS as E, NU, pereira, seed_geometry as geometry
+from systems.topologies.internal_pair import WIDTH, Z_P
 from systems.studies.report import (main as report_main,  # the helpers every report shares
     NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, values, verdict)
 
@@ -50,31 +52,6 @@ def thin(art):
 
 
 # ---------------------------------------------------------------- the seed's own arithmetic
-
-E, NU, WIDTH, Z_P, Z_G, M, ALPHA = 210e9, 0.3, 50e-3, 21, 84, 5e-3, 0.35   # seed 001 Table 1
-
-
-def geometry():
-    """Internal pair 21/84, standard addendum m (not in the seed): radii and the contact ratio."""
-    rp, rg = M * Z_P / 2, M * Z_G / 2
-    rbp, rbg = rp * math.cos(ALPHA), rg * math.cos(ALPHA)
-    rap, rag = rp + M, rg - M            # the ring's tip circle is inside its pitch circle
-    a = rg - rp
-    eps = (math.sqrt(rap**2 - rbp**2) - math.sqrt(rag**2 - rbg**2) + a * math.sin(ALPHA)) / (math.pi * M * math.cos(ALPHA))
-    return {"rp": rp, "rg": rg, "rbp": rbp, "rbg": rbg, "rap": rap, "rag": rag, "a": a, "eps": eps}
-
-
-def pereira(dR_mm):
-    """Eq. (2)-(5) as Pereira, Ramalho & Ambrosio (Nonlinear Dyn. 63, 2011) give them, which the copy's
-    garbled lines match term by term: a, b, Y, n for a clearance dR [mm]."""
-    if dR_mm <= 10.0:
-        a, b = 0.965, 0.0965
-        Y = 1.51 * math.log(1000 * dR_mm) ** -0.151 if dR_mm <= 0.34954 else 0.0151 * dR_mm + 1.151
-        n = Y * dR_mm ** -0.005
-    else:
-        a, b, n, Y = 0.39, 0.85, 1.094, NAN
-    return a, b, Y, n
-
 
 def seed_arithmetic(ctx):
     g = geometry()

@@ -27,20 +27,34 @@ def rattle_index_interval(a_gear, a_flywheel, batches=10, level=0.95):
     return ms_ratio_interval(g * g, f * f, batches, level)
 
 
+def t_quantile(n, level=0.95) -> float:
+    """Student's t quantile of a two-sided interval at `level` from n samples (n - 1 degrees of
+    freedom).  From scipy.special: scipy.stats costs a run seconds of import for this one number,
+    and stdtrit gives the same bits."""
+    from scipy.special import stdtrit
+
+    return float(stdtrit(n - 1, 0.5 + level / 2))
+
+
+def mean_interval(values, level=0.95):
+    """(mean, half width of its interval at `level`) of independent values (runs of an ensemble,
+    windows far enough apart); nan half width for fewer than two."""
+    v = np.asarray(values, float)
+    if len(v) < 2:
+        return float(v.mean()) if len(v) else float("nan"), float("nan")
+    return float(v.mean()), t_quantile(len(v), level) * float(v.std(ddof=1)) / float(np.sqrt(len(v)))
+
+
 def ms_ratio_interval(ms_gear, ms_flywheel, batches=10, level=0.95):
     """rattle_index_interval from the signals' mean squares per sample (squared samples, or the
     every-step mean squares of the compiled engine's output intervals)."""
-    # Student's t quantile from scipy.special: scipy.stats, for this one number, cost a run 3.4 s of
-    # import (issue "end-to-end speed"); stdtrit gives the same bits
-    from scipy.special import stdtrit
-
     g, f = np.asarray(ms_gear, float), np.asarray(ms_flywheel, float)
     n = len(g) // batches
     if batches < 2 or n < 2:
         return float("nan"), float("nan"), []
     g, f = g[:n * batches], f[:n * batches]
     ri2 = g.reshape(batches, n).mean(axis=1) / np.mean(f)
-    half = stdtrit(batches - 1, 0.5 + level / 2) * ri2.std(ddof=1) / np.sqrt(batches)
+    half = t_quantile(batches, level) * ri2.std(ddof=1) / np.sqrt(batches)
     return (float(np.sqrt(max(ri2.mean() - half, 0.0))), float(np.sqrt(ri2.mean() + half)),
             [float(x) for x in np.sqrt(ri2)])
 

@@ -175,3 +175,21 @@ def metrics(results, system) -> dict:
     # the pinion's speed over the window: a torque-driven g1 slows under friction (seed 000 Fig. 15)
     out["g1_rpm_mean"] = float(r["g1.w"].mean() * 60 / (2 * math.pi))
     return out
+
+
+# -- what the seed's figures are read against -----------------------------------------------------
+def reference_geometry():
+    """rb2, the backlash, the mesh stiffnesses and T2 from the topology's DEFAULTS (not from a run)."""
+    p = {k: v[0] for k, v in DEFAULTS.items()}
+    rb2 = 0.5 * p["m"] * p["z2"] * math.cos(p["alpha"])
+    return {"rb2": rb2, "b": p["backlash"], "k_s": p["k_s"], "k_d": p["k_d"], "T2": p["T2"], "Tpre": p["Tpre"],
+            "ktor": p["ktor"]}
+
+
+def flank_rdte(r, dte, b):
+    """RDTE of the DTE measured from the flank it touches: our x is measured from the middle of the gap
+    (x1, x2 sit near +-b/2, xtor near b), the paper's gear has no gap; mean = sqrt(RDTE^2 - ODTE^2)."""
+    rd, od = r.get(f"RDTE_{dte}_m", math.nan), r.get(f"ODTE_{dte}_m", math.nan)
+    m = math.sqrt(max(rd * rd - od * od, 0.0))
+    off = b if dte == "xtor" else b / 2
+    return math.sqrt((m - off) ** 2 + od * od)

@@ -21,6 +21,7 @@ from components.mesh.stiffness import rectangular_mean
 from systems.model import System
 
 Z_P, Z_G, M, ALPHA, WIDTH = 21, 84, 5e-3, 0.35, 50e-3  # seed 001 Table 1
+E_MODULUS, NU = 210e9, 0.3  # seed 001 Table 1: steel [Pa], Poisson's ratio
 STUDY = {
     "k_s": 7.0e8,    # N/m, chosen: single-tooth stiffness of a 50 mm steel pair (ISO 6336 c' ~ 14 N/mm/um)
     "k_d": 1.2e9,    # N/m, chosen: double-tooth zone
@@ -90,6 +91,29 @@ def state_fractions(results, system, skip_periods=100):
 # step, stop and the metrics' window follow from it in mesh periods, so every point of a
 # frequency sweep is resolved alike.  Everything but Table 1 and ce is chosen (the copy of the
 # seed has no other value); docs/studies/seed001.md shows what each choice does.
+
+# -- the seed's own arithmetic (the report checks its numbers against these) --------------------
+def seed_geometry():
+    """Internal pair 21/84, standard addendum m (not in the seed): radii and the contact ratio."""
+    rp, rg = M * Z_P / 2, M * Z_G / 2
+    rbp, rbg = rp * math.cos(ALPHA), rg * math.cos(ALPHA)
+    rap, rag = rp + M, rg - M            # the ring's tip circle is inside its pitch circle
+    a = rg - rp
+    eps = (math.sqrt(rap**2 - rbp**2) - math.sqrt(rag**2 - rbg**2) + a * math.sin(ALPHA)) / (math.pi * M * math.cos(ALPHA))
+    return {"rp": rp, "rg": rg, "rbp": rbp, "rbg": rbg, "rap": rap, "rag": rag, "a": a, "eps": eps}
+
+
+def pereira(dR_mm):
+    """Eq. (2)-(5) as Pereira, Ramalho & Ambrosio (Nonlinear Dyn. 63, 2011) give them, which the copy's
+    garbled lines match term by term: a, b, Y, n for a clearance dR [mm]."""
+    if dR_mm <= 10.0:
+        a, b = 0.965, 0.0965
+        Y = 1.51 * math.log(1000 * dR_mm) ** -0.151 if dR_mm <= 0.34954 else 0.0151 * dR_mm + 1.151
+        n = Y * dR_mm ** -0.005
+    else:
+        a, b, n, Y = 0.39, 0.85, 1.094, math.nan
+    return a, b, Y, n
+
 
 DEFAULTS = {
     "f_mesh": (1000.0, "Hz", "the excitation (meshing) frequency z_p n_p / 60 that seed 001's figures sweep; "
