@@ -148,6 +148,7 @@ def replace_binary(fmu: Path, binaries, model_identifier: str):
         # the GUID the binary compares with the host's fmuGUID (PythonFMU draws it when it writes the
         # modelDescription; the slave class cannot know it)
         dst.writestr("resources/pyfmu_guid.txt", guid + "\n")
+        dst.write(NATIVE / "pyfmu_loader.py", "resources/pyfmu_loader.py")  # the binary's Python loader
     tmp.replace(fmu)
 
 

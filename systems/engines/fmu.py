@@ -98,7 +98,12 @@ class Fmu:
         addLoggerProxy(byref(self._callbacks))
         self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzip_dir,
                                modelIdentifier=self.description.model_identifier, instanceName=self.name)
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        try:
+            self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception as e:  # fmpy's plain Exception for a NULL instance: say what the FMU logged
+            if "instantiate" not in str(e):
+                raise
+            raise FmuError(self.name, "fmi2Instantiate", "error (no instance)", self.messages) from None
         self._freed = False
 
     def _call(self, function, *args):

@@ -210,30 +210,37 @@ static int ensure_python(Component *c)
     return 0;
 }
 
-/* Imports the FMU's entry module resources/<name>.py under a name unique to its source (whose text
- * names the content-hashed package, build.package_name), so two builds of one block in a process
- * never share code, and instances of one build share one copy.  resources/ is on sys.path only
- * while the module runs for the first time: each instance unpacked in a folder of its own would
- * otherwise add an entry for good.  Returns the slave class. */
-static const char LOADER_SRC[] =
-    "def load(resources, name):\n"
-    "    import hashlib, importlib.util, os, sys\n"
-    "    path = os.path.join(resources, name + '.py')\n"
-    "    with open(path, 'rb') as f:\n"
-    "        digest = hashlib.sha1(f.read()).hexdigest()[:16]\n"
-    "    key = '_pyfmu_%s_%s' % (name, digest)\n"
-    "    mod = sys.modules.get(key)\n"
-    "    if mod is None:\n"
-    "        spec = importlib.util.spec_from_file_location(key, path)\n"
-    "        mod = importlib.util.module_from_spec(spec)\n"
-    "        sys.path.insert(0, resources)\n"
-    "        try:\n"
-    "            spec.loader.exec_module(mod)\n"
-    "        finally:\n"
-    "            if resources in sys.path:\n"
-    "                sys.path.remove(resources)\n"
-    "        sys.modules[key] = mod\n"
-    "    return getattr(mod, name)\n";
+/* The loader is Python, in the FMU's resources/pyfmu_loader.py (components/fmi/native/pyfmu_loader.py):
+ * load(resources, name) imports the entry module resources/<name>.py and returns the slave class.
+ * Read and compiled once per process: every FMU of one build carries the same file. */
+static PyObject *compile_loader(const char *resources)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/pyfmu_loader.py", resources);
+    FILE *f = fopen(path, "rb");
+    if (f == NULL) {
+        PyErr_Format(PyExc_FileNotFoundError, "the FMU's loader %s is missing (a damaged FMU?)", path);
+        return NULL;
+    }
+    char *text = NULL;
+    size_t n = 0, cap = 0;
+    for (;;) {
+        if (n + 4096 + 1 > cap) {
+            cap = 2 * cap + 8192;
+            char *more = realloc(text, cap);
+            if (more == NULL) { free(text); fclose(f); return PyErr_NoMemory(); }
+            text = more;
+        }
+        size_t got = fread(text + n, 1, 4096, f);
+        n += got;
+        if (got < 4096) break;
+    }
+    fclose(f);
+    text[n] = 0;
+    PyObject *code = Py_CompileString(text, path, Py_file_input);
+    free(text);
+    return code;
+}
 
 static PyObject *loader_fn = NULL;
 static PyObject *kept_strings = NULL; /* keeps the bytes behind returned fmi2String alive */
@@ -242,7 +249,7 @@ static PyObject *t_name = NULL;       /* "_t", the slave's clock (catch_up) */
 static PyObject *load_class(const char *resources, const char *modname)
 {
     if (loader_fn == NULL) {
-        PyObject *code = Py_CompileString(LOADER_SRC, "<pyfmu loader>", Py_file_input);
+        PyObject *code = compile_loader(resources);
         PyObject *globals = code ? PyDict_New() : NULL;
         if (globals != NULL) {
             PyObject *builtins = PyImport_ImportModule("builtins");
