@@ -92,11 +92,11 @@ def rattle():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("setting", [{"rtol": 1e-8}, {"max_step": 1e-5}], ids=["rtol 1e-8", "max_step 1e-5"])
+@pytest.mark.parametrize("setting", [{"rtol": 1e-8}, {"max_step": 2e-5}], ids=["rtol 1e-8", "max_step 2e-5"])
 def test_driveline_impacts_do_not_depend_on_the_solver(rattle, setting):
     """Default rattling driveline over its predictable horizon HORIZON = 0.075 s (docs/engines.md):
     the contact onsets on both flanks agree in number and within 1e-7 s between the base run
-    (rtol 1e-10, no step limit) and rtol 1e-8, and max_step 1e-5 s."""
+    (rtol 1e-10, no step limit) and rtol 1e-8, and max_step 2e-5 s (four communication steps)."""
     system, base = rattle
     other = run_monolithic(system, **setting)
     a, b = _onsets(base), _onsets(other)
