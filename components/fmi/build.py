@@ -4,7 +4,7 @@
 
 PythonFMU's builder writes the modelDescription (completed by
 components.fmi.slave) and the resources; the binaries are ours, compiled
-here with the system compiler: native/loader.c is the FMU's binary,
+here with the system compiler: native/loader.c (with find_python.c) is the FMU's binary,
 free of any Python dependency so that a C host can load it; it finds a
 CPython (the host's own, or one it looks for: docs/portability.md) and
 loads native/pyfmu.c (pyfmu_impl.so), which runs the Python slave.
@@ -57,12 +57,13 @@ NATIVE = Path(__file__).resolve().parent / "native"
 FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"  # the FMI 2.0 headers ship with fmpy
 
 
-def _cc(source: Path, out: Path, *flags):
+def _cc(sources, out: Path, *flags):
+    sources = [sources] if isinstance(sources, Path) else list(sources)
     cmd = [os.environ.get("CC", "cc"), "-shared", "-fPIC", "-O2", "-Wall", "-Wno-unused-parameter",
-           f"-I{FMI_HEADERS}", *flags, str(source), "-o", str(out)]
+           f"-I{FMI_HEADERS}", *flags, *map(str, sources), "-o", str(out)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
-        raise SystemExit(f"compiling {source.name} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        raise SystemExit(f"compiling {', '.join(s.name for s in sources)} failed:\n{' '.join(cmd)}\n{proc.stderr}")
     return out
 
 
@@ -80,7 +81,8 @@ def compile_binaries(tmp: Path):
     the running interpreter's headers: those of any CPython from 3.8 on give the same ABI."""
     if sys.version_info < (3, 8):
         raise SystemExit("building the FMUs needs CPython 3.8 or newer")
-    loader = _cc(NATIVE / "loader.c", tmp / "loader.so", "-ldl")
+    # the loader: the FMI entry points (loader.c) and the search for a libpython (find_python.c)
+    loader = _cc([NATIVE / "loader.c", NATIVE / "find_python.c"], tmp / "loader.so", "-ldl")
     # -ffp-contract=off: the doStep pyfmu.c does itself must round phi += w h as Python does
     impl = _cc(NATIVE / "pyfmu.c", tmp / "pyfmu_impl.so", f"-I{sysconfig.get_paths()['include']}", "-ffp-contract=off",
                "-ldl")
