@@ -84,7 +84,7 @@ def compile_binaries(tmp: Path):
     # the loader: the FMI entry points (loader.c) and the search for a libpython (find_python.c)
     loader = _cc([NATIVE / "loader.c", NATIVE / "find_python.c"], tmp / "loader.so", "-ldl")
     # -ffp-contract=off: the doStep pyfmu.c does itself must round phi += w h as Python does
-    impl = _cc(NATIVE / "pyfmu.c", tmp / "pyfmu_impl.so", f"-I{sysconfig.get_paths()['include']}", "-ffp-contract=off",
+    impl = _cc([NATIVE / "pyfmu.c", NATIVE / "pyfmu_python.c", NATIVE / "pyfmu_shared.c"], tmp / "pyfmu_impl.so", f"-I{sysconfig.get_paths()['include']}", "-ffp-contract=off",
                "-ldl")
     return loader, impl
 
