@@ -110,9 +110,10 @@ class BondEnergies(Observer):
     """Sums every bond's delivered and received energy from the values the master transfers
     (its angle is read from the node when the master does not read it anyway)."""
 
-    def __init__(self, system, master, h):
+    def __init__(self, bonds, system, master, h):
+        """bonds: the observation's (systems.engines.observation), whose energies this sums."""
         self.master, self.h = master, h
-        self.bonds = find_bonds(system)
+        self.bonds = list(bonds)
         self.taps = []  # (bond, where the master reads tau, w, the node, angle vr, where it reads phi)
         for bond in self.bonds:
             element, node = system.blocks[bond.element], system.blocks[bond.node]

@@ -41,7 +41,7 @@ from components.kernel import keep_start, keep_update
 
 from systems.results import Results
 from systems.model.scheduling import order
-from systems.engines.bonds import find_bonds
+from systems.engines.observation import Observation
 from systems.engines.master import StepFailed
 from systems.engines.protocol import Clock, Sink, deferred_interrupts
 
@@ -216,8 +216,12 @@ class Plan:
         self.flanges = [s.flanges for s in self.specs]
         self.real_outputs = [[j for j, v in enumerate(s.outputs) if v.type == "Real"] for s in self.specs]
         self._lay_out()
+        # what the loop observes (systems.engines.observation), as statements of the generated loop:
+        # the record row, the bonds' energies, the every-step mean squares, the finite check
+        units = [SPECS[system.blocks[r.split('.', 1)[0]].type].var(r.split('.', 1)[1]).unit for r in system.record]
+        self.observation = obs = Observation.of(system, Clock.of(system), units)
         self.record = []
-        for ref in system.record:
+        for ref in obs.record:
             block, port = ref.split(".", 1)
             b = self.index[block]
             if port in self.outputs[b]:
@@ -226,9 +230,8 @@ class Plan:
                 self.record.append((b, "u", self.inputs[b].index(port)))
             else:
                 raise NotCompilable(f"record {ref!r}: the compiled engine records outputs and inputs only")
-        self.units = [SPECS[system.blocks[r.split('.', 1)[0]].type].var(r.split('.', 1)[1]).unit
-                      for r in system.record]
-        self.bonds = find_bonds(system)
+        self.units = list(obs.units)
+        self.bonds = list(obs.bonds)
         self.bond_taps = []
         for bond in self.bonds:
             e, nd = self.index[bond.element], self.index[bond.node]
@@ -236,8 +239,7 @@ class Plan:
                                    self.outputs[nd].index(bond.angle)))
         # recorded signals whose mean square over every step is kept per output interval (the
         # rattle index from all the step's samples beside the one from the recorded ones)
-        self.every_step = [system.record.index(name) for name in system.info.get("every_step", ())
-                           if name in system.record]
+        self.every_step = list(obs.every_step)
         self.msq = []  # the run's per-chunk blocks of those mean squares
 
     def _lay_out(self):
@@ -557,7 +559,7 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
           plan.W0(), *plan.alone_args(plan.S0))  # compile/load
     compile_s = time.perf_counter() - t0
-    sink = Sink(system.record, plan.units, clock, csv_path, progress, system.name)
+    sink = Sink(plan.observation.record, plan.observation.units, clock, csv_path, progress, system.name)
     try:
         with deferred_interrupts() as interrupted:
             _loop(plan, chunk, clock, clock.chunk(chunk_steps), bonds, prev, sink, interrupted)
@@ -615,5 +617,5 @@ def _meta(plan, bonds, h, compile_s):
     if plan.every_step:
         msq = np.concatenate(plan.msq) if plan.msq else np.zeros((0, len(plan.every_step)))
         # name -> per recorded row, the mean square over the steps since the row before
-        meta["every_step_ms"] = {plan.system.record[c]: msq[:, k] for k, c in enumerate(plan.every_step)}
+        meta["every_step_ms"] = {plan.observation.record[c]: msq[:, k] for k, c in enumerate(plan.every_step)}
     return meta

@@ -15,6 +15,7 @@ from systems.engines.bonds import BondEnergies, with_unknown
 from systems.engines.fmu import instantiate
 from systems.engines.master import Master, StepFailed
 from systems.engines.observers import FiniteCheck, Recording, Samples, Ticks
+from systems.engines.observation import Observation
 from systems.engines.protocol import Clock, Sink, deferred_interrupts
 
 
@@ -36,9 +37,10 @@ def _run(system, fmu_dir, csv_path, progress, stop, order, initial_transfer, int
         master = Master(fmus, system.fmu_connections())
         master.initialize(0.0, clock.stop, {name: b.fmu_parameters()
                                             for name, b in system.blocks.items()})
-        samples = Samples(system, master.fmus, clock.every, units)
-        sink = Sink(system.record, units, clock, csv_path, progress, system.name)
-        bonds = BondEnergies(system, master, h)
+        obs = Observation.of(system, clock, units)
+        samples = Samples(obs, system, master.fmus)
+        sink = Sink(obs.record, obs.units, clock, csv_path, progress, system.name)
+        bonds = BondEnergies(obs.bonds, system, master, h)
         observers = [bonds, FiniteCheck(samples), Recording(samples, sink), Ticks(sink)]
 
         def meta():

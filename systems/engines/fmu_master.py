@@ -28,6 +28,7 @@ from systems.engines.bonds import BondEnergies, with_unknown
 from systems.engines.fmu import STATUS, FmuError, instantiate
 from systems.engines.master import Master, StepFailed
 from systems.engines.observers import Samples
+from systems.engines.observation import Observation
 from systems.engines.protocol import Clock, Sink, deferred_interrupts
 
 ENGINE = "fmu-compiled"
@@ -192,15 +193,16 @@ def _run(system, fmu_dir, csv_path, progress, stop, chunk_steps, interrupted):
     try:
         master = Master(fmus, system.fmu_connections())
         master.initialize(0.0, clock.stop, {name: b.fmu_parameters() for name, b in system.blocks.items()})
-        samples = Samples(system, master.fmus, every, units)
-        plan = _Arrays(master, samples, BondEnergies(system, master, h))  # the observer's own bond taps
-        sink = Sink(system.record, units, clock, csv_path, progress, system.name)
+        obs = Observation.of(system, clock, units)
+        samples = Samples(obs, system, master.fmus)
+        plan = _Arrays(master, samples, BondEnergies(obs.bonds, system, master, h))  # the observer's own bond taps
+        sink = Sink(obs.record, obs.units, clock, csv_path, progress, system.name)
         err = (_I * 4)()
         try:
             n = 0
             while n <= n_steps:
                 n1 = min(n + chunk_steps, n_steps + 1)
-                rec = np.empty(((n1 - 1 - n) // every + 1, len(system.record)))
+                rec = np.empty(((n1 - 1 - n) // every + 1, len(obs.record)))
                 n_end = lib.run_chunk(ctypes.byref(plan.plan), n, n1, n_steps, h, every,
                                       rec.ctypes.data_as(_P(_D)), err)
                 # rows of [n, n_end); a failed doStep at n_end comes after row n_end was recorded,

@@ -40,6 +40,7 @@ import numpy as np
 from components.errors import RunError
 
 from systems.results import Results
+from systems.engines.observation import Observation
 from systems.engines.protocol import INTERRUPTS, Clock, RunInterrupted, Sink, deferred_interrupts, stopped
 
 NS = 1_000_000_000
@@ -190,7 +191,7 @@ def _one_line(message):
     return f"{lines[0].split('Traceback')[0].strip()} {lines[-1]}"
 
 
-def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
+def _simulate(system, fmu_dir, obs, clock, ssp, rows, interrupted):
     from libcosimpy.CosimEnums import CosimVariableType as T
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy._internal import get_last_error_message
@@ -199,7 +200,7 @@ def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer)
     refs = []
-    for r in system.record:
+    for r in obs.record:
         block, port = r.split(".", 1)
         v = variables[block][system.blocks[block].variable(port)]
         refs.append((index[block], v.reference, T(v.type)))
@@ -210,9 +211,7 @@ def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
     def sample():
         return [float(last[kind](i, [vr])[0]) for i, vr, kind in refs]
 
-    clock = Clock.of(system, stop)
-    h, n_steps = clock.h, clock.n_steps
-    every = clock.every
+    h, n_steps, every = clock.h, clock.n_steps, obs.every
     buf, n0 = [], None
 
     def flush():
@@ -232,9 +231,9 @@ def _simulate(system, fmu_dir, stop, ssp, rows, interrupted):
             done += 1
             if done % every == 0:
                 row = sample()
-                bad = [r for r, x in zip(system.record, row) if not math.isfinite(x)]
+                bad = [r for r, x in zip(obs.record, row) if not math.isfinite(x)] if obs.finite else []
                 if bad:
-                    raise _Stop(f"{bad[0]} = {row[system.record.index(bad[0])]} at t = {done * h:.9g} s "
+                    raise _Stop(f"{bad[0]} = {row[obs.record.index(bad[0])]} at t = {done * h:.9g} s "
                                 f"(not finite)")
                 if n0 is None:
                     n0 = done
@@ -261,9 +260,11 @@ def _child(spec_path):
     log_output_level(CosimLogLevel.WARNING)
     system = System.from_toml(spec["system"])
     units = [system.ports(r.split(".", 1)[0], spec["fmu_dir"])[r.split(".", 1)[1]].unit for r in system.record]
-    rows = Sink(system.record, units, Clock.of(system, spec["stop"]), spec["csv"])
+    clock = Clock.of(system, spec["stop"])
+    obs = Observation.of(system, clock, units)
+    rows = Sink(obs.record, obs.units, clock, spec["csv"])
     try:
-        code = _simulate(system, spec["fmu_dir"], spec["stop"], spec["ssp"], rows, flag)
+        code = _simulate(system, spec["fmu_dir"], obs, clock, spec["ssp"], rows, flag)
     except _Stop as e:
         Path(spec["error"]).write_text(json.dumps({"message": str(e)}))
         code = 1

@@ -25,11 +25,11 @@ class Observer:
 
 
 class Samples:
-    """The system's `record` list read from the FMUs every `every`-th point, one getReal,
-    getInteger or getBoolean call per block and kind."""
+    """The observation's recorded signals (systems.engines.observation) read from the FMUs every
+    `every`-th point, one getReal, getInteger or getBoolean call per block and kind."""
 
-    def __init__(self, system, fmus, every, units):
-        self.names, self.units, self.every = list(system.record), list(units), every
+    def __init__(self, obs, system, fmus):
+        self.names, self.units, self.every = list(obs.record), list(obs.units), obs.every
         groups = {}  # (block, kind) -> ([vr], [column])
         for i, ref in enumerate(self.names):
             block, port = ref.split(".", 1)
