@@ -15,7 +15,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 
-from systems.engines.cosim import run_cosim
+from systems.engines.run import run
 from systems.topologies.internal_pair import natural_frequency, internal_pair, poincare, state_fractions
 
 LABELS = {2: "double tooth, drive", 1: "single tooth, drive", 0: "separated", -1: "single tooth, back",
@@ -45,7 +45,7 @@ def main(argv=None):
     print(f"{'f/f_n':>6s} " + " ".join(f"{k:>6d}" for k in LABELS))
     for i, r in enumerate(ratios):
         system = internal_pair(r * fn, periods=args.periods)
-        res = run_cosim(system, args.fmus)
+        res = run(system, "fmu", fmu_dir=args.fmus)  # the FMUs in our C master (the fmpy master's numbers, bit for bit)
         skip = args.periods // 3
         fr = state_fractions(res, system, skip_periods=skip)
         rows.append((r, fr))

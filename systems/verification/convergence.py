@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from systems.engines.cosim import run_cosim
+from systems.engines import run as engines
 from systems.engines.monolithic import run_monolithic
 from systems.topologies import driveline
 from systems.analysis.metrics import rms
@@ -35,16 +35,18 @@ def local_order(e_coarse, e_fine, ratio=2.0):
     return math.log(e_coarse / e_fine) / math.log(ratio)
 
 
-def table(window, steps, fmu_dir, **overrides):
+def table(window, steps, fmu_dir, engine="fmu", **overrides):
     """(share of the reference's time with the teeth separated, [(step, rms error of the DTE,
-    rms error of the gear speed, largest bond energy residual)]) for a driveline run of `window` s."""
+    rms error of the gear speed, largest bond energy residual)]) for a driveline run of `window` s.
+    engine: the co-simulation that runs the FMUs: "fmu" (our master's loop in C) by default, or
+    "fmpy" (the same master in Python, the same numbers bit for bit, a few times slower)."""
     system = driveline.build(stop=window, **overrides)
     ref = run_monolithic(system, rtol=1e-12, max_step=5e-6)
     b = system.param("mesh", "b")
     separated = float(((abs(ref["mesh.x"]) < b / 2)).mean())
     rows = []
     for h in steps:
-        res = run_cosim(driveline.build(stop=window, step=h, **overrides), fmu_dir)
+        res = engines.run(driveline.build(stop=window, step=h, **overrides), engine, fmu_dir=fmu_dir)
         e_x = rms(res["mesh.x"] - ref["mesh.x"])
         e_w = rms(res["gear.w"] - ref["gear.w"])
         resid = max(abs(bd["residual_J"]) for bd in res.meta["bonds"])
