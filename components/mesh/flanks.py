@@ -32,7 +32,10 @@ def mesh_coordinate(z_a, s0, phi_a):
 @kernel
 def mesh_position(z_a, s0, phi_a):
     v = mesh_coordinate(z_a, s0, phi_a)
-    return v - math.floor(v)
+    # v % 1.0, not v - math.floor(v): numba's floor is an int64, which wraps beyond 2**63 (a run
+    # gone unstable, phi ~ 1e24 rad), so the compiled engine and the FMU parted there; % gives the
+    # same bits as v - floor(v) for every other v (but 0.0 for -0.0) in Python and numba alike
+    return v % 1.0
 
 
 @kernel
@@ -74,7 +77,7 @@ def half_backlash(gap, da):
 def back_position(back_offset, s):
     """s* of the back flank (seed 002 mirror relation), in [0, 1)."""
     sb = back_offset - s
-    return sb - math.floor(sb)
+    return sb % 1.0  # as mesh_position
 
 
 @kernel
