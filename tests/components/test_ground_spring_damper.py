@@ -32,7 +32,7 @@ def system(stop=0.2):
     blocks = {"J": Block("Inertia", {"J": J, "phi_start": PHI0 + AMP}),
               "mount": Block("GroundSpringDamper", {"c": C, "d": D, "phi0": PHI0})}
     conns = ["J.phi -> mount.phi", "J.w -> mount.w", "mount.tau -> J.tau_a"]
-    return System("mount", blocks, conns, record=["J.phi", "J.w", "mount.tau", "mount.E_diss"], step=1e-5,
+    return System("mount", blocks, conns, record=["J.phi", "J.w", "mount.tau", "mount.E_diss"], step=2e-5,
                   stop=stop, output_interval=1e-4)
 
 
@@ -49,7 +49,7 @@ def runs(fmu_dir):
 def test_damped_oscillation_matches_the_closed_form(runs, engine):
     r = runs[engine]
     phi, w = exact(r.time)
-    # leapfrog at wn h = 1e-3 and the held damper torque: errors of order (wn h)^2 and zeta wn h, far below 1e-3
+    # leapfrog at wn h = 2e-3 and the held damper torque: errors of order (wn h)^2 and zeta wn h, far below 1e-3
     tol = 1e-9 if engine == "monolithic" else 1e-3
     assert np.max(np.abs(r["J.phi"] - phi)) < tol * AMP
     assert np.max(np.abs(r["J.w"] - w)) < tol * AMP * WN
