@@ -77,24 +77,32 @@ class Clock:
 
 
 @contextlib.contextmanager
+def on_interrupts(handler):
+    """handler(signum, frame) for every one of the INTERRUPTS inside the block, the previous
+    handlers back after it.  Outside the main thread signals cannot be handled: nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {s: signal.signal(s, handler) for s in INTERRUPTS}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+@contextlib.contextmanager
 def deferred_interrupts():
     """The INTERRUPTS set a flag that the run checks at its clean points (between two points or two
-    chunks), so the rows kept are whole, in memory and in the files alike.  Outside the main
-    thread signals cannot be handled: the flag stays clear."""
+    chunks), so the rows kept are whole, in memory and in the files alike (outside the main
+    thread the flag stays clear)."""
     flag = {"signal": None}
-    if threading.current_thread() is not threading.main_thread():
-        yield flag
-        return
 
     def handler(signum, frame):
         flag["signal"] = signum
 
-    old = {s: signal.signal(s, handler) for s in INTERRUPTS}
-    try:
+    with on_interrupts(handler):
         yield flag
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
 
 
 class Progress:

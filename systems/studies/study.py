@@ -16,7 +16,6 @@ import contextlib
 import datetime as _dt
 import signal
 import sys
-import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -83,11 +82,8 @@ def plan(points: list, done: dict, retry_failed=False) -> tuple:
 
 @contextlib.contextmanager
 def _signals():
-    """SIGINT/SIGTERM counted, not raised: the study's loop decides what to stop."""
+    """SIGINT/SIGTERM/SIGHUP counted, not raised: the study's loop decides what to stop."""
     caught = {"n": 0}
-    if threading.current_thread() is not threading.main_thread():
-        yield caught
-        return
 
     def handler(signum, frame):
         caught["n"] += 1
@@ -96,14 +92,10 @@ def _signals():
                "(send it again to abandon them)" if caught["n"] == 1 else "abandoning the running points")
         print(f"\n{name}: {msg}", file=sys.stderr, flush=True)
 
-    from systems.engines.protocol import INTERRUPTS
+    from systems.engines.protocol import on_interrupts
 
-    old = {s: signal.signal(s, handler) for s in INTERRUPTS}
-    try:
+    with on_interrupts(handler):
         yield caught
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
 
 
 def _record(study, p: Point, outcome: dict, end_state=None) -> dict:

@@ -98,9 +98,8 @@ def seed_geometry():
     rp, rg = M * Z_P / 2, M * Z_G / 2
     rbp, rbg = rp * math.cos(ALPHA), rg * math.cos(ALPHA)
     rap, rag = rp + M, rg - M            # the ring's tip circle is inside its pitch circle
-    a = rg - rp
-    eps = (math.sqrt(rap**2 - rbp**2) - math.sqrt(rag**2 - rbg**2) + a * math.sin(ALPHA)) / (math.pi * M * math.cos(ALPHA))
-    return {"rp": rp, "rg": rg, "rbp": rbp, "rbg": rbg, "rap": rap, "rag": rag, "a": a, "eps": eps}
+    # the contact ratio is the mesh's own (components.mesh.geometry), the one the block runs with
+    return {"rp": rp, "rg": rg, "rbp": rbp, "rbg": rbg, "rap": rap, "rag": rag, "a": rg - rp, "eps": EPS}
 
 
 def pereira(dR_mm):

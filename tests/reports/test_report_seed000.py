@@ -5,13 +5,9 @@ from __future__ import annotations
 import pytest
 
 import csv
-import os
 import re
-import subprocess
-import sys
-from tests.support.paths import REPO
+from tests.support.reports import run_report
 
-ROOT = REPO
 
 RUN = """
 [run]
@@ -52,22 +48,13 @@ HEADS = ["Fig. 18: RDTE and ODTE against the spring stiffness ktor",
 
 @pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
-    studies = tmp_path / "studies"
-    studies.mkdir()
-    for stem, text in TINY.items():
-        (studies / f"{stem}.toml").write_text(text)
-    data, out = tmp_path / "data", tmp_path / "doc" / "seed000.md"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    subprocess.run([sys.executable, str(ROOT / "scripts" / "report_seed000.py"), "--run", "--studies", str(studies),
-                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs")], cwd=tmp_path, env=env,
-                   check=True, capture_output=True, text=True, timeout=300)
-    text = out.read_text()
+    text, data = run_report("seed000", TINY, tmp_path)
     heads = re.findall(r"^## (.*)$", text, flags=re.M)
     assert heads == ["Summary"] + HEADS
     sections = dict(zip(heads, re.split(r"^## .*$", text, flags=re.M)[1:]))
     for head, pngs in ((HEADS[0], ["seed000_fig18.png"]), (HEADS[1], ["seed000_fig19.png", "seed000_fig20.png"])):
         for png in pngs:
-            assert f"(img/{png})" in sections[head] and (out.parent / "img" / png).stat().st_size > 1000
+            assert f"(img/{png})" in sections[head] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
         assert "**agrees**" in sections[head] or "**disagrees**" in sections[head]
     # the model choices whose studies did not run say which file to run
     assert "no table (`studies/seed000/fig18_ktor_aligned.toml`)" in sections[HEADS[2]]

@@ -7,15 +7,11 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 import re
-import subprocess
-import sys
 
 import pytest
-from tests.support.paths import REPO
+from tests.support.reports import run_report
 
-ROOT = REPO
 SHORT = """
 [fixed]
 periods = 40
@@ -53,16 +49,7 @@ def involute_internal_contact_ratio(m=5e-3, zp=21, zg=84, alpha=0.35):
 
 @pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
-    studies = tmp_path / "studies"
-    studies.mkdir()
-    for stem, text in TINY.items():
-        (studies / f"{stem}.toml").write_text(text)
-    data, out = tmp_path / "data", tmp_path / "doc" / "seed001.md"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    subprocess.run([sys.executable, str(ROOT / "scripts" / "report_seed001.py"), "--run", "--studies", str(studies),
-                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs")], cwd=tmp_path, env=env, check=True,
-                   capture_output=True, text=True, timeout=300)
-    text = out.read_text()
+    text, data = run_report("seed001", TINY, tmp_path)
     heads = re.findall(r"^## (.*)$", text, flags=re.M)
     assert heads[0] == "Summary"
     assert [next((h for h in HEADS if t.startswith(h)), t) for t in heads[1:]] == HEADS
@@ -71,7 +58,7 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
         assert "No table for `studies/seed001/load.toml`" in sections[fig]
     for fig, png in (("Meshing states", "seed001_states.png"), ("Poincare sections", "seed001_poincare.png"),
                      ("Phase diagrams", "seed001_phase.png")):
-        assert f"(img/{png})" in sections[fig] and (out.parent / "img" / png).stat().st_size > 1000
+        assert f"(img/{png})" in sections[fig] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
         assert "**agrees**" in sections[fig] or "**disagrees**" in sections[fig]
     with open(data / "states.csv", newline="") as f:
         rows = list(csv.DictReader(f))

@@ -7,15 +7,11 @@ from __future__ import annotations
 import pytest
 
 import csv
-import os
 import re
-import subprocess
-import sys
 
 from systems.studies.report import peaks
-from tests.support.paths import REPO
+from tests.support.reports import run_report
 
-ROOT = REPO
 
 TINY = {
     "fig3_speed": """
@@ -58,22 +54,13 @@ def test_peaks_of_a_known_curve():
 
 @pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
-    studies = tmp_path / "studies"
-    studies.mkdir()
-    for stem, text in TINY.items():
-        (studies / f"{stem}.toml").write_text(text)
-    data, out = tmp_path / "data", tmp_path / "doc" / "seed003.md"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    subprocess.run([sys.executable, str(ROOT / "scripts" / "report_seed003.py"), "--run", "--studies", str(studies),
-                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs")], cwd=tmp_path, env=env, check=True,
-                   capture_output=True, text=True, timeout=300)
-    text = out.read_text()
+    text, data = run_report("seed003", TINY, tmp_path)
     heads = re.findall(r"^## (Fig\. \d)", text, flags=re.M)
     assert heads == FIGURES
     sections = dict(zip(heads, re.split(r"^## Fig\. \d.*$", text, flags=re.M)[1:]))
     assert "No table for `studies/seed003/fig5_support.toml`" in sections["Fig. 5"]
     for fig, png in (("Fig. 3", "seed003_fig3_acc.png"), ("Fig. 4", "seed003_fig4_acc.png")):
-        assert f"(img/{png})" in sections[fig] and (out.parent / "img" / png).stat().st_size > 1000
+        assert f"(img/{png})" in sections[fig] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
         assert "**agrees**" in sections[fig] or "**disagrees**" in sections[fig]
     with open(data / "fig4_shaft.csv", newline="") as f:
         rows = list(csv.DictReader(f))

@@ -4,19 +4,15 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 import re
-import subprocess
-import sys
 
 import pytest
 
 from components.mesh.stiffness import seed004_pair
 from components.units import DEG
 from systems.topologies.driveline import modified_pair
-from tests.support.paths import REPO
+from tests.support.reports import run_report
 
-ROOT = REPO
 
 TINY = {
     "fig6a_k1_undamped": """
@@ -60,16 +56,7 @@ FIGURES = ["Fig. 6a", "Fig. 6b", "Fig. 7", "Fig. 8", "Fig. 9", "Fig. 10a", "Fig.
 
 @pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
-    studies = tmp_path / "studies"
-    studies.mkdir()
-    for stem, text in TINY.items():
-        (studies / f"{stem}.toml").write_text(text)
-    data, out = tmp_path / "data", tmp_path / "doc" / "seed004.md"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    subprocess.run([sys.executable, str(ROOT / "scripts" / "report_seed004.py"), "--run", "--studies", str(studies),
-                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs")], cwd=tmp_path, env=env, check=True,
-                   capture_output=True, text=True, timeout=300)
-    text = out.read_text()
+    text, data = run_report("seed004", TINY, tmp_path)
     heads = re.findall(r"^## (Fig\. \d+[ab]?)", text, flags=re.M)
     assert heads == FIGURES
     sections = dict(zip(heads, re.split(r"^## Fig\. \d+[ab]?.*$", text, flags=re.M)[1:]))
@@ -78,7 +65,7 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
         assert "No table for `studies/seed004/" in sections[fig]
     # the ones that did carry a plot that exists, a verdict, and the tables' numbers
     for fig, png in (("Fig. 6a", "seed004_fig6a.png"), ("Fig. 8", "seed004_fig8b.png")):
-        assert f"(img/{png})" in sections[fig] and (out.parent / "img" / png).stat().st_size > 1000
+        assert f"(img/{png})" in sections[fig] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
         assert "**agrees**" in sections[fig] or "**disagrees**" in sections[fig]
     with open(data / "fig6a_k1_undamped.csv", newline="") as f:
         rows = list(csv.DictReader(f))

@@ -3,6 +3,7 @@ for even and uneven tables, at the knots, between them, outside them and for NaN
 and compiled: a table's values are the same to the bit, however the segment is found."""
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -13,14 +14,11 @@ from components.sources import prepare_table, table_segment, table_value
 
 
 def bisection(xs, x):
-    lo, hi = 0, len(xs) - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if xs[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    """The reference from the standard library: the largest i in [0, n-2] with xs[i] <= x (0 if none,
+    or for NaN)."""
+    if x != x:
+        return 0
+    return min(max(bisect.bisect_right(list(xs), x) - 1, 0), len(xs) - 2)
 
 
 def tables():

@@ -1,0 +1,23 @@
+"""Running a seed report script on tiny study files, the way a user runs it (`--run`, a process of
+its own), for the tests of tests/reports."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+from tests.support.paths import REPO
+
+
+def run_report(seed: str, tiny: dict, tmp_path):
+    """scripts/report_<seed>.py --run over the study files `tiny` ({stem: TOML text}) written to
+    tmp_path/studies; (the report's text, the data folder it wrote its tables to)."""
+    studies = tmp_path / "studies"
+    studies.mkdir()
+    for stem, text in tiny.items():
+        (studies / f"{stem}.toml").write_text(text)
+    data, out = tmp_path / "data", tmp_path / "doc" / f"{seed}.md"
+    subprocess.run([sys.executable, str(REPO / "scripts" / f"report_{seed}.py"), "--run", "--studies", str(studies),
+                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs")], cwd=tmp_path,
+                   env=dict(os.environ, PYTHONPATH=str(REPO)), check=True, capture_output=True, text=True, timeout=300)
+    return out.read_text(), data
