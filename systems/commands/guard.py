@@ -25,7 +25,7 @@ import traceback
 
 from components.errors import BadInput, RunError
 
-from systems.engines.protocol import INTERRUPTS
+from systems.engines.protocol import INTERRUPTS, on_interrupts
 
 __all__ = ["BadInput", "RunError", "run", "first_line", "shield", "signals", "temp_root"]
 
@@ -50,15 +50,8 @@ def shield():
 @contextlib.contextmanager
 def signals():
     """SIGTERM and SIGHUP raise KeyboardInterrupt like SIGINT (the previous handlers come back after)."""
-    if threading.current_thread() is not threading.main_thread():
+    with on_interrupts(_raise_interrupt):
         yield
-        return
-    old = {s: signal.signal(s, _raise_interrupt) for s in INTERRUPTS}
-    try:
-        yield
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
 
 
 @contextlib.contextmanager
