@@ -19,7 +19,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from systems.studies.points import expand
+from systems.studies.points import iter_points
 from systems.studies.spec import StudyError, load
 from systems.studies.study import run_study
 
@@ -43,9 +43,9 @@ def main(argv=None):
     try:
         study = load(args.file)
         if args.list:
-            for p in expand(study):
+            for p in iter_points(study):  # made as printed: a 10^6-point grid starts listing at once
                 where = f" line {p.line} {p.branch}" if p.line is not None else ""
-                print(f"{p.index:5d} {p.key}{where} {p.engine} {p.values}")
+                print(f"{p.index:5d} {p.key}{where} {p.engine} {p.values}", flush=p.index < 100)
             return 0
         result = run_study(study, out=args.out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus,
                            retry_failed=args.retry_failed, progress=not args.no_progress)

@@ -59,7 +59,7 @@ def check_names(study: Study):
                      f"({', '.join(RUN_KEYS[:-1])}) only" for n in top if n not in RUN_KEYS[:-1]]
     if problems:
         raise StudyError(study.name, problems)
-    first = study.combinations()[0]
+    first = study.values_at(0)
     system = build_system(study, {k: v for k, v in {**study.fixed, **first}.items() if "." not in k}, blocks=False)
     for n in block:
         b, p = n.split(".", 1)
@@ -72,6 +72,63 @@ def check_names(study: Study):
                             f"parameters: {', '.join(v.name for v in spec.parameters)}")
     if problems:
         raise StudyError(study.name, problems)
+    if "topology" in study.source:
+        problems += _aliases(study, top, block, first)
+    if problems:
+        raise StudyError(study.name, problems)
+
+
+def _alternatives(study, name, value):
+    """Other values of a topology parameter to build with: the axis's other values, the
+    topology's default, a nearby number."""
+    out = [v for v in (study.axis(name).values if name in [a.name for a in study.axes] else []) if v != value]
+    default = topologies.get(study.source["topology"]).DEFAULTS[name][0]
+    out.append(default)
+    if isinstance(value, float):
+        out.append(value * 1.25 + 1e-9)
+    elif isinstance(value, int) and not isinstance(value, bool):
+        out += [value - 1, value + 1]
+    return [v for v in out if v != value]
+
+
+def _moved(a, b) -> set:
+    """The BLOCK.PARAM names whose values differ between two Systems of the same topology."""
+    out = set()
+    for name, blk in a.blocks.items():
+        other = b.blocks.get(name)
+        for k in set(blk.params) | set(other.params if other else {}):
+            if other is None or repr(blk.params.get(k)) != repr(other.params.get(k)):
+                out.add(f"{name}.{k}")
+    return out
+
+
+def _aliases(study, top, block, first) -> list:
+    """Two names for one parameter: a topology parameter whose every effect is a block parameter
+    the study also names as BLOCK.PARAM (k1 and clutch.k1).  Both would be applied, the block
+    name last, so the topology name's values would silently not run.  Found by building the
+    point with the topology parameter changed and seeing which block parameters move.  A
+    topology parameter that moves more than the overridden ones (gear, with mesh.b fixed) still
+    runs its values, and the override is taken as meant."""
+    if not top or not block:
+        return []
+    values = {k: v for k, v in {**study.fixed, **first}.items() if "." not in k}
+    base = build_system(study, values, blocks=False)
+    where = lambda x: "[fixed]" if x in study.fixed else "[sweep]"  # noqa: E731
+    problems = []
+    for name in top:
+        for alt in _alternatives(study, name, values[name]):
+            try:
+                other = build_system(study, {**values, name: alt}, blocks=False)
+            except Exception:  # noqa: BLE001 - a value the topology refuses tells nothing; try the next
+                continue
+            moved = _moved(base, other)
+            if moved and moved <= set(block):
+                names = ", ".join(f"{n} {where(n)}" for n in sorted(moved))
+                problems.append(f"{name} {where(name)} and {names} name one parameter (the topology's {name} sets "
+                                f"{', '.join(sorted(moved))}); the block name would override {name}, whose values "
+                                "would not run: give it once")
+            break
+    return problems
 
 
 def _typed(system, name, value):
@@ -126,25 +183,43 @@ def digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:20]
 
 
+class Maker:
+    """Makes point i of a study from its values, the same way for every caller, so that a point
+    made again (to check a point file against the study) gets the same key."""
+
+    def __init__(self, study: Study):
+        self.study = study
+        self.base_dir = None if "topology" in study.source else str(System.from_toml(study.source["system"]).base_dir)
+        self.given_of = {a.name: a for a in study.axes if a.unit}
+
+    def __call__(self, i, values) -> Point:
+        system = build_system(self.study, values)
+        given = {f"{n} [{self.given_of[n].unit}]": self.given_of[n].given[self.given_of[n].values.index(v)]
+                 for n, v in values.items() if n in self.given_of}
+        return Point(i, values, given, system.to_dict(), self.base_dir, engine_for(self.study, system))
+
+    def independent(self, i, values=None) -> Point:
+        p = self(i, self.study.values_at(i) if values is None else values)
+        p.key = digest({"system": p.system, "engine": p.engine})
+        return p
+
+
+def iter_points(study: Study):
+    """Every point of the study, with its key, in the table's order, made as they are taken: a
+    10^6-point grid starts at once and costs the memory of one point.  A continuation study
+    groups its points into lines first (systems.studies.points._lines)."""
+    check_names(study)
+    make = Maker(study)
+    if study.continuation is not None:
+        yield from _lines(study, study.combinations(), make)
+        return
+    for i, values in enumerate(study.iter_combinations()):
+        yield make.independent(i, values)
+
+
 def expand(study: Study) -> list:
     """Every point of the study, with its key, in the table's order."""
-    check_names(study)
-    combos = study.combinations()
-    base_dir = None if "topology" in study.source else str(System.from_toml(study.source["system"]).base_dir)
-    given_of = {a.name: a for a in study.axes if a.unit}
-
-    def make(i, values):
-        system = build_system(study, values)
-        given = {f"{n} [{given_of[n].unit}]": given_of[n].given[given_of[n].values.index(v)]
-                 for n, v in values.items() if n in given_of}
-        return Point(i, values, given, system.to_dict(), base_dir, engine_for(study, system))
-
-    if study.continuation is None:
-        points = [make(i, v) for i, v in enumerate(combos)]
-        for p in points:
-            p.key = digest({"system": p.system, "engine": p.engine})
-        return points
-    return _lines(study, combos, make)
+    return list(iter_points(study))
 
 
 def _lines(study, combos, make):

@@ -116,9 +116,9 @@ class Study:
             names += [k for k in p if k not in names]
         return names
 
-    def combinations(self) -> list:
-        """Every point's swept values {name: SI value}, in the study's order (the grid's last axis
-        fastest, zipped groups as one axis, then the explicit points)."""
+    def groups(self) -> list:
+        """The factors of the product, in order: each axis (a zipped group as one) as its list of
+        {name: value}, then the explicit points; the grid's last factor varies fastest."""
         groups, seen = [], set()
         for a in self.axes:
             if a.name in seen:
@@ -129,13 +129,34 @@ class Study:
             groups.append([dict(zip(group, vals)) for vals in zip(*cols)])
         if self.points:
             groups.append([dict(p) for p in self.points])
-        out = []
-        for combo in itertools.product(*groups):
+        return groups
+
+    def count(self) -> int:
+        """How many points, without making them (a 10^6-point grid is a product of short axes)."""
+        return math.prod(len(g) for g in self.groups())
+
+    def values_at(self, i: int) -> dict:
+        """Point i's swept values {name: SI value}: i read as a mixed-radix number over groups()."""
+        groups = self.groups()
+        picks = []
+        for g in reversed(groups):
+            i, r = divmod(i, len(g))
+            picks.append(g[r])
+        out = {}
+        for part in reversed(picks):
+            out.update(part)
+        return out
+
+    def iter_combinations(self):
+        """Every point's swept values {name: SI value}, in the study's order, one at a time."""
+        for combo in itertools.product(*self.groups()):
             d = {}
             for part in combo:
                 d.update(part)
-            out.append(d)
-        return out or [{}]
+            yield d
+
+    def combinations(self) -> list:
+        return list(self.iter_combinations())
 
 
 def _range(name, spec, problems):

@@ -52,46 +52,51 @@ class Store:
                 out[rec["key"]] = rec
         return out
 
+    def finished_index(self):
+        """(key, index, status) of every point file in the folder, read one at a time."""
+        for p in self.dir.glob("*.json"):
+            try:
+                rec = json.loads(p.read_text())
+            except (OSError, ValueError):
+                continue
+            if isinstance(rec, dict) and rec.get("status") in STATUS and isinstance(rec.get("key"), str):
+                yield rec["key"], rec.get("index"), rec["status"]
+
+    def read(self, key) -> dict | None:
+        try:
+            return json.loads(self.path(key).read_text())
+        except (OSError, ValueError):
+            return None
+
     def write_study(self, text: str):
         _atomic_write(self.out / "study.toml", text.encode())
 
-    def write_table(self, rows: list, columns: list, metadata: dict) -> tuple:
+    def write_table(self, rows, schema, metadata: dict, chunk=4096) -> tuple:
+        """results.parquet and results.csv from an iterable of rows (dicts), CHUNK rows at a time,
+        each written to a temporary name and renamed once whole."""
         import pyarrow as pa
         import pyarrow.csv as pacsv
         import pyarrow.parquet as pq
 
-        table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows], schema=_schema(rows, columns))
-        table = table.replace_schema_metadata({k: json.dumps(v) for k, v in metadata.items()})
+        schema = schema.with_metadata({k: json.dumps(v) for k, v in metadata.items()})
         parquet, csv = self.out / "results.parquet", self.out / "results.csv"
-        tmp = parquet.with_name(".results.parquet.tmp")
-        pq.write_table(table, tmp)
-        os.replace(tmp, parquet)
-        tmp = csv.with_name(".results.csv.tmp")
-        pacsv.write_csv(table, tmp)
-        os.replace(tmp, csv)
+        tmp_p, tmp_c = parquet.with_name(".results.parquet.tmp"), csv.with_name(".results.csv.tmp")
+        with pq.ParquetWriter(tmp_p, schema) as pw, pacsv.CSVWriter(tmp_c, schema) as cw:
+            buf, wrote = [], False
+            for row in rows:
+                buf.append(row)
+                if len(buf) >= chunk:
+                    batch = pa.RecordBatch.from_pylist(buf, schema=schema)
+                    pw.write_batch(batch)
+                    cw.write_batch(batch)
+                    buf, wrote = [], True
+            if buf or not wrote:
+                batch = pa.RecordBatch.from_pylist(buf, schema=schema)
+                pw.write_batch(batch)
+                cw.write_batch(batch)
+        os.replace(tmp_p, parquet)
+        os.replace(tmp_c, csv)
         return parquet, csv
-
-
-def _schema(rows, columns):
-    """One arrow type per column from its values (ints and floats together: float64), so a
-    column that starts with a missing value still gets the right type."""
-    import pyarrow as pa
-
-    fields = []
-    for c in columns:
-        vals = [r.get(c) for r in rows if r.get(c) is not None]
-        if not vals:
-            t = pa.float64()
-        elif all(isinstance(v, bool) for v in vals):
-            t = pa.bool_()
-        elif all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
-            t = pa.int64()
-        elif all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
-            t = pa.float64()
-        else:
-            t = pa.string()
-        fields.append(pa.field(c, t))
-    return pa.schema(fields)
 
 
 def scalar(v) -> bool:

@@ -14,14 +14,15 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import itertools
 import signal
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from systems.studies.points import Point, expand
+from systems.studies.points import Maker, Point, check_names, expand
 from systems.studies.spec import Study
-from systems.studies.store import Store, metric_columns
+from systems.studies.store import Store, metric_columns, scalar
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -35,7 +36,16 @@ class StudyResult:
     reused: int = 0                              # points found finished
     ran: int = 0                                 # points finished by this call
     interrupted: bool = False
-    rows: list = field(default_factory=list)
+
+    @property
+    def rows(self) -> list:
+        """The table's rows as dicts, read from results.parquet when asked (a large study's table
+        is never held in memory otherwise)."""
+        if self.table is None:
+            return []
+        import pyarrow.parquet as pq
+
+        return pq.read_table(self.table).to_pylist()
 
 
 def default_out(study: Study) -> Path:
@@ -109,72 +119,176 @@ def _record(study, p: Point, outcome: dict, end_state=None) -> dict:
 
 def run_study(study: Study, out=None, workers=None, scheduler=None, fmu_dir=None, retry_failed=False,
               progress=True) -> StudyResult:
+    """Run the points of `study` that have no point file yet (or failed ones, with retry_failed),
+    then write the table of every finished point.  Independent points are made as they are
+    handed out (points.iter_points) and the table is written in chunks from the point files, so
+    a 10^6-point grid starts at once and the coordinator's memory is a few bytes per point."""
     import os
 
     out = Path(out) if out else default_out(study)
     fmu_dir = Path(fmu_dir) if fmu_dir else REPO / "fmus"
-    points = expand(study)
-    by_key = {p.key: p for p in points}
+    check_names(study)
     store = Store(out)
     store.write_study(study.text)
-    done = {k: r for k, r in store.finished().items() if k in by_key}
-    tasks, not_run, states = plan(points, done, retry_failed)
-    todo = sum(len(t) for t in tasks)
-    if any(p.engine != "compiled" for t in tasks for p in t):
-        from systems.engines.run import ensure_fmus
-        from systems.model import System
-
-        for engine_point in {p.engine: p for t in tasks for p in t}.values():
-            if engine_point.engine != "compiled":
-                ensure_fmus(fmu_dir, System.from_dict(engine_point.system))
-    print(f"study {study.name}: {len(points)} points, {len(done)} finished before, {todo} to run -> {out}",
+    book = (_Lines if study.continuation is not None else _Grid)(study, store, retry_failed)
+    print(f"study {study.name}: {book.n} points, {book.reused} finished before, {book.todo} to run -> {out}",
           file=sys.stderr)
-    result = StudyResult(out, None, None, reused=len(done))
+    result = StudyResult(out, None, None, reused=book.reused)
     timeout = study.run.get("timeout")
-    carry = study.continuation is not None
-    if tasks:
+    tasks = book.tasks(fmu_dir)
+    first = next(tasks, None)
+    if first is not None:
         from tqdm import tqdm
 
         pool = None
-        bar = tqdm(total=len(points), initial=len(points) - todo - len(not_run), unit="point", desc=study.name,
+        bar = tqdm(total=book.n, initial=book.n - book.todo - book.not_run_count(), unit="point", desc=study.name,
                    file=sys.stderr, disable=not progress, mininterval=0.5)
         try:
             with _signals() as caught:
                 from systems.studies.pool import DaskPool, LocalPool
 
                 pool = (DaskPool(scheduler, timeout) if scheduler is not None
-                        else LocalPool(min(workers or os.cpu_count() or 1, len(tasks)), timeout))
-                result.interrupted = _drive(study, pool, tasks, states, carry, fmu_dir, store, done, not_run,
+                        else LocalPool(min(workers or os.cpu_count() or 1, book.todo), timeout))
+                result.interrupted = _drive(study, pool, itertools.chain([first], tasks), book, fmu_dir, store,
                                             bar, caught, result)
         finally:
             bar.close()
             if pool is not None:
                 pool.close(kill=result.interrupted)
-    _table(study, points, done, not_run, store, result)
+    _table(study, book, store, result)
     return result
 
 
-def _drive(study, pool, tasks, states, carry, fmu_dir, store, done, not_run, bar, caught, result) -> bool:
-    """Hand out tasks and store each finished point; True if stopped by a signal."""
-    queue = list(range(len(tasks)))
-    reported = {}
+class _Grid:
+    """The book of a study of independent points: each point's key (10 bytes) and status (one
+    byte) by index, nothing else, so memory does not grow with what the points hold."""
+
+    STATUS = {None: 0, "ok": 1, "failed": 2, "timeout": 3}
+
+    def __init__(self, study, store, retry_failed):
+        import numpy as np
+
+        self.study, self.store, self.retry = study, store, retry_failed
+        self.n = study.count()
+        self.make = Maker(study)
+        self.keys = np.zeros((self.n, 10), dtype=np.uint8)  # not "S10": numpy strips its trailing NUL bytes
+        self.status = np.zeros(self.n, dtype=np.int8)
+        # a point file counts only if the point its index names has its key: a file of another
+        # study, or of this one before its file changed, is left alone
+        for key, index, status in store.finished_index():
+            if isinstance(index, int) and 0 <= index < self.n and self.status[index] == 0 \
+                    and self.make.independent(index).key == key:
+                self.keys[index], self.status[index] = memoryview(bytes.fromhex(key)), self.STATUS[status]
+        self.kept = (self.status == 1) | ((self.status > 1) & (not retry_failed))
+        self.reused = int(self.kept.sum())
+        self.todo = self.n - self.reused
+        self.engines = set()
+        self.not_run = {}
+
+    def not_run_count(self):
+        return 0
+
+    def tasks(self, fmu_dir):
+        """(task points, carried state) of every point still to run, made as they are taken."""
+        for i, values in enumerate(self.study.iter_combinations()):
+            if self.kept[i]:
+                continue
+            p = self.make.independent(i, values)
+            self.keys[i] = memoryview(bytes.fromhex(p.key))
+            _ensure(self.engines, p, fmu_dir)
+            yield [p], None
+
+    def finished(self, rec):
+        self.status[rec["index"]] = self.STATUS[rec["status"]]
+
+    def status_of(self, key):
+        return None
+
+    def records(self):
+        """The finished points' records in the table's order, read from their files."""
+        import numpy as np
+
+        for i in np.nonzero(self.status)[0]:
+            rec = self.store.read(self.keys[i].tobytes().hex())
+            if rec is not None:
+                yield rec
+
+
+class _Lines:
+    """The book of a continuation study: its lines are formed from every point at once (a line
+    is run in its parameter's order), and a line goes on from the end state stored with the
+    last finished point, so the records are kept in memory."""
+
+    def __init__(self, study, store, retry_failed):
+        self.study, self.store = study, store
+        self.points = expand(study)
+        by_key = {p.key: p for p in self.points}
+        self.done = {k: r for k, r in store.finished().items() if k in by_key}
+        self.plan, self.not_run, self.states = plan(self.points, self.done, retry_failed)
+        self.n, self.reused = len(self.points), len(self.done)
+        self.todo = sum(len(t) for t in self.plan)
+        self.engines = set()
+
+    def not_run_count(self):
+        return len(self.not_run)
+
+    def tasks(self, fmu_dir):
+        for t, points in enumerate(self.plan):
+            for p in points:
+                _ensure(self.engines, p, fmu_dir)
+            yield points, self.states.get(t)
+
+    def finished(self, rec):
+        self.done[rec["key"]] = rec
+
+    def status_of(self, key):
+        return self.done.get(key, {}).get("status", "did not finish")
+
+    def records(self):
+        for p in self.points:
+            rec = self.done.get(p.key)
+            if rec is None and p.key in self.not_run:
+                rec = _record(self.study, p, {"status": "failed", "failure": "not run", "error": self.not_run[p.key],
+                                              "engine": p.engine, "metrics": {}, "warnings": [], "wall_s": None})
+            if rec is not None:
+                yield rec
+
+
+def _ensure(engines, p, fmu_dir):
+    """The FMUs an engine other than the compiled one needs, built once per engine."""
+    if p.engine != "compiled" and p.engine not in engines:
+        from systems.engines.run import ensure_fmus
+        from systems.model import System
+
+        ensure_fmus(fmu_dir, System.from_dict(p.system))
+        engines.add(p.engine)
+
+
+def _drive(study, pool, tasks, book, fmu_dir, store, bar, caught, result) -> bool:
+    """Hand out tasks as the pool takes them and store each finished point; True if stopped by a
+    signal.  Only the tasks in flight are held."""
+    inflight, reported = {}, {}
+    next_id = 0
     stopping = False
-    while queue or pool.busy():
+    pending = next(tasks, None)
+    while pending is not None or pool.busy():
         if caught["n"] >= 2:
             return True
         if caught["n"] and not stopping:
             stopping = True
             pool.stop()  # workers end their lines after the running point
-        while queue and not caught["n"] and pool.idle():
-            t = queue.pop(0)
-            reported[t] = 0
-            pool.submit({"id": t, "points": [_payload(p, study.artefacts) for p in tasks[t]], "state": states.get(t), "carry": carry,
-                         "fmu_dir": str(fmu_dir)})
+        while pending is not None and not caught["n"] and pool.idle():
+            points, state = pending
+            t, next_id = next_id, next_id + 1
+            inflight[t], reported[t] = points, 0
+            pool.submit({"id": t, "points": [_payload(p, study.artefacts) for p in points], "state": state,
+                         "carry": study.continuation is not None, "fmu_dir": str(fmu_dir)})
+            pending = next(tasks, None)
         if caught["n"] and not pool.busy():
             return True
         for ev in pool.poll(0.2):
             t = ev[1]["id"]
-            points = tasks[t]
+            points = inflight[t]
             if ev[0] == "point":
                 _, _, i, outcome, end = ev
                 rec = _record(study, points[i], outcome, end)
@@ -186,15 +300,15 @@ def _drive(study, pool, tasks, states, carry, fmu_dir, store, done, not_run, bar
                                          "warnings": [], "wall_s": study.run.get("timeout") if status == "timeout"
                                          else None})
             else:  # done: a continuation line that broke leaves the rest of it unrun
-                r = reported[t]
-                if r and not caught["n"]:
-                    prev = done.get(points[r - 1].key, {})
+                r = reported.pop(t)
+                del inflight[t]
+                if r < len(points) and r and not caught["n"]:
                     for q in points[r:]:
-                        not_run[q.key] = (f"not run: point {points[r - 1].index} before it on its continuation "
-                                          f"line {prev.get('status', 'did not finish')}")
+                        book.not_run[q.key] = (f"not run: point {points[r - 1].index} before it on its continuation "
+                                               f"line {book.status_of(points[r - 1].key)}")
                 continue
             store.write(rec)
-            done[rec["key"]] = rec
+            book.finished(rec)
             reported[t] = i + 1
             result.ran += 1
             bar.update(1)
@@ -203,16 +317,66 @@ def _drive(study, pool, tasks, states, carry, fmu_dir, store, done, not_run, bar
     return bool(caught["n"])
 
 
-def _columns(study, records):
-    swept = study.swept()
-    given = []
-    for r in records:
-        given += [k for k in r.get("given", {}) if k not in given]
-    cont = ["line", "branch", "pos"] if study.continuation else []
-    metrics = metric_columns(records, study.keep)
-    tail = ["status", "failure", "error", "warnings", "wall_s", "engine", "version", "git", "python", "numba", "host",
+class _Shape:
+    """The table's columns and their arrow types, gathered over the records in one pass that
+    holds only the column set: the names kept (study.keep, or every scalar metric in order of
+    appearance, a list-valued one as name_0, name_1, ...), the given units' columns, and per
+    column the kinds of value seen."""
+
+    TAIL = ["status", "failure", "error", "warnings", "wall_s", "engine", "version", "git", "python", "numba", "host",
             "finished_at", "key"]
-    return ["point"] + cont + swept + given + [c for c, _, _ in metrics] + tail, metrics
+
+    def __init__(self, study):
+        self.study = study
+        self.names = list(study.keep) if study.keep is not None else []
+        self.width, self.given, self.kinds = {}, [], {}
+        self.seen_metrics, self.any_ok, self.revisions = set(), False, set()
+        self.counts = {"ok": 0, "failed": 0, "timeout": 0}
+
+    def add(self, rec):
+        m = rec.get("metrics", {})
+        for k, v in m.items():
+            self.seen_metrics.add(k)
+            if self.study.keep is None and scalar(v) and k not in self.names:
+                self.names.append(k)
+            if isinstance(v, (list, tuple)):
+                self.width[k] = max(self.width.get(k, 0), len(v))
+        self.given += [k for k in rec.get("given", {}) if k not in self.given]
+        self.any_ok |= rec["status"] == "ok"
+        self.counts[rec["status"]] = self.counts.get(rec["status"], 0) + 1
+        if rec.get("git"):
+            self.revisions.add(str(rec["git"]))
+        for col, v in _row(rec, metric_columns([rec], self.study.keep)).items():
+            if v is not None:
+                self.kinds.setdefault(col, set()).add(_kind(v))
+
+    def metrics(self):
+        out = []
+        for name in self.names:
+            w = self.width.get(name, 0)
+            out += [(name, name, None)] if w == 0 else [(f"{name}_{j}", name, j) for j in range(w)]
+        return out
+
+    def columns(self):
+        cont = ["line", "branch", "pos"] if self.study.continuation else []
+        return ["point"] + cont + self.study.swept() + self.given + [c for c, _, _ in self.metrics()] + self.TAIL
+
+    def schema(self):
+        import pyarrow as pa
+
+        types = {"bool": pa.bool_(), "int": pa.int64(), "float": pa.float64()}
+        fields = []
+        for c in self.columns():
+            kinds = self.kinds.get(c, set())
+            kind = ("float" if not kinds else next(iter(kinds)) if len(kinds) == 1
+                    else "float" if kinds <= {"int", "float"} else "str")
+            fields.append(pa.field(c, types.get(kind, pa.string())))
+        return pa.schema(fields)
+
+
+def _kind(v):
+    return ("bool" if isinstance(v, bool) else "int" if isinstance(v, int) else "float" if isinstance(v, float)
+            else "str")
 
 
 def _row(rec, metrics):
@@ -231,29 +395,22 @@ def _row(rec, metrics):
     return row
 
 
-def _table(study, points, done, not_run, store, result):
-    records = []
-    for p in points:
-        rec = done.get(p.key)
-        if rec is None and p.key in not_run:
-            rec = _record(study, p, {"status": "failed", "failure": "not run", "error": not_run[p.key],
-                                     "engine": p.engine, "metrics": {},
-                                     "warnings": [], "wall_s": None})
-        if rec is not None:
-            records.append(rec)
-    columns, metrics = _columns(study, records)
-    unknown = [name for name in (study.keep or []) if not any(name in r.get("metrics", {}) for r in records)
-               and any(r["status"] == "ok" for r in records)]
-    if unknown:
-        known = sorted({k for r in records for k in r.get("metrics", {})})
-        print(f"warning: metric(s) {', '.join(unknown)} not among the metrics: {', '.join(known)}", file=sys.stderr)
-    rows = [_row(r, metrics) for r in records]
-    revisions = sorted({str(r.get("git")) for r in records if r.get("git")})
-    if len(revisions) > 1:
-        print(f"warning: the table mixes points computed at {len(revisions)} code revisions: {', '.join(revisions)} "
-              "(column git)", file=sys.stderr)
+def _table(study, book, store, result):
+    """Two passes over the finished points' records: the first finds the columns and their
+    types, the second writes the rows in chunks (store.write_table)."""
+    shape = _Shape(study)
+    for rec in book.records():
+        shape.add(rec)
+    unknown = [name for name in (study.keep or []) if name not in shape.seen_metrics]
+    if unknown and shape.any_ok:
+        print(f"warning: metric(s) {', '.join(unknown)} not among the metrics: {', '.join(sorted(shape.seen_metrics))}",
+              file=sys.stderr)
+    if len(shape.revisions) > 1:
+        print(f"warning: the table mixes points computed at {len(shape.revisions)} code revisions: "
+              f"{', '.join(sorted(shape.revisions))} (column git)", file=sys.stderr)
+    metrics, columns = shape.metrics(), shape.columns()
     meta = {"study": study.name, "study_file": study.text, "swept": study.swept(),
-            "continuation": study.continuation, "points": len(points)}
-    result.table, result.csv = store.write_table(rows, columns, meta)
-    result.rows = rows
-    result.counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "failed", "timeout")}
+            "continuation": study.continuation, "points": book.n}
+    rows = ({c: r.get(c) for c in columns} for r in (_row(rec, metrics) for rec in book.records()))
+    result.table, result.csv = store.write_table(rows, shape.schema(), meta)
+    result.counts = shape.counts

@@ -262,6 +262,14 @@ def test_study_files_that_would_lose_points_are_refused_as_a_whole():
     assert "fixed: k1 also swept" in text
     with pytest.raises(StudyError, match="fixed: gear also swept"):
         parse({"topology": "driveline", "points": [{"gear": 2}], "fixed": {"gear": 3}})
+    # two names for one parameter: the topology's k1 is clutch.k1, and the block name would win
+    with pytest.raises(StudyError) as e:
+        expand(parse({"topology": "driveline", "sweep": {"k1": [0.5, 1.0], "clutch.k1": [2.0, 3.0]}}))
+    assert "k1 [sweep] and clutch.k1 [sweep] name one parameter" in str(e.value)
+    with pytest.raises(StudyError, match=r"k1 \[fixed\] and clutch.k1 \[sweep\] name one parameter"):
+        expand(parse({"topology": "driveline", "fixed": {"k1": 2.0}, "sweep": {"clutch.k1": [2.0, 3.0]}}))
+    # a topology parameter that moves more than the block parameter also named still runs its values
+    assert len(expand(parse({"topology": "driveline", "sweep": {"gear": [3, 4]}, "fixed": {"mesh.b": 6e-5}}))) == 2
     # distinct values that only look alike stay distinct
     assert len(parse({"topology": "driveline", "sweep": {"k1": [0.5, 0.5000000001]}}).combinations()) == 2
 
