@@ -10,7 +10,8 @@ their loop (systems.engines.protocol.deferred_interrupts).  Once a command is be
 further signals are ignored, so the cleanup (freeing FMUs, removing their unpacked folders,
 writing error.txt and the metrics) is never cut short.  Every temporary folder of the command
 (the FMUs fmpy unpacks, libcosim's) is made inside one folder of its own, removed at the end
-whatever happened.
+whatever happened; one left by a command killed with SIGKILL is removed by the next command
+(its name carries the pid that made it).
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ import sys
 import tempfile
 import threading
 import traceback
+from pathlib import Path
 
 from components.errors import BadInput, RunError
 
@@ -54,11 +56,35 @@ def signals():
         yield
 
 
+def _alive(pid) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: alive
+        return True
+    return True
+
+
+def sweep_stale(prefix="backlash-run-", base=None):
+    """Remove the temp folders that commands killed by SIGKILL (or a power cut) left behind: their
+    names carry the pid that made them, and a folder whose process is gone is nobody's.  A pid
+    taken again by a live process keeps its folder (on the safe side)."""
+    base = Path(base or tempfile.gettempdir())
+    with contextlib.suppress(OSError):
+        for d in base.glob(f"{prefix}*"):
+            pid = d.name[len(prefix):].split("-", 1)[0]
+            if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)) and d.is_dir() \
+                    and not d.is_symlink():
+                shutil.rmtree(d, ignore_errors=True)
+
+
 @contextlib.contextmanager
 def temp_root(prefix="backlash-run-"):
     """Every temporary folder made in the block (tempfile, and TMPDIR for child processes) goes
-    into one folder, removed at the end."""
-    root = tempfile.mkdtemp(prefix=prefix)
+    into one folder, removed at the end; the ones of killed commands before are removed first."""
+    sweep_stale(prefix)
+    root = tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-")
     old_dir, old_env = tempfile.tempdir, os.environ.get("TMPDIR")
     tempfile.tempdir, os.environ["TMPDIR"] = root, root
     try:

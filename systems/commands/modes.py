@@ -18,28 +18,52 @@ import json
 import sys
 from pathlib import Path
 
+import math
+
 from systems import topologies
-from systems.commands.sets import parse_value, make_system
-from systems.model import System, SystemError_
-from systems.analysis.linear import LinearizationError
+from systems.commands import guard
+from systems.commands.guard import BadInput
+from systems.commands.runfolder import writable
+from systems.commands.sets import apply_sets, make_system
+from systems.model import System
 from systems.analysis.modes import modes
 
 
-def _pairs(items, what):
+def _pairs(items, what, unit):
+    """--at/--speed NAME=NUMBER items as {name: float}, each one checked."""
     out = {}
     for item in items:
         if "=" not in item:
-            raise SystemExit(f"--{what} {item!r}: expected NAME=VALUE")
+            raise BadInput(f"--{what} {item!r}: expected INERTIA=NUMBER")
         k, v = item.split("=", 1)
-        out[k.strip()] = float(v)
+        try:
+            x = float(v)
+        except ValueError:
+            x = math.nan
+        if not math.isfinite(x):
+            raise BadInput(f"--{what} {item!r}: {v.strip()!r} is not a finite number [{unit}]")
+        out[k.strip()] = x
     return out
+
+
+def _range(text):
+    """--campbell FROM:TO [rpm], two finite numbers, 0 <= FROM < TO."""
+    parts = text.split(":")
+    try:
+        lo, hi = (float(x) for x in parts)
+    except ValueError:
+        lo = hi = math.nan
+    if len(parts) != 2 or not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
+        raise BadInput(f"--campbell {text!r}: expected FROM:TO, input speeds in rpm with 0 <= FROM < TO "
+                       "(e.g. 1000:6000)")
+    return lo, hi
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="modes", description=__doc__.split("\n\n")[0])
     ap.add_argument("topology", nargs="?", default="driveline", choices=topologies.NAMES)
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="a topology parameter, or BLOCK.PARAM (as for run)")
+                    help="a topology parameter, or BLOCK.PARAM (as for run; a system file takes BLOCK.PARAM only)")
     ap.add_argument("--system", type=Path, help="a system TOML file instead of a topology")
     ap.add_argument("--at", action="append", default=[], metavar="INERTIA=ANGLE",
                     help="give the operating point (rad; the others at their start angles) instead of solving for it")
@@ -53,32 +77,34 @@ def main(argv=None):
                     "else the first inertia)")
     ap.add_argument("--harmonics", type=int, default=3, help="mesh-order harmonics in the Campbell diagram (default 3)")
     ap.add_argument("--out", type=Path, default=Path("."), help="folder for modes.json (default: here)")
+    ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
-    try:
-        system = System.from_toml(args.system) if args.system else make_system(args.topology, args.set)
-        if args.system and args.set:
-            for item in args.set:
-                key, val = item.split("=", 1)
-                block, param = key.split(".", 1)
-                system.blocks[block].params[param] = parse_value(val)
-        m = modes(system, at=_pairs(args.at, "at") or None, speeds=_pairs(args.speed, "speed") or None,
-                  load=not args.unloaded, closed=not args.open)
-    except (LinearizationError, SystemError_, ValueError, KeyError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    args.out.mkdir(parents=True, exist_ok=True)
-    print(m.table())
-    path = m.write_json(args.out / "modes.json")
-    print(f"-> {path}")
-    if args.campbell:
-        from systems.analysis.campbell import campbell, plot
+    return guard.run(lambda: _main(args), debug=args.debug)
 
-        try:
-            lo, hi = (float(x) for x in args.campbell.split(":"))
-            c = campbell(system, m, (lo, hi), input=args.input, harmonics=range(1, args.harmonics + 1))
-        except (LinearizationError, ValueError) as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 2
+
+def _main(args):
+    # every option checked before anything is computed or written
+    at, speeds = _pairs(args.at, "at", "rad"), _pairs(args.speed, "speed", "rad/s")
+    rpm = _range(args.campbell) if args.campbell else None
+    if args.harmonics < 1:
+        raise BadInput(f"--harmonics {args.harmonics}: at least 1 (the mesh orders drawn: 1 .. harmonics)")
+    if args.system:
+        system = apply_sets(System.from_toml(args.system), args.set)
+    else:
+        system = make_system(args.topology, args.set)
+    system.validate()  # an unknown block type or a parameter out of range, named, before linearising
+    m = modes(system, at=at or None, speeds=speeds or None, load=not args.unloaded, closed=not args.open)
+    c = None
+    if rpm:
+        from systems.analysis.campbell import campbell
+
+        c = campbell(system, m, rpm, input=args.input, harmonics=range(1, args.harmonics + 1))
+    writable(args.out, "--out", "modes.json into it")  # all computed: now or never written
+    print(m.table())
+    print(f"-> {m.write_json(args.out / 'modes.json')}")
+    if c is not None:
+        from systems.analysis.campbell import plot
+
         print(c.table())
         (args.out / "campbell.json").write_text(json.dumps(c.as_dict(), indent=2))
         plot(c, args.out / "campbell.png")

@@ -30,7 +30,7 @@ from systems.engines import run as engines
 from systems.engines.protocol import RunFailed
 from systems.commands.guard import BadInput
 from systems.model import System
-from systems.commands.sets import make_system
+from systems.commands.sets import apply_sets, make_system
 from systems.results import steady
 
 REPO = Path(__file__).resolve().parents[2]
@@ -137,7 +137,7 @@ def main(argv=None):
 def _load(args) -> System:
     """The system to run, checked: any problem is bad input (exit 2) before a folder is made."""
     if args.system:
-        system = System.from_toml(args.system)
+        system = apply_sets(System.from_toml(args.system), args.set)
         if args.stop is not None:  # --stop 0 is refused by validation, not ignored
             system.stop = args.stop
     else:
@@ -178,8 +178,15 @@ def _keep(kept, system, out, why):
     must not hide the run's own error)."""
     (out / "error.txt").write_text(why + "\n")
     if kept is not None and len(kept.time):
+        import warnings
+
+        import numpy as np
+
         try:
-            write_outputs(kept, system, out, plots=False)
+            # rows up to a divergence overflow in the metrics' squares: expected, and not the news
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                write_outputs(kept, system, out, plots=False)
         except Exception as e:  # noqa: BLE001
             print(f"warning: no metrics for the rows kept: {guard.first_line(e)}", file=sys.stderr)
 

@@ -4,6 +4,7 @@ system that cannot leave runs/ (a system named '../../x' or '/etc' gets runs/x-<
 from __future__ import annotations
 
 import datetime as _dt
+import os
 import re
 from pathlib import Path
 
@@ -61,11 +62,18 @@ def given_folder(out: Path, force=False) -> Path:
         for f in [out / n for n in RESULT_FILES] + list(out.glob("*.png")):
             if f.is_file():
                 f.unlink()
+    return writable(out, "--out", "the run folder")
+
+
+def writable(out: Path, flag="--out", what="the folder") -> Path:
+    """out made if missing and written to once (permissions alone do not tell: root, read-only
+    mounts, /proc), so that a command finds a folder it cannot write before it computes anything."""
+    out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
+        probe = out / f".write-test-{os.getpid()}"
         probe.write_bytes(b"")
         probe.unlink()
     except OSError as e:
-        raise FolderError(f"--out {str(out)!r}: cannot write the run folder: {e.strerror or e}") from None
+        raise FolderError(f"{flag} {str(out)!r}: cannot write {what}: {e.strerror or e}") from None
     return out

@@ -35,29 +35,57 @@ def _block_unit(system, block, param):
         return ""  # a foreign FMU's parameter, or none: the block's own check says so
 
 
-def make_system(name, sets, stop=None):
-    top_over, block_over = {}, {}
+def _split(sets):
+    """--set items as [(name, value)], each checked for its NAME=VALUE form."""
+    out = []
     for item in sets:
         if "=" not in item:
             raise BadInput(f"--set {item!r}: expected NAME=VALUE")
         key, val = item.split("=", 1)
-        (block_over if "." in key else top_over)[key.strip()] = parse_value(val.strip())
-    mod = topologies.get(name)
-    top_over = {k: _quantity(v, mod.DEFAULTS[k][1] if k in mod.DEFAULTS else "", k) for k, v in top_over.items()}
-    try:
-        system = mod.build(**top_over)
-    except (KeyError, ValueError, TypeError) as e:  # the topology names the parameter and what it takes
-        raise BadInput(f"--set: {e.args[0] if e.args else e}") from None
+        out.append((key.strip(), parse_value(val.strip())))
+    return out
+
+
+def _set_blocks(system, block_over):
     for key, val in block_over.items():
         block, param = key.split(".", 1)
         if block not in system.blocks:
             raise BadInput(f"--set {key}: no block {block!r}; blocks: {', '.join(system.blocks)}")
         system.blocks[block].params[param] = _quantity(val, _block_unit(system, block, param), key)
-    if stop is not None:
-        system.stop = stop
+
+
+def _tables(system):
     from systems.tables import resolve_tables
 
     try:
         return resolve_tables(system)  # --set engine.table=@trace.csv: the file's table, in SI
     except (OSError, ValueError) as e:
         raise BadInput(str(e)) from None
+
+
+def make_system(name, sets, stop=None):
+    top_over, block_over = {}, {}
+    for key, val in _split(sets):
+        (block_over if "." in key else top_over)[key] = val
+    mod = topologies.get(name)
+    top_over = {k: _quantity(v, mod.DEFAULTS[k][1] if k in mod.DEFAULTS else "", k) for k, v in top_over.items()}
+    try:
+        system = mod.build(**top_over)
+    except (KeyError, ValueError, TypeError) as e:  # the topology names the parameter and what it takes
+        raise BadInput(f"--set: {e.args[0] if e.args else e}") from None
+    _set_blocks(system, block_over)
+    if stop is not None:
+        system.stop = stop
+    return _tables(system)
+
+
+def apply_sets(system, sets):
+    """--set BLOCK.PARAM=VALUE on a system read from a file (it has blocks, no topology
+    parameters); the system, changed."""
+    pairs = _split(sets)
+    top = [k for k, _ in pairs if "." not in k]
+    if top:
+        raise BadInput(f"--set {', '.join(top)}: a system file takes BLOCK.PARAM=VALUE only (it has no topology "
+                       f"parameters); blocks: {', '.join(system.blocks)}")
+    _set_blocks(system, dict(pairs))
+    return _tables(system)

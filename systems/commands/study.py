@@ -19,9 +19,12 @@ import shlex
 import sys
 from pathlib import Path
 
+from systems.commands import guard
+from systems.commands.guard import BadInput
+from systems.commands.runfolder import writable
 from systems.studies.points import iter_points
-from systems.studies.spec import StudyError, load
-from systems.studies.study import run_study
+from systems.studies.spec import load
+from systems.studies.study import default_out, run_study
 
 
 def main(argv=None):
@@ -39,23 +42,26 @@ def main(argv=None):
     ap.add_argument("--retry-failed", action="store_true", help="run failed and timed-out points again")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--list", action="store_true", help="list the points and their keys and exit")
+    ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
     args = ap.parse_args(argv)
+    return guard.run(lambda: _main(args), debug=args.debug)
+
+
+def _main(args):
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"--workers {args.workers}: at least 1 (the default is one per core)")
+    study = load(args.file)
+    if args.list:
+        for p in iter_points(study):  # made as printed: a 10^6-point grid starts listing at once
+            where = f" line {p.line} {p.branch}" if p.line is not None else ""
+            print(f"{p.index:5d} {p.key}{where} {p.engine} {p.values}", flush=p.index < 100)
+        return 0
+    out = writable(args.out or default_out(study), "--out", "the study folder")
     try:
-        study = load(args.file)
-        if args.list:
-            for p in iter_points(study):  # made as printed: a 10^6-point grid starts listing at once
-                where = f" line {p.line} {p.branch}" if p.line is not None else ""
-                print(f"{p.index:5d} {p.key}{where} {p.engine} {p.values}", flush=p.index < 100)
-            return 0
-        result = run_study(study, out=args.out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus,
+        result = run_study(study, out=out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus,
                            retry_failed=args.retry_failed, progress=not args.no_progress)
-    except StudyError as e:
-        for line in e.lines():
-            print(f"error: {line}", file=sys.stderr)
-        return 2
     except ConnectionError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+        raise BadInput(str(e)) from None
     counts = ", ".join(f"{n} {s}" for s, n in result.counts.items() if n)
     print(f"study {study.name}: {counts or 'no points finished'} ({result.ran} run now, {result.reused} kept) "
           f"-> {result.table}")
@@ -64,7 +70,7 @@ def main(argv=None):
             + (["--scheduler", args.scheduler] if args.scheduler else [])
         print(f"interrupted; the finished points are kept in {result.out / 'points'}; resume with: "
               f"{' '.join(shlex.quote(a) for a in again)}", file=sys.stderr)
-        return 130
+        return guard.EXIT_INTERRUPTED
     return 0
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import shutil
 import stat
 import zipfile
@@ -210,8 +211,16 @@ def validate_ssp(path):
     from fmpy.ssp.ssd import validate_tree
 
     with _archive(path) as z:
-        root = etree.fromstring(_ssd(z, path))
-    validate_tree(root, "SystemStructureDescription.xsd")  # raises with the schema's messages
+        try:
+            root = etree.fromstring(_ssd(z, path))
+        except etree.XMLSyntaxError as e:
+            raise SspError(f"{path}: SystemStructure.ssd is not XML: {e}") from None
+    try:
+        validate_tree(root, "SystemStructureDescription.xsd")
+    except Exception as e:  # noqa: BLE001 - fmpy raises a bare Exception with the schema's messages
+        lines = [line for line in str(e).splitlines()[1:] if line.strip()] or [str(e)]
+        raise SspError("\n".join(f"{path}: SystemStructure.ssd does not follow the SSP 1.0 schema: {line}"
+                                  for line in lines)) from None
 
 
 def _source(path, unpack_dir: Path, name, source) -> Path:
@@ -250,10 +259,7 @@ def _import(path: Path, unpack_dir: Path) -> System:
     with _archive(path) as z:
         _unpack(z, path, unpack_dir)
     root = etree.parse(str(unpack_dir / "SystemStructure.ssd")).getroot()
-    meta = {}
-    for a in root.findall("ssd:Annotations/ssc:Annotation", NS):
-        if a.get("type") == ANNOTATION:
-            meta = json.loads(a.find("system").text)
+    meta = _meta(path, root)
     sysel = root.find("ssd:System", NS)
     blocks = {}
     for comp in sysel.findall("ssd:Elements/ssd:Component", NS):
@@ -267,23 +273,13 @@ def _import(path: Path, unpack_dir: Path) -> System:
         params = {}
         for p in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet/"
                               "ssv:Parameters/ssv:Parameter", NS):
-            real, integer, string = p.find("ssv:Real", NS), p.find("ssv:Integer", NS), p.find("ssv:String", NS)
-            boolean = p.find("ssv:Boolean", NS)
-            if real is not None:
-                value = float(real.get("value"))
-            elif integer is not None:
-                value = int(integer.get("value"))
-            elif boolean is not None:
-                value = boolean.get("value") in ("true", "1")
-            else:
-                value = string.get("value")
-            params[inverse.get(p.get("name"), p.get("name"))] = value
+            params[inverse.get(p.get("name"), p.get("name"))] = _value(path, name, p)
         if btype == "fmu" or (btype not in SPECS and name not in meta.get("types", {})):
             # any other FMU (also one from another tool's archive): a block with its own ports
             blocks[name] = Block("fmu", params, fmu=str(src), bonds=(swapped or {}).get("bonds", {}),
                                  node=(swapped or {}).get("node", {}))
         elif btype not in SPECS:
-            raise ValueError(f"{path}: component {name!r} is a {btype!r}, not a block of this library "
+            raise SspError(f"{path}: component {name!r} is a {btype!r}, not a block of this library "
                              f"(known: {', '.join(SPECS)}, or 'fmu')")
         elif swapped:
             blocks[name] = Block(btype, params, fmu=str(src), map=swapped["map"])
@@ -293,15 +289,82 @@ def _import(path: Path, unpack_dir: Path) -> System:
     connections = []
     for c in sysel.findall("ssd:Connections/ssd:Connection", NS):
         s_name, d_name = c.get("startElement"), c.get("endElement")
+        for end in (s_name, d_name):
+            if end not in blocks:
+                raise SspError(f"{path}: connection {s_name}.{c.get('startConnector')} -> {d_name}."
+                               f"{c.get('endConnector')}: no component {end!r}; components: {', '.join(blocks)}")
         s_inv = {v: k for k, v in blocks[s_name].map.items()}
         d_inv = {v: k for k, v in blocks[d_name].map.items()}
         connections.append(f"{s_name}.{s_inv.get(c.get('startConnector'), c.get('startConnector'))} -> "
                            f"{d_name}.{d_inv.get(c.get('endConnector'), c.get('endConnector'))}")
     exp = root.find("ssd:DefaultExperiment", NS)
-    stop = float(exp.get("stopTime")) if exp is not None and exp.get("stopTime") else 1.0
+    stop = _number(path, "DefaultExperiment stopTime", exp.get("stopTime")) if exp is not None and \
+        exp.get("stopTime") else 1.0
     return System(root.get("name"), blocks, connections, record=meta.get("record", []),
                   step=meta.get("step", 1e-5), stop=stop, output_interval=meta.get("output_interval"),
                   kind=meta.get("kind", ""), info=meta.get("info", {}))
+
+
+def _number(path, what, text) -> float:
+    try:
+        x = float(text)
+    except (TypeError, ValueError):
+        x = math.nan
+    if not math.isfinite(x):
+        raise SspError(f"{path}: {what} = {text!r} is not a finite number")
+    return x
+
+
+def _value(path, component, p):
+    """A ParameterBinding's value by its type element (Real, Integer, Boolean, String)."""
+    what = f"component {component!r}: parameter {p.get('name')!r}"
+    for tag, conv in (("Real", float), ("Integer", int)):
+        el = p.find(f"ssv:{tag}", NS)
+        if el is not None:
+            try:
+                return conv(el.get("value"))
+            except (TypeError, ValueError):
+                raise SspError(f"{path}: {what} = {el.get('value')!r} is not a {tag} value") from None
+    el = p.find("ssv:Boolean", NS)
+    if el is not None:
+        if el.get("value") not in ("true", "false", "1", "0"):
+            raise SspError(f"{path}: {what} = {el.get('value')!r} is not a Boolean value (true, false)")
+        return el.get("value") in ("true", "1")
+    el = p.find("ssv:String", NS)
+    if el is None:
+        raise SspError(f"{path}: {what} has no Real, Integer, Boolean or String value")
+    return el.get("value")
+
+
+# our annotation's keys -> (the type each must have, what it is)
+META = {"step": ((int, float), "a number > 0 [s]"), "output_interval": ((int, float, type(None)), "a number > 0 [s]"),
+        "record": (list, "a list of BLOCK.OUTPUT names"), "kind": (str, "a topology name"), "info": (dict, "a table"),
+        "types": (dict, "a table of component types"), "swapped": (dict, "a table of swapped components")}
+
+
+def _meta(path, root) -> dict:
+    """Our own annotation (the step, the record list, block types): absent in another tool's
+    archive, checked when present, since a hand-edited one is as likely as a foreign one."""
+    for a in root.findall("ssd:Annotations/ssc:Annotation", NS):
+        if a.get("type") != ANNOTATION:
+            continue
+        el = a.find("system")
+        try:
+            meta = json.loads(el.text if el is not None and el.text else "")
+        except ValueError as e:
+            raise SspError(f"{path}: annotation {ANNOTATION!r}: its <system> is not valid JSON: {e}") from None
+        if not isinstance(meta, dict):
+            raise SspError(f"{path}: annotation {ANNOTATION!r}: its <system> must be a JSON object")
+        for key, (types, what) in META.items():
+            v = meta.get(key)
+            if key in meta and (not isinstance(v, types) or isinstance(v, bool)):
+                raise SspError(f"{path}: annotation {ANNOTATION!r}: {key} = {v!r} must be {what}")
+        for key in ("step", "output_interval"):
+            v = meta.get(key)
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise SspError(f"{path}: annotation {ANNOTATION!r}: {key} = {v!r} must be {META[key][1]}")
+        return meta
+    return {}
 
 
 def fmpy_parameter_set(path):

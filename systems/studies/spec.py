@@ -332,9 +332,16 @@ def _artefacts(a, problems):
 
 def load(path) -> Study:
     path = Path(path).resolve()
-    text = path.read_text()
     try:
+        if not path.is_file():  # a device or a FIFO would block or fill memory
+            why = "does not exist" if not path.exists() else "is not a regular file"
+            raise StudyError(path.stem, [f"study file {str(path)!r} {why}"])
+        text = path.read_bytes().decode("utf-8")
         d = tomllib.loads(text)
+    except OSError as e:
+        raise StudyError(path.stem, [f"cannot read the study file {str(path)!r}: {e.strerror or e}"]) from None
+    except UnicodeDecodeError as e:
+        raise StudyError(path.stem, [f"{str(path)!r} is not a TOML file (not UTF-8 text: {e.reason})"]) from None
     except tomllib.TOMLDecodeError as e:
         raise StudyError(path.stem, [f"{path}: not valid TOML: {e}"]) from None
     return parse(d, path, text)

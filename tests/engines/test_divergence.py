@@ -28,11 +28,11 @@ def test_the_mesh_position_of_a_huge_angle_is_the_same_compiled_and_interpreted(
 def test_an_unstable_run_stops_alike_in_every_engine(fmu_dir):
     system = make_system("driveline", ["step=1e-4"], stop=0.06)
     stops = {}
-    for engine in ("compiled", "fmu"):
+    for engine in ("compiled", "fmu", "fmpy"):  # the numba loop, the C master, the Python master
         with pytest.raises(RunFailed) as info:
             run(system, engine, fmu_dir=fmu_dir)
         e = info.value
         stops[engine] = (e.cause.block, e.cause.time, len(e.results.time))
         assert "drag_shaft" in str(e) and "inf" in str(e)
-    assert stops["compiled"] == stops["fmu"], stops
+    assert stops["compiled"] == stops["fmu"] == stops["fmpy"], stops
     assert stops["compiled"][1] == pytest.approx(0.0557, abs=1e-9)

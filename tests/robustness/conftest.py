@@ -37,10 +37,12 @@ def child_env(tmp_path):
 
 @pytest.fixture
 def run_cases(tmp_path):
-    """run_cases([(argv, cwd), ...]) -> [{rc, out, err}], every case in its own forked process."""
-    def run(cases):
+    """run_cases([(argv, cwd), ...], command="run") -> [{rc, out, err}], every case in its own forked
+    process (command: run, modes or study)."""
+    def run(cases, command="run"):
         spec = tmp_path / "cases.json"
-        spec.write_text(json.dumps([{"argv": [str(a) for a in argv], "cwd": str(cwd)} for argv, cwd in cases]))
+        spec.write_text(json.dumps([{"argv": [str(a) for a in argv], "cwd": str(cwd), "command": command}
+                                    for argv, cwd in cases]))
         proc = subprocess.run([sys.executable, str(Path(__file__).parent / "forkrun.py"), str(spec)],
                               capture_output=True, text=True, timeout=600, cwd=REPO, env=env(tmp_path))
         assert proc.returncode == 0, proc.stderr

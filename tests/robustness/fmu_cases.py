@@ -125,6 +125,8 @@ CASES = {
     "uri_trailing_percent": lambda d: Host(d, "Inertia", resources="file:///tmp/resources%"),
     "uri_other_scheme": lambda d: Host(d, "Inertia", resources="http://localhost/resources"),
     "uri_encoded_ok": lambda d: _encoded(d),
+    "uri_too_long": lambda d: Host(d, "Inertia", resources="file:///tmp/" + "a/" * 2100 + "resources"),
+    "uri_non_utf8": lambda d: _non_utf8(d),
     # a host that breaks the lifetime rules: refused, not a crash (docs/native.md, docs/portability.md)
     "free_twice": lambda d: _free_component(after_init()(d), 2),
     "call_after_free": lambda d: _free_component(after_init()(d), 1)("doStep", 0.0, 1e-5)("getReal", ["phi"]),
@@ -159,6 +161,18 @@ def _encoded(d):
     odd = os.path.join(extract(os.path.join(d, "Inertia.fmu")), "a b%c")
     os.rename(os.path.join(os.path.dirname(odd), "resources"), odd)
     return Host(d, "Inertia", resources="file://" + quote(odd)).init()("doStep", 0.0, 1e-5)("getReal", ["phi"])
+
+
+def _non_utf8(d):
+    """A resources folder whose name is not UTF-8 (a Latin-1 e-acute, byte 0xE9): POSIX paths are
+    bytes, so the FMU must find its files by these bytes and run."""
+    from urllib.parse import quote_from_bytes
+
+    base = os.fsencode(extract(os.path.join(d, "Inertia.fmu")))
+    odd = base + b"/caf\xe9"
+    os.rename(base + b"/resources", odd)
+    return Host(d, "Inertia", resources="file://" + quote_from_bytes(odd)).init()("doStep", 0.0, 1e-5)(
+        "getReal", ["phi"])
 
 
 def run_case(fmu_dir, name, out):

@@ -1,10 +1,11 @@
-"""Runs many short `run` commands, each in its own process, for the price of one import: this
-process imports the CLI once, then forks a child per case that calls main(argv) with its own
-working folder, stdout and stderr, and exits with main's code (or dies by its signal).
+"""Runs many short `run`, `modes` and `study` commands, each in its own process, for the price of
+one import: this process imports the CLIs once, then forks a child per case that calls the
+command's main(argv) with its own working folder, stdout and stderr, and exits with main's code
+(or dies by its signal).
 
     python -m tests.robustness.forkrun CASES.json  ->  one JSON line: [{rc, out, err}, ...]
 
-CASES.json: [{"argv": [...], "cwd": "...", "env": {...}}, ...]
+CASES.json: [{"argv": [...], "cwd": "...", "env": {...}, "command": "run" | "modes" | "study"}, ...]
 """
 from __future__ import annotations
 
@@ -20,8 +21,9 @@ def _child(case, out_path, err_path):
         f = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
         os.dup2(f, fd)
         os.close(f)
-    from systems.commands.run import main
+    import importlib
 
+    main = importlib.import_module(f"systems.commands.{case.get('command', 'run')}").main
     try:
         code = main(case["argv"])
     except SystemExit as e:  # argparse
@@ -32,7 +34,9 @@ def _child(case, out_path, err_path):
 
 
 def main(path):
-    import systems.commands.run  # noqa: F401 - imported once, before the forks
+    import systems.commands.modes  # noqa: F401 - imported once, before the forks
+    import systems.commands.run  # noqa: F401
+    import systems.commands.study  # noqa: F401
 
     cases = json.loads(open(path).read())
     results = []

@@ -109,3 +109,88 @@ def test_failed_runs_exit_1_with_error_txt(tmp_path, run_cases, fmu_dir):
     assert len(kept) >= 1 and np.isfinite(kept).all()
     assert (tmp_path / "blow" / "error.txt").read_text().startswith("run of 'pair' stopped: block 'spring'")
     assert (tmp_path / "blow" / "metrics.json").exists()
+
+
+# the `modes` command: (id, system file text or None for the driveline, argv, text the error names)
+BAD_MODES = [
+    ("unknown-block-type", PAIR.replace('type = "SpringDamper"', 'type = "SpringDampr"'), [],
+     "block 'spring': unknown type 'SpringDampr'"),
+    ("set-topology-name-on-a-system", PAIR, ["--set", "J=1"],
+     "--set J: a system file takes BLOCK.PARAM=VALUE only"),
+    ("set-unknown-block", PAIR, ["--set", "nob.J=1"], "--set nob.J: no block 'nob'"),
+    ("set-out-of-range", PAIR, ["--set", "J1.J=-1"], "block 'J1' (Inertia): parameter J = -1 is out of range"),
+    ("at-not-a-number", None, ["--at", "gear=abc"], "--at 'gear=abc': 'abc' is not a finite number [rad]"),
+    ("at-unknown-inertia", None, ["--at", "nosuch=1"], "'nosuch' is not an inertia of the system"),
+    ("speed-without-value", None, ["--speed", "gear"], "--speed 'gear': expected INERTIA=NUMBER"),
+    ("campbell-one-number", None, ["--campbell", "6000"], "--campbell '6000': expected FROM:TO"),
+    ("campbell-reversed", None, ["--campbell", "6000:1000"], "with 0 <= FROM < TO"),
+    ("harmonics-0", None, ["--campbell", "100:200", "--harmonics", "0"], "--harmonics 0: at least 1"),
+    ("input-unknown", None, ["--campbell", "1000:6000", "--input", "nosuch"], "--input 'nosuch': not a node"),
+    ("out-unwritable", None, ["--out", "/proc/x"], "--out '/proc/x': cannot write modes.json into it"),
+]
+
+
+def test_modes_bad_input_is_one_named_line_and_exit_2_with_nothing_written(tmp_path, run_cases):
+    cases = []
+    for i, (_, text, argv, _) in enumerate(BAD_MODES):
+        head = []
+        if text is not None:
+            (tmp_path / f"m{i}.toml").write_text(text)
+            head = ["--system", f"m{i}.toml"]
+        cases.append((head + argv + ["--out", f"out{i}"] * ("--out" not in argv), tmp_path))
+    for (name, _, argv, expected), r, i in zip(BAD_MODES, run_cases(cases, "modes"), range(len(BAD_MODES))):
+        assert r["rc"] == 2, (name, r)
+        assert r["err"].startswith("error: ") and r["err"].count("\n") == 1, (name, r["err"])
+        assert expected in r["err"], (name, r["err"])
+        assert not (tmp_path / f"out{i}").exists(), name  # nothing written, not even modes.json
+
+
+BAD_STUDY = [
+    ("missing", None, ["missing.toml"], "study file '{tmp}/missing.toml' does not exist"),
+    ("device", None, ["/dev/zero"], "study file '/dev/zero' is not a regular file"),
+    ("not-utf8", b"\xff\xfename = 1", ["s.toml"], "is not a TOML file (not UTF-8 text"),
+    ("not-toml", "name = ", ["s.toml"], "not valid TOML"),
+    ("list-missing", None, ["--list", "missing.toml"], "does not exist"),
+    ("out-unwritable", 'topology = "driveline"\n', ["s.toml", "--out", "/proc/x"],
+     "--out '/proc/x': cannot write the study folder"),
+    ("workers-0", 'topology = "driveline"\n', ["s.toml", "--workers", "0"], "--workers 0: at least 1"),
+    ("two-names-one-parameter", 'topology = "driveline"\n[sweep]\nk1 = [1.0, 2.0]\n"clutch.k1" = [3.0]\n',
+     ["s.toml", "--list"], "k1 [sweep] and clutch.k1 [sweep] name one parameter"),
+    ("duplicate-values", 'topology = "driveline"\n[sweep]\nk1 = [0.5, 0.5, 1.0]\n', ["s.toml", "--list"],
+     "sweep k1: the value(s) 0.5 appear more than once"),
+    ("nan-in-range", 'topology = "driveline"\n[sweep]\nH1 = [0.1, nan]\n', ["s.toml", "--list"],
+     "sweep H1: nan is not a finite number"),
+    ("fixed-also-swept", 'topology = "driveline"\n[fixed]\nk1 = 2.0\n[sweep]\nk1 = [1.0, 3.0]\n',
+     ["s.toml", "--list"], "fixed: k1 also swept"),
+]
+
+
+def test_study_bad_input_is_one_named_line_and_exit_2(tmp_path, run_cases):
+    cases = []
+    for i, (_, text, argv, _) in enumerate(BAD_STUDY):
+        cwd = tmp_path / f"c{i}"
+        cwd.mkdir()
+        if text is not None:
+            data = text if isinstance(text, bytes) else f'name = "s{i}"\n{text}'.encode()
+            (cwd / "s.toml").write_bytes(data)
+        cases.append((argv + ["--no-progress"], cwd))
+    for (name, _, _, expected), r, i in zip(BAD_STUDY, run_cases(cases, "study"), range(len(BAD_STUDY))):
+        assert r["rc"] == 2, (name, r)
+        assert r["err"].startswith("error: ") and "Traceback" not in r["err"], (name, r["err"])
+        assert expected.format(tmp=tmp_path / f"c{i}") in r["err"], (name, r["err"])
+        assert not (tmp_path / f"c{i}" / "runs").exists(), name
+
+
+def test_run_applies_set_to_a_system_file(tmp_path, run_cases, pair_toml):
+    """--set BLOCK.PARAM on --system used to be ignored without a word: now it is applied (and
+    checked), and a topology parameter there is refused."""
+    pair_toml()
+    bad, topo, ok = run_cases([
+        (["--system", "pair.toml", "--set", "J1.J=-1", "--no-progress"], tmp_path),
+        (["--system", "pair.toml", "--set", "J=1", "--no-progress"], tmp_path),
+        (["--system", "pair.toml", "--set", "spring.c=2e4", "--out", "ok", "--no-plots", "--no-progress",
+          "--engine", "compiled"], tmp_path)])
+    assert bad["rc"] == 2 and "block 'J1' (Inertia): parameter J = -1 is out of range" in bad["err"], bad
+    assert topo["rc"] == 2 and "--set J: a system file takes BLOCK.PARAM=VALUE only" in topo["err"], topo
+    assert ok["rc"] == 0, ok
+    assert "c = 20000.0" in (tmp_path / "ok" / "system.toml").read_text()

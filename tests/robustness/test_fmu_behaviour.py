@@ -52,6 +52,8 @@ EXPECT = {
     "uri_trailing_percent": ["\"file:///tmp/resources%\" is not a valid file URI: a '%' is not followed by two hex"],
     "uri_other_scheme": ["is not a valid file URI: its scheme is not file:"],
     "uri_encoded_ok": "",
+    "uri_too_long": ["is not a valid file URI: it names a path longer than 3900 bytes (decoded)"],
+    "uri_non_utf8": "",
     "free_twice": "",
     "call_after_free": [],  # fmi2Error, and nothing to log through: the instance is gone
 }

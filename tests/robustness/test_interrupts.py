@@ -50,3 +50,27 @@ def test_interrupt_keeps_the_rows(tmp_path, child_env, fmu_dir, engine, signals)
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["stop_s"] == pytest.approx(data[-1, 0]) and metrics["stop_s"] < 1000.0
     assert list((tmp_path / "tmp").iterdir()) == []  # no unpacked FMU left behind
+
+
+@pytest.mark.slow
+def test_the_temp_folder_of_a_killed_run_goes_with_the_next_command(tmp_path, child_env, fmu_dir):
+    """SIGKILL cannot be handled: the run's temp folder (the FMUs fmpy unpacked) stays, named with
+    its pid; the next command removes it, and leaves a live command's folder alone."""
+    (tmp_path / "pair.toml").write_text(PAIR.replace("stop = 0.01", "stop = 1000.0"))
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "systems", "--system", "pair.toml", "--engine", "fmpy", "--out",
+                             str(out), "--fmus", str(fmu_dir), "--no-progress", "--no-plots"], cwd=tmp_path,
+                            env=child_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while _rows(out / "results.csv") < 3 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate()
+    left = list((tmp_path / "tmp").iterdir())
+    assert [d.name.startswith(f"backlash-run-{proc.pid}-") for d in left] == [True], left
+    live = tmp_path / "tmp" / f"backlash-run-{1}-keep"  # pid 1 is alive: not ours to remove
+    live.mkdir()
+    r = subprocess.run([sys.executable, "-m", "systems", "driveline", "--list"], cwd=tmp_path, env=child_env(),
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert list((tmp_path / "tmp").iterdir()) == [live]

@@ -67,6 +67,25 @@ def test_hostile_archives_are_refused(tmp_path, fmu_dir, pair_system):
         "device": ("/dev/zero", "'/dev/zero' is not a regular file"),
         "missing": (str(tmp_path / "missing.ssp"), "does not exist"),
     }
+    # a hand-edited or foreign SystemStructure.ssd: each a one-line SspError naming what is wrong
+    edits = {
+        "unknown element": (lambda x: x.replace('endElement="spring" endConnector="phi_a"',
+                                                'endElement="sprung" endConnector="phi_a"', 1),
+                            "connection J1.phi -> sprung.phi_a: no component 'sprung'"),
+        "parameter not a number": (lambda x: x.replace('<ssv:Real value="0.002"', '<ssv:Real value="abc"', 1),
+                                   "component 'J1': parameter 'J' = 'abc' is not a Real value"),
+        "bad JSON annotation": (lambda x: x.replace('<system>{"step"', '<system>{step', 1), "is not valid JSON"),
+        "step as a string": (lambda x: x.replace('"step": 1e-05', '"step": "1e-5"', 1),
+                             "step = '1e-5' must be a number > 0 [s]"),
+        "step negative": (lambda x: x.replace('"step": 1e-05', '"step": -1.0', 1),
+                          "step = -1.0 must be a number > 0 [s]"),
+        "annotation not an object": (lambda x: x.replace('<system>{"step": 1e-05,', '<system>[{"step": 1e-05,', 1)
+                                     .replace('"swapped": {}}</system>', '"swapped": {}}]</system>', 1),
+                                     "must be a JSON object"),
+        "not XML": (lambda x: x.replace("<ssd:System ", "<ssd:System <", 1), "SystemStructure.ssd is not XML"),
+    }
+    for name, (edit, expected) in edits.items():
+        cases[name] = (_rewrite(good, tmp_path / f"{name.replace(' ', '_')}.ssp", edit), expected)
     (tmp_path / "junk.ssp").write_text("not a zip")
     cases["junk"] = (str(tmp_path / "junk.ssp"), "is not an SSP archive (zip)")
     paths = [p for p, _ in cases.values()]
@@ -78,6 +97,7 @@ def test_hostile_archives_are_refused(tmp_path, fmu_dir, pair_system):
             assert kind == "ok" and text == ["J1", "J2", "spring", "src"], (name, kind, text)
         else:
             assert kind == "SspError" and expected in text, (name, kind, text)
+            assert "\n" not in text, (name, text)  # one line
     assert not (tmp_path / "outside.unpacked").exists() and not (tmp_path.parent / "outside.fmu.unpacked").exists()
     # a refused archive leaves nothing unpacked (the bomb's first megabytes included); the good one stays
     for name, (p, expected) in cases.items():

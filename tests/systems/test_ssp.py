@@ -10,7 +10,7 @@ from fmpy.ssp.simulation import simulate_ssp
 from systems.analysis.metrics import rms
 from systems.engines.cosim import run_cosim
 from systems.engines.libcosim import run_libcosim
-from systems.exchange.ssp import export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
+from systems.exchange.ssp import SspError, export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
 from systems.topologies import driveline
 
 STATES = ["flywheel.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
@@ -38,7 +38,7 @@ def test_archive_is_schema_valid(archive, tmp_path):
             if n == "SystemStructure.ssd":
                 data = data.replace(b"<ssd:Connections>", b"<ssd:Wires>").replace(b"</ssd:Connections>", b"</ssd:Wires>")
             out.writestr(n, data)
-    with pytest.raises(Exception, match="validate"):
+    with pytest.raises(SspError, match="does not follow the SSP 1.0 schema.*Wires"):
         validate_ssp(broken)
 
 

@@ -196,7 +196,12 @@ HIDDEN PyObject *load_class(const char *resources, const char *modname)
         Py_XDECREF(code);
         if (loader_fn == NULL) return NULL;
     }
-    return PyObject_CallFunction(loader_fn, "ss", resources, modname);
+    /* the path as the file system's bytes (surrogateescape): a folder whose name is not UTF-8 */
+    PyObject *where = PyUnicode_DecodeFSDefault(resources);
+    if (where == NULL) return NULL;
+    PyObject *cls = PyObject_CallFunction(loader_fn, "Os", where, modname);
+    Py_DECREF(where);
+    return cls;
 }
 
 /* Called by the loader before it unloads this library (its last instance freed): drop the Python
@@ -232,7 +237,8 @@ HIDDEN int guid_matches(Component *c, const char *modname, const char *given)
 
 HIDDEN PyObject *new_slave(Component *c)
 {
-    PyObject *kwargs = Py_BuildValue("{s:s,s:s,s:O}", "instance_name", c->name, "resources", c->resources,
+    PyObject *kwargs = Py_BuildValue("{s:s,s:N,s:O}", "instance_name", c->name, "resources",
+                                     PyUnicode_DecodeFSDefault(c->resources),
                                      "visible", c->visible ? Py_True : Py_False);
     if (kwargs == NULL) return NULL;
     PyObject *args = PyTuple_New(0);

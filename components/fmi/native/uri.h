@@ -2,13 +2,17 @@
  * shared by the loader and the implementation.  The caller frees the result.
  * A malformed URI gives NULL and the reason in *why (a static string): a '%' not followed by two
  * hex digits (%zz, a trailing %), an encoded NUL (%00, which would cut the path short), a
- * scheme other than file:, or a host other than localhost.  A plain path is taken as it is. */
+ * scheme other than file:, a host other than localhost, or a decoded path longer than
+ * URI_PATH_LIMIT bytes (the callers append a file name to it in PATH_MAX-sized buffers, and a
+ * path cut short there could name another file).  A plain path is taken as it is. */
 #ifndef PYFMU_URI_H
 #define PYFMU_URI_H
 
 #include <ctype.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define URI_PATH_LIMIT 3900
 
 static int hex_digit(char ch)
 {
@@ -48,6 +52,11 @@ static char *uri_to_path(const char *uri, const char **why)
     }
     *o = 0;
     size_t n = strlen(out);
+    if (n > URI_PATH_LIMIT) {
+        *why = "it names a path longer than 3900 bytes (decoded), more than this FMU takes";
+        free(out);
+        return NULL;
+    }
     while (n > 1 && out[n - 1] == '/') out[--n] = 0;
     return out;
 }
