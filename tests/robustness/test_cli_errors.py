@@ -34,6 +34,8 @@ BAD = [
     ("set-without-value", None, ["--set", "gear"], "--set 'gear': expected NAME=VALUE"),
     ("set-unknown-block", None, ["--set", "nob.x=1"], "--set nob.x: no block 'nob'"),
     ("block-parameter-text", None, ["--set", "clutch.k_h=abc"], "parameter k_h = 'abc' is out of range"),
+    ("tip-below-base", None, ["--set", "mesh.ra_a=1e-6"], "parameter ra_a = 1e-06 is out of range; allowed: above the "
+     "base radius"),  # was "math domain error", exit 1
     ("system-is-a-device", None, ["--system", "/dev/zero"], "is not a regular file"),
     ("system-missing", None, ["--system", "missing.toml"], "system file does not exist"),
     ("fmu-is-a-device", PAIR.replace('type = "SpringDamper"', 'type = "SpringDamper"\nfmu = "/dev/zero"'), [],
