@@ -16,7 +16,10 @@ that the container claims no platform it cannot run on.
 Container variables: "time", every block parameter as `block.param`
 (start = the system's value, applied to the block at instantiation, so a
 user can change it in the container), and every recorded variable as an
-output `block.port`.
+output `block.port`.  Its ModelStructure says what each output depends on:
+no input (it has none), and at initialization the container parameters that
+reach it through the blocks' own InitialUnknowns and the connections, so a
+tool sees no algebraic loop at initialization where there is none.
 """
 from __future__ import annotations
 
@@ -84,8 +87,17 @@ def export_container(system, fmu_dir, path, parallel=False) -> Path:
     theirs = {u.name: u for d in descriptions.values() for u in d.model.unitDefinitions}
     md.unitDefinitions = [Unit(name=u, baseUnit=BaseUnit(**UNITS[u])) if u in UNITS else theirs[u]
                           for u in sorted({v.unit for v in variables if v.unit})]
-    outs = [Unknown(index=i + 1, variable=v) for i, v in enumerate(variables) if v.causality == "output"]
-    md.outputs, md.initialUnknowns = outs, [Unknown(index=u.index, variable=u.variable) for u in outs]
+    # the container has no inputs: its outputs depend on none; at initialization each depends on the
+    # container parameters that reach it, through the blocks' own InitialUnknowns and the wiring
+    outs = [Unknown(index=i + 1, variable=v, dependencies=[]) for i, v in enumerate(variables)
+            if v.causality == "output"]
+    knowns = initial_knowns(system, descriptions)
+    by_name = {v.name: v for v in variables}
+    md.outputs = outs
+    md.initialUnknowns = [Unknown(index=u.index, variable=u.variable,
+                                  dependencies=[by_name[n] for n in knowns(*_port(system, u.variable.name))
+                                                if n in by_name])
+                          for u in outs]
     config = Configuration(parallelDoStep=parallel, modelDescription=md, components=list(components.values()),
                            connections=connections, variableMappings=mappings)
     with tempfile.TemporaryDirectory(prefix="container_") as tmp:
@@ -94,6 +106,49 @@ def export_container(system, fmu_dir, path, parallel=False) -> Path:
         create_container_fmu(config, Path(tmp) / "unzipped", raw)
         _repair(raw, path, nested_platforms(c.filename for c in components.values()))
     return path
+
+
+def _port(system, ref):
+    block, port = ref.split(".", 1)
+    return block, system.blocks[block].variable(port)
+
+
+def initial_knowns(system, descriptions):
+    """knowns(block, fmu_variable) -> the container parameters (`block.param`, in the container's
+    variable order) an output depends on in initialization mode: its block's parameters and inputs
+    as the block's InitialUnknowns declare them (all of them where it declares nothing), an input
+    followed back along its connection to the output that feeds it.  A block parameter the system
+    does not expose is a constant of the container, not a known."""
+    feeds = {(c.dst, c.input): (c.src, c.output) for c in system.fmu_connections()}
+    exposed = {(name, b.variable(k)): f"{name}.{k}" for name, b in system.blocks.items() for k in b.params}
+    order = list(exposed.values())
+    memo = {}
+
+    def declared(block, variable):
+        model = descriptions[block].model
+        u = next((u for u in model.initialUnknowns if u.variable.name == variable), None)
+        if u is not None and u.dependencies is not None:
+            return u.dependencies
+        if u is None and model.initialUnknowns:  # not an initial unknown: exact, known from its start
+            return []
+        return [v for v in model.modelVariables if v.causality in ("parameter", "input")]
+
+    def walk(block, variable, seen=()):
+        key = (block, variable)
+        if key in memo:
+            return memo[key]
+        if key in seen:  # a loop at initialization: the FMUs' iteration, not ours to resolve
+            return set()
+        out = set()
+        for d in declared(block, variable):
+            if d.causality == "parameter" and (block, d.name) in exposed:
+                out.add(exposed[(block, d.name)])
+            elif d.causality == "input" and (block, d.name) in feeds:
+                out |= walk(*feeds[(block, d.name)], seen + (key,))
+        memo[key] = out
+        return out
+
+    return lambda block, variable: [n for n in order if n in walk(block, variable)]
 
 
 def nested_platforms(fmus) -> set[str]:

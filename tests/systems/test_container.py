@@ -22,6 +22,10 @@ RECORD = ["flywheel.w", "shaft.phi", "gear.phi", "gear.w", "mesh.x", "mesh.F", "
 def container(tmp_path_factory, fmu_dir):
     system = driveline.build(stop=0.02)
     system.record = list(RECORD)
+    # start angles off the equilibrium, so that the forces at t = 0 depend on them (and the start
+    # angles are container parameters a tool can change)
+    for block, phi in (("flywheel", 2e-3), ("hub", 1e-3), ("shaft", 5e-4), ("gear", -4e-4)):
+        system.blocks[block].params["phi_start"] = phi
     return system, export_container(system, fmu_dir, tmp_path_factory.mktemp("container") / "driveline.fmu")
 
 
@@ -94,3 +98,39 @@ def test_container_runs_in_the_c_host(container, host, tmp_path):
     final = _run_in_fmpy(path, system)[-1]
     for k, vr in enumerate(vrs):
         assert got[vr] == final[k], RECORD[k]
+
+
+def test_container_initial_dependencies_cover_what_moves_its_outputs(container):
+    """The container's InitialUnknowns, as fmpy reads them, against the container itself: change one
+    parameter of each block, initialize, and every output that moved must name that parameter; an
+    inertia's angle names its own block's parameters and no other block's (no loop through the
+    torques at initialization)."""
+    system, path = container
+    md = read_model_description(str(path))
+    deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns}
+    assert set(deps) == set(RECORD)
+    assert all(u.dependencies == [] for u in md.outputs)  # no inputs to depend on
+    assert deps["shaft.phi"] and all(d.startswith("shaft.") for d in deps["shaft.phi"])
+
+    def outputs(**params):
+        with Fmu(path, "driveline") as f:
+            f.initialize(0.0, system.stop, **params)
+            return {r: f.get(r) for r in RECORD}
+
+    base = outputs()
+    names = {v.name: v for v in md.modelVariables}
+    tried, seen = 0, 0
+    for block, b in system.blocks.items():
+        real = [k for k, v in b.params.items() if isinstance(v, float) and names[f"{block}.{k}"].type == "Real"
+                and k.endswith("_start")] or [k for k, v in b.params.items() if isinstance(v, float)]
+        if not real:
+            continue
+        name = f"{block}.{real[0]}"
+        value = b.params[real[0]]
+        moved = outputs(**{name: value * 1.1 if value else 1e-3})
+        for r in RECORD:
+            if moved[r] != base[r]:
+                assert name in deps[r], (name, r)
+                seen += 1
+        tried += 1
+    assert tried >= 6 and seen >= 5  # the check saw outputs move
