@@ -9,10 +9,14 @@ with their SI base exponents, the parameter values as inline ParameterBindings,
 and a DefaultExperiment.  What SSP has no place for (communication step,
 output interval, the variables to record, a swapped block's port map, the
 topology's metric data, a type "fmu" block's declared bonds) goes into one
-Annotation of type `org.backlash-fmu.system`, so the round trip gives back the
-same System.  Connectors and parameter values are Real, Integer, Boolean or
-String, as the FMUs declare them.
-Other tools ignore that annotation; libcosim and fmpy.ssp read the rest.
+Annotation of type `org.backlash-fmu.system` in the System's Annotations, so
+the round trip gives back the same System; beside it, OpenModelica's
+annotation with a FixedStepMaster at the system's step, which OMSimulator
+needs to take the system as a co-simulation one and to step it at that step
+(docs/interoperability.md).  Connectors and parameter values are Real,
+Integer, Boolean or String, as the FMUs declare them; a String parameter is
+a ParameterBinding only (no connector: there is no signal to connect).
+Other tools ignore those annotations; libcosim and fmpy.ssp read the rest.
 """
 from __future__ import annotations
 
@@ -39,16 +43,19 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
 ANNOTATION = "org.backlash-fmu.system"
+OMS_ANNOTATION = "org.openmodelica"
+OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
 
 
 def _q(prefix, tag):
-    return f"{{{NS[prefix]}}}{tag}"
+    return f"{{{(OMS if prefix == 'oms' else NS[prefix])}}}{tag}"
 
 
 def export_ssp(system: System, fmu_dir, path) -> Path:
     system.validate(fmu_dir)
     path = Path(path)
-    root = etree.Element(_q("ssd", "SystemStructureDescription"), nsmap=NS, version="1.0", name=system.name,
+    root = etree.Element(_q("ssd", "SystemStructureDescription"), nsmap={**NS, "oms": OMS}, version="1.0",
+                         name=system.name,
                          generationTool="backlash-fmu")
     sysel = etree.SubElement(root, _q("ssd", "System"), name=system.name)
     elements = etree.SubElement(sysel, _q("ssd", "Elements"))
@@ -71,6 +78,10 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
             if v.causality == "input" and (name, v.name) not in fed and v.name not in b.params:
                 # an unconnected input keeps its start value; exposing it would let fmpy.ssp (0.3.x)
                 # wire it to the source of the previous connection it looked at
+                continue
+            if v.causality == "parameter" and v.kind == "String":
+                # no signal to connect: its value is a ParameterBinding only (OMSimulator refuses a
+                # String connector: "Failed to import connector ... with type String")
                 continue
             c = etree.SubElement(conns, _q("ssd", "Connector"), name=v.name, kind=v.causality)
             typed = etree.SubElement(c, _q("ssc", v.kind))
@@ -103,6 +114,14 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
     for c in system.fmu_connections():
         etree.SubElement(cons, _q("ssd", "Connection"), startElement=c.src, startConnector=c.output,
                          endElement=c.dst, endConnector=c.input)
+    # the System's annotations (last among its children, as the schema orders them): OpenModelica's,
+    # which makes OMSimulator take the system as a co-simulation (weakly coupled) one stepped at the
+    # system's step, and ours (OMSimulator refuses annotations at the top level of the .ssd)
+    anns = etree.SubElement(sysel, _q("ssd", "Annotations"))
+    oms = etree.SubElement(etree.SubElement(etree.SubElement(anns, _q("ssc", "Annotation"), type=OMS_ANNOTATION),
+                                            _q("oms", "Annotations")), _q("oms", "SimulationInformation"))
+    etree.SubElement(oms, _q("oms", "FixedStepMaster"), description="oms-ma", stepSize=repr(float(system.step)))
+    ann = etree.SubElement(anns, _q("ssc", "Annotation"), type=ANNOTATION)
     if units_used:
         units = etree.SubElement(root, _q("ssd", "Units"))
         for u in sorted(units_used):
@@ -111,7 +130,6 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
             etree.SubElement(unit, _q("ssc", "BaseUnit"),
                              **{k: str(exps[k]) for k in BASE_ORDER if k in exps})
     etree.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0.0", stopTime=repr(float(system.stop)))
-    ann = etree.SubElement(etree.SubElement(root, _q("ssd", "Annotations")), _q("ssc", "Annotation"), type=ANNOTATION)
     meta = {"step": system.step, "output_interval": system.output_interval, "record": list(system.record),
             "kind": system.kind, "info": system.info,
             "types": {n: b.type for n, b in system.blocks.items()}, "swapped": maps}
@@ -345,7 +363,9 @@ META = {"step": ((int, float), "a number > 0 [s]"), "output_interval": ((int, fl
 def _meta(path, root) -> dict:
     """Our own annotation (the step, the record list, block types): absent in another tool's
     archive, checked when present, since a hand-edited one is as likely as a foreign one."""
-    for a in root.findall("ssd:Annotations/ssc:Annotation", NS):
+    # in the System since OMSimulator read our archives; at the top level before
+    for a in root.findall("ssd:System/ssd:Annotations/ssc:Annotation", NS) + \
+            root.findall("ssd:Annotations/ssc:Annotation", NS):
         if a.get("type") != ANNOTATION:
             continue
         el = a.find("system")
