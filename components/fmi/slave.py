@@ -23,8 +23,10 @@ InitialUnknowns that PythonFMU leaves out.
 from __future__ import annotations
 
 import hashlib
+import json
 import marshal
 import math
+import os
 import struct
 import traceback
 from xml.etree.ElementTree import Element, SubElement
@@ -71,6 +73,25 @@ def unit_definitions(units) -> Element:
     return unit_defs
 
 
+START_VALUES = "start_values.json"
+
+
+def start_values(resources, spec) -> dict:
+    """The parameter values a packager wrote into this copy of the FMU (resources/start_values.json,
+    beside the same start values in its modelDescription): systems.exchange.ssp gives each SSP
+    component such a copy, so that a tool which ignores the SSP's parameter bindings (fmpy's
+    simulate_ssp) still runs the system's values.  Absent in the FMUs the build writes."""
+    if not resources:
+        return {}
+    try:
+        with open(os.path.join(resources, START_VALUES), "rb") as f:
+            data = json.load(f)
+    except FileNotFoundError:
+        return {}
+    known = {v.name for v in spec.parameters}
+    return {k: v for k, v in data.items() if k in known}
+
+
 class FmuCallError(RunError):
     """An FMI call refused with fmi2Error; its message is already in the host's log (the binary,
     native/pyfmu.c, sees _pyfmu_logged and adds no traceback)."""
@@ -91,6 +112,7 @@ class BlockSlave(Fmi2Slave):
         self.description = spec.description
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=spec.stop_time, step_size=spec.step_size)
         self._params = spec.defaults()
+        self._params.update(start_values(self.resources, spec))
         n_in, n_out = len(spec.inputs), len(spec.outputs)
         self._mem = bytearray(SHARED_HEAD + 8 * (n_in + n_out))
         view = memoryview(self._mem)

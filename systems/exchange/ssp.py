@@ -63,11 +63,17 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
     files = {}
     maps = {}
     fed = {(c.dst, c.input) for c in system.fmu_connections()}
+    baked = {}
     for name, b in system.blocks.items():
         src = Path(system.fmu_path(name, fmu_dir))
         arc = f"resources/{src.name}"
-        files[arc] = src
         variables = read(src).variables
+        if b.params and _takes_start_values(src):
+            arc = f"resources/{name}.fmu"  # its own copy, with the system's values as its start values
+            baked[arc] = (src, {variables[var].name: (variables[var], value)
+                                for var, value in b.fmu_parameters().items()})
+        else:
+            files[arc] = src
         comp = etree.SubElement(elements, _q("ssd", "Component"), name=name, type="application/x-fmu-sharedlibrary",
                                 source=arc)
         conns = etree.SubElement(comp, _q("ssd", "Connectors"))
@@ -129,7 +135,14 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
             exps = UNITS.get(u, {})
             etree.SubElement(unit, _q("ssc", "BaseUnit"),
                              **{k: str(exps[k]) for k in BASE_ORDER if k in exps})
-    etree.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0.0", stopTime=repr(float(system.stop)))
+    exp = etree.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0.0", stopTime=repr(float(system.stop)))
+    # OMSimulator reads its logging interval here (and warns of "deprecated content" if nothing is here):
+    # 0, every step, its default; an interval puts its samples on a grid that drifts from the
+    # interval's multiples (samples at 0.009985 s for 0.01 s with 1e-4 s at a 5e-6 s step)
+    info = etree.SubElement(etree.SubElement(etree.SubElement(etree.SubElement(exp, _q("ssd", "Annotations")),
+                                                               _q("ssc", "Annotation"), type=OMS_ANNOTATION),
+                                             _q("oms", "Annotations")), _q("oms", "SimulationInformation"))
+    info.set("loggingInterval", "0.0")
     meta = {"step": system.step, "output_interval": system.output_interval, "record": list(system.record),
             "kind": system.kind, "info": system.info,
             "types": {n: b.type for n, b in system.blocks.items()}, "swapped": maps}
@@ -139,7 +152,58 @@ def export_ssp(system: System, fmu_dir, path) -> Path:
         z.writestr("SystemStructure.ssd", xml)
         for arc, src in files.items():
             z.write(src, arc)
+        for arc, (src, values) in baked.items():
+            z.writestr(arc, with_start_values(src, values))
     return path
+
+
+def _takes_start_values(fmu) -> bool:
+    """Our Python FMUs read resources/start_values.json at instantiation (components.fmi.slave)."""
+    with zipfile.ZipFile(fmu) as z:
+        return "resources/pyfmu_guid.txt" in z.namelist()
+
+
+def _start_text(var, value) -> str:
+    if var.kind == "Boolean":
+        return "true" if value else "false"
+    if var.kind == "Integer":
+        return str(int(value))
+    if var.type == "String":
+        return str(value)
+    return repr(float(value))
+
+
+def with_start_values(fmu, values: dict) -> bytes:
+    """A copy of one of our FMUs whose parameters start at `values` ({name: (Variable, value)}):
+    the modelDescription's start values and resources/start_values.json (which the FMU applies at
+    instantiation) say the same, and its GUID, derived from the original's and the values, is
+    new in both the modelDescription and resources/pyfmu_guid.txt (the binary checks the one
+    against the other)."""
+    import io
+    import uuid
+
+    from components.fmi.slave import START_VALUES
+
+    with zipfile.ZipFile(fmu) as z:
+        members = {i.filename: (i, z.read(i.filename)) for i in z.infolist()}
+    md = etree.fromstring(members["modelDescription.xml"][1])
+    starts = {n: _start_text(var, value) for n, (var, value) in values.items()}
+    for sv in md.iter("ScalarVariable"):
+        if sv.get("name") in starts:
+            sv[0].set("start", starts[sv.get("name")])
+    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, md.get("guid") + json.dumps(starts, sort_keys=True))) + "}"
+    md.set("guid", guid)
+    data = {n: (v if isinstance(v, (str, bool, int)) else float(v)) for n, (_, v) in values.items()}
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+        for n, (info, raw) in members.items():
+            if n == "modelDescription.xml":
+                raw = etree.tostring(md, xml_declaration=True, encoding="UTF-8")
+            elif n == "resources/pyfmu_guid.txt":
+                raw = (guid + "\n").encode()
+            z.writestr(info, raw)
+        z.writestr(f"resources/{START_VALUES}", json.dumps(data, indent=1) + "\n")
+    return out.getvalue()
 
 
 # An archive is unpacked only within these bounds: a few FMUs of a few MB each are what a system

@@ -46,7 +46,7 @@ def test_hostile_archives_are_refused(tmp_path, fmu_dir, pair_system):
 
     good = export_ssp(pair_system(), fmu_dir, tmp_path / "pair.ssp")
     (tmp_path / "outside.fmu").write_bytes((fmu_dir / "Inertia.fmu").read_bytes())
-    src = 'source="resources/Inertia.fmu"'
+    src = 'source="resources/J1.fmu"'  # J1 has parameters: its own copy of Inertia.fmu
     link = zipfile.ZipInfo("resources/link.fmu")
     link.external_attr = (stat.S_IFLNK | 0o777) << 16
     first_component = lambda x: x[x.index("<ssd:Component "):x.index("</ssd:Component>") + len("</ssd:Component>")]

@@ -10,7 +10,7 @@ from fmpy.ssp.simulation import simulate_ssp
 from systems.analysis.metrics import rms
 from systems.engines.cosim import run_cosim
 from systems.engines.libcosim import run_libcosim
-from systems.exchange.ssp import SspError, export_ssp, fmpy_parameter_set, import_ssp, validate_ssp
+from systems.exchange.ssp import SspError, export_ssp, import_ssp, validate_ssp
 from systems.topologies import driveline
 
 STATES = ["flywheel.w", "shaft.phi", "shaft.w", "gear.phi", "gear.w"]
@@ -29,7 +29,10 @@ def test_archive_is_schema_valid(archive, tmp_path):
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
         ssd = z.read("SystemStructure.ssd").decode()
-    assert {f"resources/{b.type}.fmu" for b in system.blocks.values()} <= set(names)
+    # a block with parameters has its own copy of its FMU (its start values are the system's); the
+    # others share their type's
+    assert {f"resources/{n}.fmu" if b.params else f"resources/{b.type}.fmu" for n, b in system.blocks.items()} \
+        == {n for n in names if n.endswith(".fmu")}
     assert 'unit="N.m"' in ssd and "<ssc:BaseUnit" in ssd and "ssv:ParameterSet" in ssd
     broken = tmp_path / "broken.ssp"  # the check can fail: an element the schema does not know
     with zipfile.ZipFile(path) as z, zipfile.ZipFile(broken, "w") as out:
@@ -76,7 +79,8 @@ def test_fmpy_ssp_runner(archive, fmu_dir):
     RMS over 0.03 s of rattling."""
     system, path = archive
     h = system.step
-    r = simulate_ssp(str(path), stop_time=system.stop, step_size=h, parameter_set=fmpy_parameter_set(path))
+    # no help: simulate_ssp applies no ParameterBinding; the archive's FMUs start at the system's values
+    r = simulate_ssp(str(path), stop_time=system.stop, step_size=h)
     n = round(system.stop / h)
     gs = run_cosim(system, fmu_dir)
     jacobi = run_cosim(system, fmu_dir, order="jacobi", initial_transfer=False)
