@@ -69,6 +69,16 @@ def native_dir(tmp_path_factory, worker_id):
     return shared_build(tmp_path_factory, worker_id, "native", lambda d: build_native(dest=d, quiet=True))
 
 
+@pytest.fixture(scope="session")
+def native3_dir(tmp_path_factory, worker_id):
+    """The native block FMUs as FMI 3.0 co-simulation FMUs (linux only: the win64 build of the same
+    sources is the FMI 2.0 one's, held to linux64 under Wine in tests/fmi/test_native.py)."""
+    from components.fmi.c.export import build as build_native
+
+    return shared_build(tmp_path_factory, worker_id, "native3",
+                        lambda d: build_native(dest=d, quiet=True, win64=False, fmi=3))
+
+
 @pytest.fixture
 def load(fmu_dir):
     """load(block, instance=None, **parameters) -> an initialized Fmu, freed after the test."""

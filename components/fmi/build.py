@@ -213,11 +213,15 @@ def main(argv=None):
                     help="output folder (default: fmus/, with --native fmus/native/)")
     ap.add_argument("--native", action="store_true",
                     help="native FMUs: the kernels translated to C, no Python on the target (docs/native.md)")
+    ap.add_argument("--fmi3", action="store_true",
+                    help="with --native: FMI 3.0 co-simulation FMUs (default folder fmus/native-fmi3/)")
     args = ap.parse_args(argv)
+    if args.fmi3 and not args.native:
+        ap.error("--fmi3 builds native FMUs: give --native too")
     if args.native:
         from .c.export import build as build_native
 
-        build_native(args.names, Path(args.dest) if args.dest else None)
+        build_native(args.names, Path(args.dest) if args.dest else None, fmi=3 if args.fmi3 else 2)
         return
     build(args.names, Path(args.dest) if args.dest else DEFAULT_DEST)
 

@@ -1,6 +1,7 @@
-"""Native block FMUs: FMI 2.0 co-simulation with no Python on the target.
+"""Native block FMUs: FMI 2.0 (and 3.0) co-simulation with no Python on the target.
 
     python -m components.fmi.build --native [--out fmus/native] [NAME ...]
+    python -m components.fmi.build --native --fmi3 [--out fmus/native-fmi3] [NAME ...]
 
 Each FMU carries
 * modelDescription.xml: the Python FMU's (the same BlockSlave writes it: names, value references,
@@ -12,6 +13,10 @@ Each FMU carries
 * sources/: the block's generated C (components.fmi.c.block), the runtime headers, the FMI 2.0
   headers and buildDescription.xml (FMI 3.0's format), from which any C99 compiler builds it:
       cc -std=c99 -O2 -shared -fPIC -I sources sources/<Block>.c -o <Block>.so -lm
+
+With --fmi3 the FMU is FMI 3.0 co-simulation (binaries/x86_64-linux, binaries/x86_64-windows):
+the same generated C with its FMI 2.0 layer inside runtime/bk_fmi3.c, and the modelDescription
+in FMI 3.0's form (model_description3).
 """
 from __future__ import annotations
 
@@ -33,6 +38,9 @@ from .block import NotNative, block_source
 RUNTIME = Path(__file__).resolve().parent / "runtime"
 RUNTIME_FILES = ("bk_fmi2.c", "bk_fmi2_common.h", "bk_glibc.h", "bk_prepare.h", "bk_python.h", "bk_support.h")
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
+# binaries/<platform>/ as each standard names the two we build
+PLATFORMS = {2: {"linux": "linux64", "windows": "win64"}, 3: {"linux": "x86_64-linux", "windows": "x86_64-windows"}}
 # -std=c99: GCC's ISO modes do not contract a*b+c into a fused multiply-add (its GNU modes may);
 # -ffp-contract=off says so to every compiler that reads it
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fvisibility=hidden", "-Wall", "-Wno-unused-function",
@@ -66,6 +74,63 @@ def model_description(spec, guid: str) -> bytes:
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8") + b"\n"
 
 
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+
+
+def model_description3(spec, guid: str) -> bytes:
+    """The FMI 3.0 modelDescription of the block: the FMI 2.0 one's variables, value references,
+    units, ranges and dependencies in FMI 3.0's form, with `time` (the independent variable FMI
+    3.0 requires) at the next free value reference; the binary (runtime/bk_fmi3.c) answers it."""
+    two = ElementTree.fromstring(model_description(spec, guid))
+    root = Element("fmiModelDescription", {"fmiVersion": "3.0", "modelName": two.get("modelName"),
+                                           "instantiationToken": guid, "description": two.get("description", ""),
+                                           "generationTool": two.get("generationTool"),
+                                           "variableNamingConvention": "flat"})
+    for key in ("author", "version", "license"):
+        if two.get(key):
+            root.set(key, two.get(key))
+    SubElement(root, "CoSimulation", {
+        "modelIdentifier": spec.name, "needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+        "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
+        "canHandleVariableCommunicationStepSize": "true", "hasEventMode": "false",
+        "providesIntermediateUpdate": "false", "mightReturnEarlyFromDoStep": "false"})
+    units = two.find("UnitDefinitions")
+    if units is not None:
+        root.append(units)  # the same elements in both versions: Unit, BaseUnit, DisplayUnit
+    exp = two.find("DefaultExperiment")
+    if exp is not None:
+        root.append(exp)
+    variables = SubElement(root, "ModelVariables")
+    scalars = list(two.find("ModelVariables"))
+    vr_of = {i: sv.get("valueReference") for i, sv in enumerate(scalars, start=1)}
+    time_vr = str(len(spec.variables))
+    SubElement(variables, "Float64", {"name": "time", "valueReference": time_vr, "causality": "independent",
+                                      "variability": "continuous", "description": "Simulation time"})
+    for sv in scalars:
+        typed = sv[0]
+        attrs = {k: sv.get(k) for k in ("name", "valueReference", "description", "causality", "variability",
+                                        "initial") if sv.get(k) is not None}
+        for k in ("unit", "displayUnit", "min", "max"):
+            if typed.get(k) is not None:
+                attrs[k] = typed.get(k)
+        var = SubElement(variables, FMI3_TYPES[typed.tag], attrs)
+        if typed.get("start") is not None:
+            if typed.tag == "String":
+                SubElement(var, "Start", {"value": typed.get("start")})
+            else:
+                var.set("start", typed.get("start"))
+    structure = SubElement(root, "ModelStructure")
+    two_structure = two.find("ModelStructure")
+    for tag2, tag3 in (("Outputs", "Output"), ("InitialUnknowns", "InitialUnknown")):
+        for u in two_structure.find(tag2) if two_structure.find(tag2) is not None else []:
+            attrs = {"valueReference": vr_of[int(u.get("index"))]}
+            if u.get("dependencies") is not None:
+                attrs["dependencies"] = " ".join(vr_of[int(i)] for i in u.get("dependencies").split())
+            SubElement(structure, tag3, attrs)
+    ElementTree.indent(root, space="  ")
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8") + b"\n"
+
+
 def build_description(spec) -> bytes:
     root = Element("fmiBuildDescription", {"fmiVersion": "3.0"})
     conf = SubElement(root, "BuildConfiguration", {"modelIdentifier": spec.name})
@@ -77,12 +142,19 @@ def build_description(spec) -> bytes:
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8") + b"\n"
 
 
-def write_sources(spec, folder: Path, guid: str) -> Path:
-    """sources/ of the block's FMU in folder; returns the block's C file."""
+def write_sources(spec, folder: Path, guid: str, fmi=2) -> Path:
+    """sources/ of the block's FMU in folder; returns the file to compile: the block's C (FMI 2.0),
+    or for FMI 3.0 a file that includes it (the same generated C) and the FMI 3.0 layer."""
     folder.mkdir(parents=True, exist_ok=True)
     main = folder / f"{spec.name}.c"
-    main.write_text(block_source(spec, guid))
-    copy_runtime(folder)
+    if fmi == 3:
+        (folder / f"{spec.name}_block.c").write_text(block_source(spec, guid))
+        main.write_text(f"/* {spec.name}, FMI 3.0 co-simulation: the block's generated C with its FMI 2.0 layer inside "
+                        "the FMI 3.0 one (bk_fmi3.c). */\n#define BK_FMI3 1\n"
+                        f'#include "{spec.name}_block.c"\n#include "bk_fmi3.c"\n')
+    else:
+        main.write_text(block_source(spec, guid))
+    copy_runtime(folder, fmi=fmi)
     (folder / "buildDescription.xml").write_bytes(build_description(spec))
     return main
 
@@ -113,10 +185,10 @@ def compile_win64(main: Path, out: Path):
     return out
 
 
-def guid_of(spec) -> str:
+def guid_of(spec, fmi=2) -> str:
     """A guid that changes with the block's C (reproducible: the same sources give the same one)."""
     text = block_source(spec, "{GUID}")
-    for name in RUNTIME_FILES:
+    for name in RUNTIME_FILES + (("bk_fmi3.c",) if fmi == 3 else ()):
         text += (RUNTIME / name).read_text()
     return "{" + str(uuid.UUID(hashlib.sha256(text.encode()).hexdigest()[:32])) + "}"
 
@@ -133,17 +205,18 @@ def native_names():
     return out
 
 
-def copy_runtime(folder: Path, extra=()):
-    """The runtime files and the FMI 2.0 headers into an FMU's sources/ folder."""
-    for name in RUNTIME_FILES + tuple(extra):
+def copy_runtime(folder: Path, extra=(), fmi=2):
+    """The runtime files and the FMI headers into an FMU's sources/ folder."""
+    for name in RUNTIME_FILES + tuple(extra) + (("bk_fmi3.c",) if fmi == 3 else ()):
         shutil.copy(RUNTIME / name, folder / name)
-    for name in FMI2_HEADERS:
+    for name in FMI2_HEADERS + (FMI3_HEADERS if fmi == 3 else ()):
         shutil.copy(fmi_headers() / name, folder / name)
 
 
-def package(fmu: Path, identifier: str, description: bytes, main: Path, win64=True) -> Path:
+def package(fmu: Path, identifier: str, description: bytes, main: Path, win64=True, fmi=2) -> Path:
     """Compile main (its folder is the FMU's sources/) for linux64 and win64 side by side and write
     the FMU archive: modelDescription.xml, binaries/<platform>/<identifier>.*, sources/."""
+    platform = PLATFORMS[fmi]
     work = main.parent.parent
     with ThreadPoolExecutor(max_workers=2) as pool:
         so_job = pool.submit(compile_linux64, main, work / f"{identifier}.so")
@@ -153,27 +226,29 @@ def package(fmu: Path, identifier: str, description: bytes, main: Path, win64=Tr
     part = fmu.with_suffix(".part")
     with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", description)
-        z.write(so, f"binaries/linux64/{identifier}.so")
+        z.write(so, f"binaries/{platform['linux']}/{identifier}.so")
         if dll is not None:
-            z.write(dll, f"binaries/win64/{identifier}.dll")
+            z.write(dll, f"binaries/{platform['windows']}/{identifier}.dll")
         for f in sorted(main.parent.iterdir()):
             z.write(f, f"sources/{f.name}")
     part.replace(fmu)
     return fmu
 
 
-def build_one(spec, dest: Path, win64=True) -> Path:
-    guid = guid_of(spec)
+def build_one(spec, dest: Path, win64=True, fmi=2) -> Path:
+    guid = guid_of(spec, fmi)
     with tempfile.TemporaryDirectory(prefix="native_") as tmp:
-        main = write_sources(spec, Path(tmp) / "sources", guid)
-        return package(dest / f"{spec.name}.fmu", spec.name, model_description(spec, guid), main, win64)
+        main = write_sources(spec, Path(tmp) / "sources", guid, fmi)
+        description = model_description3(spec, guid) if fmi == 3 else model_description(spec, guid)
+        return package(dest / f"{spec.name}.fmu", spec.name, description, main, win64, fmi)
 
 
 DEFAULT_DEST = Path(__file__).resolve().parents[3] / "fmus" / "native"  # beside the Python FMUs' fmus/
+DEFAULT_DEST3 = DEFAULT_DEST.with_name("native-fmi3")
 
 
-def build(names=None, dest: Path | None = None, quiet=False, win64=True) -> list:
-    dest = Path(dest) if dest else DEFAULT_DEST
+def build(names=None, dest: Path | None = None, quiet=False, win64=True, fmi=2) -> list:
+    dest = Path(dest) if dest else (DEFAULT_DEST3 if fmi == 3 else DEFAULT_DEST)
     dest.mkdir(parents=True, exist_ok=True)
     asked = list(names or SPECS)
     unknown = [n for n in asked if n not in SPECS]
@@ -182,7 +257,7 @@ def build(names=None, dest: Path | None = None, quiet=False, win64=True) -> list
     # the compilers run side by side (one block's .so and .dll, every block): the build is their wait
     def one(name):
         try:
-            return build_one(SPECS[name], dest, win64=win64), None
+            return build_one(SPECS[name], dest, win64=win64, fmi=fmi), None
         except NotNative as e:
             return None, e
 

@@ -15,7 +15,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifdef BK_FMI3
+/* an FMI 3.0 binary (runtime/bk_fmi3.c): the FMI 2.0 layer is its inside, its functions declared
+   nowhere with an export attribute, so -fvisibility=hidden keeps them out of the binary's
+   interface (mingw exports only the dllexport'ed fmi3 functions once there are any) */
+#include "fmi2FunctionTypes.h"
+#define fmi2Version "2.0"
+#else
 #include "fmi2Functions.h"
+#endif
 
 enum { BK_PARAMETER, BK_INPUT, BK_OUTPUT };
 enum { BK_REAL, BK_INTEGER, BK_BOOLEAN, BK_STRING };

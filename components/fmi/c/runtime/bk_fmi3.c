@@ -1,0 +1,406 @@
+/*
+ * The FMI 3.0 co-simulation layer of a native block FMU: the FMI 2.0 layer (bk_fmi2.c) inside,
+ * call for call, so both builds run the same code on the same memory and say the same words
+ * (the FMI 2.0 call names in a message become the FMI 3.0 ones).  Included after the block's
+ * generated C, which is compiled with FMI2_FUNCTION_PREFIX bk2_ (runtime/bk_support.h), so the
+ * FMI 2.0 functions are this file's helpers, not the binary's interface.
+ *
+ * Mapping: fmi3EnterInitializationMode = fmi2SetupExperiment + fmi2EnterInitializationMode;
+ * Float64 = Real, Int32 = Integer, Boolean, String, the FMU state; fmi3DoStep = fmi2DoStep (no
+ * event mode, no early return: hasEventMode and mightReturnEarlyFromDoStep are false).  FMI 3.0's
+ * independent variable `time` has the value reference BK_N_VARS and reads the FMU's clock.  Every
+ * other FMI 3.0 function returns fmi3Error with a message naming it.
+ */
+#include "fmi3Functions.h"
+
+#define BK3_LIVE 0x6b626633u
+#define BK_TIME_VR ((fmi3ValueReference)BK_N_VARS)
+
+typedef struct {
+    unsigned live;                 /* BK3_LIVE while the instance exists */
+    fmi2Component inner;           /* the FMI 2.0 instance (a bk_instance) */
+    fmi3InstanceEnvironment env;
+    fmi3LogMessageCallback log;
+} bk3_instance;
+
+#define INSTANCE3() bk3_instance *w = (bk3_instance *)(instance); \
+    if (w == NULL || w->live != BK3_LIVE) return fmi3Error;
+
+/* the FMI 2.0 layer's words with FMI 3.0's names: the same message for the same mistake */
+static const char *const BK3_NAMES[][2] = {
+    {"fmi2GetReal", "fmi3GetFloat64"}, {"fmi2SetReal", "fmi3SetFloat64"}, {"fmi2GetInteger", "fmi3GetInt32"},
+    {"fmi2SetInteger", "fmi3SetInt32"}, {"fmi2GetBoolean", "fmi3GetBoolean"}, {"fmi2SetBoolean", "fmi3SetBoolean"},
+    {"fmi2GetString", "fmi3GetString"}, {"fmi2SetString", "fmi3SetString"}, {"fmi2DoStep", "fmi3DoStep"},
+    {"fmi2SetupExperiment", "fmi3EnterInitializationMode"},
+    {"fmi2EnterInitializationMode", "fmi3EnterInitializationMode"},
+    {"fmi2ExitInitializationMode", "fmi3ExitInitializationMode"}, {"fmi2Terminate", "fmi3Terminate"},
+    {"fmi2Reset", "fmi3Reset"}, {"fmi2Instantiate", "fmi3InstantiateCoSimulation"},
+    {"fmi2FreeInstance", "fmi3FreeInstance"}, {"fmi2GetFMUstate", "fmi3GetFMUState"},
+    {"fmi2SetFMUstate", "fmi3SetFMUState"}, {"fmi2FreeFMUstate", "fmi3FreeFMUState"},
+    {"fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"}, {"fmi2SerializeFMUstate", "fmi3SerializeFMUState"},
+    {"fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"}, {"slave initialized", "step mode"},
+    {"FMI 2.0", "FMI 3.0"}, {"fmuGUID", "instantiationToken"},
+};
+
+static void bk3_translate(const char *in, char *out, size_t size)
+{
+    size_t n = 0;
+    while (*in && n + 1 < size) {
+        size_t k, done = 0;
+        for (k = 0; k < sizeof BK3_NAMES / sizeof BK3_NAMES[0] && !done; k++) {
+            size_t len = strlen(BK3_NAMES[k][0]);
+            if (strncmp(in, BK3_NAMES[k][0], len) == 0) {
+                size_t m = strlen(BK3_NAMES[k][1]);
+                if (n + m >= size) m = size - 1 - n;
+                memcpy(out + n, BK3_NAMES[k][1], m);
+                n += m;
+                in += len;
+                done = 1;
+            }
+        }
+        if (!done) out[n++] = *in++;
+    }
+    out[n] = 0;
+}
+
+static void bk3_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                       fmi2String message, ...)
+{
+    bk3_instance *w = (bk3_instance *)env;
+    char text[BK_TEXT], said[BK_TEXT];
+    va_list ap;
+    (void)name;
+    if (w == NULL || w->log == NULL) return;
+    va_start(ap, message);
+    vsnprintf(text, sizeof text, message, ap);
+    va_end(ap);
+    bk3_translate(text, said, sizeof said);
+    w->log(w->env, (fmi3Status)status, category, said);
+}
+
+static fmi3Status bk3_say(bk3_instance *w, fmi3Status status, const char *call, const char *msg)
+{
+    char text[BK_TEXT];
+    if (w->log != NULL) {
+        snprintf(text, sizeof text, "%s '%s': %s: %s", BK_BLOCK, ((bk_instance *)w->inner)->name, call, msg);
+        w->log(w->env, status, status == fmi3Error ? "logStatusError" : "logStatusWarning", text);
+    }
+    return status;
+}
+
+static fmi3Status bk3_unsupported(fmi3Instance instance, const char *what)
+{
+    INSTANCE3()
+    return bk3_say(w, fmi3Error, what, "not supported by this FMU (FMI 3.0 co-simulation without event mode)");
+}
+
+static fmi3Status bk3_scalars(bk3_instance *w, const char *call, size_t nvr, size_t nValues)
+{
+    char msg[256];
+    if (nvr == nValues) return fmi3OK;
+    snprintf(msg, sizeof msg, "nValues = %zu for %zu value references; this FMU's variables are scalars", nValues,
+             nvr);
+    return bk3_say(w, fmi3Error, call, msg);
+}
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[])
+{
+    INSTANCE3()
+    return (fmi3Status)fmi2SetDebugLogging(w->inner, loggingOn ? fmi2True : fmi2False, nCategories, categories);
+}
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                         fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+                                         const fmi3ValueReference requiredIntermediateVariables[],
+                                         size_t nRequiredIntermediateVariables,
+                                         fmi3InstanceEnvironment instanceEnvironment,
+                                         fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback intermediateUpdate)
+{
+    (void)earlyReturnAllowed; (void)requiredIntermediateVariables; (void)nRequiredIntermediateVariables;
+    (void)intermediateUpdate; /* no intermediate update: providesIntermediateUpdate="false" */
+    bk3_instance *w = (bk3_instance *)calloc(1, sizeof(bk3_instance));
+    fmi2CallbackFunctions cb;
+    if (w == NULL) return NULL;
+    w->env = instanceEnvironment;
+    w->log = logMessage;
+    w->live = BK3_LIVE;
+    memset(&cb, 0, sizeof cb);
+    cb.logger = bk3_logger;
+    cb.componentEnvironment = w;
+    if (eventModeUsed) { /* hasEventMode="false": a host may not ask for it */
+        if (logMessage != NULL)
+            logMessage(instanceEnvironment, fmi3Error, "logStatusError", BK_BLOCK ": fmi3InstantiateCoSimulation: "
+                       "eventModeUsed = true, but this FMU has no event mode (hasEventMode=\"false\")");
+        free(w);
+        return NULL;
+    }
+    w->inner = fmi2Instantiate(instanceName, fmi2CoSimulation, instantiationToken, resourcePath, &cb,
+                               visible ? fmi2True : fmi2False, loggingOn ? fmi2True : fmi2False);
+    if (w->inner == NULL) { free(w); return NULL; }
+    return (fmi3Instance)w;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage)
+{
+    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
+    if (logMessage != NULL)
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                   BK_BLOCK ": this FMU supports co-simulation only");
+    return NULL;
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+                                               fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                               fmi3InstanceEnvironment instanceEnvironment,
+                                               fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
+                                               fmi3LockPreemptionCallback lockPreemption,
+                                               fmi3UnlockPreemptionCallback unlockPreemption)
+{
+    (void)clockUpdate; (void)lockPreemption; (void)unlockPreemption;
+    return fmi3InstantiateModelExchange(instanceName, instantiationToken, resourcePath, visible, loggingOn,
+                                        instanceEnvironment, logMessage);
+}
+
+void fmi3FreeInstance(fmi3Instance instance)
+{
+    bk3_instance *w = (bk3_instance *)instance;
+    if (w == NULL || w->live != BK3_LIVE) return; /* freed twice, or not ours */
+    *(volatile unsigned *)&w->live = 0;
+    fmi2FreeInstance(w->inner);
+    free(w);
+}
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
+{
+    INSTANCE3()
+    if (fmi2SetupExperiment(w->inner, toleranceDefined ? fmi2True : fmi2False, tolerance, startTime,
+                            stopTimeDefined ? fmi2True : fmi2False, stopTime) != fmi2OK) return fmi3Error;
+    return (fmi3Status)fmi2EnterInitializationMode(w->inner);
+}
+
+fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { INSTANCE3() return (fmi3Status)fmi2ExitInitializationMode(w->inner); }
+fmi3Status fmi3Terminate(fmi3Instance instance) { INSTANCE3() return (fmi3Status)fmi2Terminate(w->inner); }
+fmi3Status fmi3Reset(fmi3Instance instance) { INSTANCE3() return (fmi3Status)fmi2Reset(w->inner); }
+
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
+                          size_t nValues)
+{
+    INSTANCE3()
+    size_t i, start = 0;
+    if (bk3_scalars(w, "fmi3GetFloat64", nvr, nValues)) return fmi3Error;
+    for (i = 0; i < nvr; i++) { /* runs between the clock's value references, one call each */
+        if (vr[i] != BK_TIME_VR) continue;
+        if (i > start && fmi2GetReal(w->inner, vr + start, i - start, values + start) != fmi2OK) return fmi3Error;
+        values[i] = ((bk_instance *)w->inner)->t;
+        start = i + 1;
+    }
+    if (nvr > start && fmi2GetReal(w->inner, vr + start, nvr - start, values + start) != fmi2OK) return fmi3Error;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                          const fmi3Float64 values[], size_t nValues)
+{
+    INSTANCE3()
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] == BK_TIME_VR)
+            return bk3_say(w, fmi3Error, "fmi3SetFloat64", "time is the independent variable; it cannot be set");
+    if (bk3_scalars(w, "fmi3SetFloat64", nvr, nValues)) return fmi3Error;
+    return (fmi3Status)fmi2SetReal(w->inner, vr, nvr, values);
+}
+
+fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[],
+                        size_t nValues)
+{
+    INSTANCE3()
+    if (bk3_scalars(w, "fmi3GetInt32", nvr, nValues)) return fmi3Error;
+    return (fmi3Status)fmi2GetInteger(w->inner, vr, nvr, (fmi2Integer *)values);
+}
+
+fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 values[],
+                        size_t nValues)
+{
+    INSTANCE3()
+    if (bk3_scalars(w, "fmi3SetInt32", nvr, nValues)) return fmi3Error;
+    return (fmi3Status)fmi2SetInteger(w->inner, vr, nvr, (const fmi2Integer *)values);
+}
+
+fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
+                          size_t nValues)
+{
+    INSTANCE3()
+    if (bk3_scalars(w, "fmi3GetBoolean", nvr, nValues)) return fmi3Error;
+    for (size_t i = 0; i < nvr; i++) { /* fmi2Boolean is an int, fmi3Boolean a bool: one at a time */
+        fmi2Boolean b = fmi2False;
+        if (fmi2GetBoolean(w->inner, vr + i, 1, &b) != fmi2OK) return fmi3Error;
+        values[i] = b != fmi2False;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                          const fmi3Boolean values[], size_t nValues)
+{
+    INSTANCE3()
+    if (bk3_scalars(w, "fmi3SetBoolean", nvr, nValues)) return fmi3Error;
+    for (size_t i = 0; i < nvr; i++) {
+        fmi2Boolean b = values[i] ? fmi2True : fmi2False;
+        if (fmi2SetBoolean(w->inner, vr + i, 1, &b) != fmi2OK) return fmi3Error;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3String values[],
+                         size_t nValues)
+{
+    INSTANCE3()
+    if (bk3_scalars(w, "fmi3GetString", nvr, nValues)) return fmi3Error;
+    return (fmi3Status)fmi2GetString(w->inner, vr, nvr, values);
+}
+
+fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3String values[],
+                         size_t nValues)
+{
+    INSTANCE3()
+    if (bk3_scalars(w, "fmi3SetString", nvr, nValues)) return fmi3Error;
+    return (fmi3Status)fmi2SetString(w->inner, vr, nvr, values);
+}
+
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
+                      fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
+                      fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
+{
+    INSTANCE3()
+    fmi2Status s = fmi2DoStep(w->inner, currentCommunicationPoint, communicationStepSize,
+                              noSetFMUStatePriorToCurrentPoint ? fmi2True : fmi2False);
+    if (eventHandlingNeeded != NULL) *eventHandlingNeeded = fmi3False;
+    if (terminateSimulation != NULL) *terminateSimulation = fmi3False;
+    if (earlyReturn != NULL) *earlyReturn = fmi3False;
+    if (lastSuccessfulTime != NULL)
+        *lastSuccessfulTime = s == fmi2OK ? currentCommunicationPoint + communicationStepSize
+                                          : currentCommunicationPoint;
+    return (fmi3Status)s;
+}
+
+/* -- FMU state: the FMI 2.0 layer's, the same buffer ------------------------------------------ */
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *s) { INSTANCE3() return (fmi3Status)fmi2GetFMUstate(w->inner, s); }
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState s) { INSTANCE3() return (fmi3Status)fmi2SetFMUstate(w->inner, s); }
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *s) { INSTANCE3() return (fmi3Status)fmi2FreeFMUstate(w->inner, s); }
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState s, size_t *size)
+{ INSTANCE3() return (fmi3Status)fmi2SerializedFMUstateSize(w->inner, s, size); }
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState s, fmi3Byte serializedState[], size_t size)
+{ INSTANCE3() return (fmi3Status)fmi2SerializeFMUstate(w->inner, s, (fmi2Byte *)serializedState, size); }
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
+                                   fmi3FMUState *s)
+{ INSTANCE3() return (fmi3Status)fmi2DeSerializeFMUstate(w->inner, (const fmi2Byte *)serializedState, size, s); }
+
+/* -- what this FMU does not do ------------------------------------------------------------------ */
+fmi3Status fmi3EnterEventMode(fmi3Instance instance)
+{  return bk3_unsupported(instance, "fmi3EnterEventMode"); }
+fmi3Status fmi3GetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float32 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetFloat32"); }
+fmi3Status fmi3GetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int8 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetInt8"); }
+fmi3Status fmi3GetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt8 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt8"); }
+fmi3Status fmi3GetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int16 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetInt16"); }
+fmi3Status fmi3GetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt16 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt16"); }
+fmi3Status fmi3GetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt32 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt32"); }
+fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int64 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetInt64"); }
+fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt64"); }
+fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, size_t valueSizes[], fmi3Binary values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)valueSizes; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetBinary"); }
+fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Clock values[])
+{ (void)valueReferences; (void)nValueReferences; (void)values; return bk3_unsupported(instance, "fmi3GetClock"); }
+fmi3Status fmi3SetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Float32 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetFloat32"); }
+fmi3Status fmi3SetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int8 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetInt8"); }
+fmi3Status fmi3SetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt8 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt8"); }
+fmi3Status fmi3SetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int16 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetInt16"); }
+fmi3Status fmi3SetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt16 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt16"); }
+fmi3Status fmi3SetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt32 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt32"); }
+fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int64 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetInt64"); }
+fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt64 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt64"); }
+fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const size_t valueSizes[], const fmi3Binary values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)valueSizes; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetBinary"); }
+fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Clock values[])
+{ (void)valueReferences; (void)nValueReferences; (void)values; return bk3_unsupported(instance, "fmi3SetClock"); }
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference, size_t* nDependencies)
+{ (void)valueReference; (void)nDependencies; return bk3_unsupported(instance, "fmi3GetNumberOfVariableDependencies"); }
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t elementIndicesOfDependent[], fmi3ValueReference independents[], size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[], size_t nDependencies)
+{ (void)dependent; (void)elementIndicesOfDependent; (void)independents; (void)elementIndicesOfIndependents; (void)dependencyKinds; (void)nDependencies; return bk3_unsupported(instance, "fmi3GetVariableDependencies"); }
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
+{ (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity; return bk3_unsupported(instance, "fmi3GetDirectionalDerivative"); }
+fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
+{ (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity; return bk3_unsupported(instance, "fmi3GetAdjointDerivative"); }
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
+{  return bk3_unsupported(instance, "fmi3EnterConfigurationMode"); }
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
+{  return bk3_unsupported(instance, "fmi3ExitConfigurationMode"); }
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
+{ (void)valueReferences; (void)nValueReferences; (void)intervals; (void)qualifiers; return bk3_unsupported(instance, "fmi3GetIntervalDecimal"); }
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
+{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; (void)qualifiers; return bk3_unsupported(instance, "fmi3GetIntervalFraction"); }
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float64 shifts[])
+{ (void)valueReferences; (void)nValueReferences; (void)shifts; return bk3_unsupported(instance, "fmi3GetShiftDecimal"); }
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[])
+{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; return bk3_unsupported(instance, "fmi3GetShiftFraction"); }
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Float64 intervals[])
+{ (void)valueReferences; (void)nValueReferences; (void)intervals; return bk3_unsupported(instance, "fmi3SetIntervalDecimal"); }
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
+{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; return bk3_unsupported(instance, "fmi3SetIntervalFraction"); }
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Float64 shifts[])
+{ (void)valueReferences; (void)nValueReferences; (void)shifts; return bk3_unsupported(instance, "fmi3SetShiftDecimal"); }
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
+{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; return bk3_unsupported(instance, "fmi3SetShiftFraction"); }
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
+{  return bk3_unsupported(instance, "fmi3EvaluateDiscreteStates"); }
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discreteStatesNeedUpdate, fmi3Boolean* terminateSimulation, fmi3Boolean* nominalsOfContinuousStatesChanged, fmi3Boolean* valuesOfContinuousStatesChanged, fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime)
+{ (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged; (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime; return bk3_unsupported(instance, "fmi3UpdateDiscreteStates"); }
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
+{  return bk3_unsupported(instance, "fmi3EnterContinuousTimeMode"); }
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean* enterEventMode, fmi3Boolean* terminateSimulation)
+{ (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation; return bk3_unsupported(instance, "fmi3CompletedIntegratorStep"); }
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
+{ (void)time; return bk3_unsupported(instance, "fmi3SetTime"); }
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates)
+{ (void)continuousStates; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3SetContinuousStates"); }
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates)
+{ (void)derivatives; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetContinuousStateDerivatives"); }
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
+{ (void)eventIndicators; (void)nEventIndicators; return bk3_unsupported(instance, "fmi3GetEventIndicators"); }
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
+{ (void)continuousStates; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetContinuousStates"); }
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates)
+{ (void)nominals; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetNominalsOfContinuousStates"); }
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t* nEventIndicators)
+{ (void)nEventIndicators; return bk3_unsupported(instance, "fmi3GetNumberOfEventIndicators"); }
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t* nContinuousStates)
+{ (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetNumberOfContinuousStates"); }
+fmi3Status fmi3EnterStepMode(fmi3Instance instance)
+{  return bk3_unsupported(instance, "fmi3EnterStepMode"); }
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues)
+{ (void)valueReferences; (void)nValueReferences; (void)orders; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetOutputDerivatives"); }
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64 activationTime)
+{ (void)clockReference; (void)activationTime; return bk3_unsupported(instance, "fmi3ActivateModelPartition"); }

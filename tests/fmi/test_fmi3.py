@@ -1,0 +1,148 @@
+"""The native blocks as FMI 3.0 co-simulation FMUs (components.fmi.c.export, --fmi3): the same
+generated C as the FMI 2.0 build with its FMI 2.0 layer inside runtime/bk_fmi3.c, so they are
+held to that build: fmpy validates them with nothing to say, fmpy's own simulate_fmu gives the
+same numbers for both versions, a seeded walk of the inputs gives the same outputs bit for bit
+through fmpy's FMU3Slave, a saved state restores the run bit for bit, and a refused call says
+the FMI 2.0 build's words with FMI 3.0's call names."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+
+from tests.fmi.test_native import CASES, NATIVE, drive, walk
+
+
+def test_fmpy_validates_every_fmi3_fmu_with_nothing_to_say(native3_dir):
+    for name in NATIVE:
+        md = read_model_description(str(native3_dir / f"{name}.fmu"))
+        assert md.fmiVersion == "3.0" and md.coSimulation.modelIdentifier == name
+        assert validate_fmu(str(native3_dir / f"{name}.fmu")) == [], name
+
+
+def test_the_same_variables_and_dependencies_as_the_fmi2_build(native_dir, native3_dir):
+    types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    for name in NATIVE:
+        two = read_model_description(str(native_dir / f"{name}.fmu"))
+        three = read_model_description(str(native3_dir / f"{name}.fmu"))
+        time = [v for v in three.modelVariables if v.causality == "independent"]
+        assert [v.name for v in time] == ["time"] and time[0].valueReference == len(two.modelVariables)
+        key = lambda v, t: (v.name, v.valueReference, t, v.causality, v.variability, v.unit, v.start,  # noqa: E731
+                            v.min, v.max)
+        assert [key(v, types[v.type]) for v in two.modelVariables] == \
+            [key(v, v.type) for v in three.modelVariables if v.causality != "independent"], name
+        deps = lambda us: [(u.variable.name, sorted(d.name for d in u.dependencies)) for u in us]  # noqa: E731
+        assert deps(two.outputs) == deps(three.outputs) and deps(two.initialUnknowns) == deps(three.initialUnknowns)
+
+
+def test_fmpy_simulates_both_versions_to_the_same_numbers(native_dir, native3_dir):
+    for name in NATIVE:
+        params = CASES[name][-1]
+        runs = [simulate_fmu(str(d / f"{name}.fmu"), start_values=params, stop_time=0.05, output_interval=1e-3,
+                             step_size=1e-4) for d in (native_dir, native3_dir)]
+        for col in runs[0].dtype.names:
+            assert np.array_equal(runs[0][col], runs[1][col]), (name, col)
+
+
+def _drive3(path, params, inputs, h=1e-4):
+    """drive() of tests/fmi/test_native.py through fmpy's FMU3Slave."""
+    md = read_model_description(str(path))
+    f = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=name_of(md), instanceName="x")
+    f.instantiate()
+    vr = {v.name: v for v in md.modelVariables}
+    f.enterInitializationMode(startTime=0.0)
+    for k, v in params.items():
+        if vr[k].type == "Int32":
+            f.setInt32([vr[k].valueReference], [int(v)])
+        elif vr[k].type == "String":
+            f.setString([vr[k].valueReference], [v])
+        else:
+            f.setFloat64([vr[k].valueReference], [float(v)])
+    f.exitInitializationMode()
+    ins = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+    real = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Float64"]
+    integer = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Int32"]
+    read = lambda: list(f.getFloat64(real)) + [float(x) for x in f.getInt32(integer)]  # noqa: E731
+    rows, t = [], 0.0
+    for u in inputs:
+        f.setFloat64(ins, list(u))
+        rows.append(read())
+        event, stop, early, last = f.doStep(t, h)
+        assert (event, stop, early) == (False, False, False) and last == t + h
+        t += h
+    rows.append(read())
+    assert f.getFloat64([vr["time"].valueReference]) == [t]  # the independent variable is the FMU's clock
+    f.terminate()
+    f.freeInstance()
+    return np.array(rows)
+
+
+def name_of(md):
+    return md.coSimulation.modelIdentifier
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NATIVE)
+def test_fmi3_equals_fmi2_bit_for_bit(name, native_dir, native3_dir):
+    for params in CASES[name][:4]:
+        u = walk(name, n=400)
+        a = drive(native_dir / f"{name}.fmu", params, u)
+        b = _drive3(native3_dir / f"{name}.fmu", params, u)
+        assert a.shape == b.shape and np.isfinite(a).all()
+        assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (name, params)
+
+
+def test_fmu_state_and_the_words_of_a_refusal(native3_dir):
+    path = native3_dir / "GearMesh.fmu"
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    said = []
+
+    def log(env, status, category, message):
+        said.append(message.decode())
+
+    def instance():
+        f = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier="GearMesh", instanceName="x")
+        f.instantiate(logMessage=log)
+        f.enterInitializationMode(startTime=0.0)
+        f.exitInitializationMode()
+        return f
+
+    ins = [vr[n] for n in ("phi_a", "w_a", "phi_b", "w_b")]
+    u = walk("GearMesh", n=300)
+    f = instance()
+
+    def run(rows, t0):
+        out, t = [], t0
+        for row in rows:
+            f.setFloat64(ins, list(row[:4]))
+            out.append(f.getFloat64([vr["tau_a"], vr["x"]]))
+            f.doStep(t, 1e-4)
+            t += 1e-4
+        return np.array(out)
+
+    run(u[:100], 0.0)
+    state = f.getFMUState()
+    blob = f.serializeFMUState(state)
+    first = run(u[100:], 100e-4)
+    f.setFMUState(state)
+    again = run(u[100:], 100e-4)
+    assert np.array_equal(first.view(np.uint64), again.view(np.uint64))
+    f.freeFMUState(state)
+    f.terminate()
+    f.freeInstance()
+    f = instance()  # a serialized state in a fresh instance of the same FMU
+    restored = f.deserializeFMUState(blob)
+    f.setFMUState(restored)
+    fresh = run(u[100:], 100e-4)
+    assert np.array_equal(first.view(np.uint64), fresh.view(np.uint64))
+    with pytest.raises(FMICallException):
+        f.setFloat64([vr["tau_a"]], [1.0])  # an output
+    assert "GearMesh 'x': fmi3SetFloat64: tau_a is an output; outputs cannot be set (value 1.0 refused)" in said[-1]
+    with pytest.raises(FMICallException):
+        f.doStep(0.04, 1e-4)  # after an error: the FMI 2.0 build's sticky error, in FMI 3.0's words
+    assert "fmi3DoStep: not allowed after an error (the first: fmi3SetFloat64: tau_a is an output" in said[-1]
+    f.freeInstance()
