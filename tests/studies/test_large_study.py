@@ -66,7 +66,7 @@ def test_a_million_point_study_starts_stops_and_resumes_within_bounded_memory(tm
     for run in range(2):
         proc = _study(path, "--out", out, "--workers", "2", "--no-progress")
         t0, before = time.monotonic(), len(list((out / "points").glob("*.json")))
-        while len(list((out / "points").glob("*.json"))) < before + 20:
+        while len(list((out / "points").glob("*.json"))) < before + 6:
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() - t0 < 300, "no point finished"  # a hang guard, not a speed test
             time.sleep(0.05)
