@@ -1,7 +1,9 @@
 """PNG plots of a run, as a rattle engineer reads them (matplotlib, Agg backend: no screen needed).
 
 Every plot function draws from the Results it is given and returns what it drew,
-{"path": file, "data": {label: arrays}}, so that tests check the data, not pixels.
+{"path": file, "data": {label: arrays}}, so that tests check the data, not pixels.  The time
+histories of a long run are drawn through their envelope (envelope(): each pixel column's
+minimum and maximum, so no impact spike is lost); the metrics use every sample.
 make_plots() chooses the data: the metrics' steady window by default, or the whole run with the
 window shaded (window="all").
 
@@ -29,6 +31,40 @@ from systems.analysis.metrics import db_reference, impacts, welch_db  # noqa: E4
 RUN_UP = 0.10  # a reference speed whose range over the window exceeds this fraction of its mean: a run-up
 
 
+COLUMNS = 2400  # a plot is 810 px wide at 90 dpi: a minimum and a maximum per column is all the eye sees
+
+
+def extremes(n, arrays, columns):
+    """Sample indices, in time order, that keep each column's minimum and maximum of every array:
+    the n samples cut into `columns` runs of equal length (a last, shorter run for the rest), and
+    the first and last sample.  All of them if n <= 2 columns."""
+    if n <= 2 * columns:
+        return np.arange(n)
+    k = n // columns
+    base = np.arange(columns) * k
+    picks = [np.array([0, n - 1])]
+    for y in arrays:
+        body = np.asarray(y)[:columns * k].reshape(columns, k)
+        picks += [base + np.argmin(body, axis=1), base + np.argmax(body, axis=1)]
+        if columns * k < n:  # the tail that did not fill a column
+            tail = np.asarray(y)[columns * k:]
+            picks.append(columns * k + np.array([np.argmin(tail), np.argmax(tail)]))
+    return np.unique(np.concatenate(picks))
+
+
+def envelope(t, y, columns=None):
+    """(t, y) thinned for drawing a long run: each pixel column's minimum and maximum kept, in
+    their time order, so that no peak (an impact's spike) and no trough is lost, and the line drawn
+    through them covers the same pixels.  At most 2 columns' worth of samples are drawn as they
+    are.  For the eye only: every metric uses the full data."""
+    t, y = np.asarray(t), np.asarray(y)
+    idx = extremes(len(t), [y], columns or COLUMNS)
+    return (t, y) if len(idx) == len(t) else (t[idx], y[idx])
+
+
+PHASE_COLUMNS = 20000  # a phase plot's loops overlap: its samples are thinned by time, keeping both coordinates' extremes
+
+
 def _save(fig, path, data):
     fig.tight_layout()
     fig.savefig(path, dpi=90)
@@ -51,11 +87,12 @@ def time_histories(results, names, path, title="", shade=None):
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 1.6 * len(names) + 0.6), sharex=True, squeeze=False)
     data = {}
     for ax, n in zip(axes[:, 0], names):
-        ax.plot(results.time, results[n], lw=0.7)
+        tt, y = envelope(results.time, results[n])
+        ax.plot(tt, y, lw=0.7)
         _shade(ax, shade)
         ax.set_ylabel(_label(results, n), fontsize=8)
         ax.grid(alpha=0.3)
-        data[n] = (results.time, results[n])
+        data[n] = (tt, y)
     axes[-1, 0].set_xlabel("time [s]" + ("  (shaded: the metrics' window)" if shade else ""))
     fig.suptitle(title)
     return _save(fig, path, data)
@@ -84,10 +121,11 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
                 ax.set_ylim(lo - pad, hi + pad)
                 ax.text(0.99, 0.04, f"back flank at {-1e6 * b:.4g} um, out of view", transform=ax.transAxes,
                         ha="right", fontsize=7, color="tab:blue")
-        ax.plot(results.time, y, lw=0.7, color="k")
+        tt, y = envelope(results.time, y)
+        ax.plot(tt, y, lw=0.7, color="k")
         _shade(ax, shade)
         ax.grid(alpha=0.3)
-        data[n] = (results.time, y)
+        data[n] = (tt, y)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title + "\n(red: drive flank, blue: back flank at -b, grey: the gap)", fontsize=10)
     return _save(fig, path, data)
@@ -97,7 +135,11 @@ def phase(results, x, v, path, b=None, title="Phase plot"):
     """x_dot against the DTE from the drive flank, x - b/2 (b None: x as it is)."""
     fig, ax = plt.subplots(figsize=(6, 5))
     xs = 1e6 * (results[x] - (0.5 * b if b is not None else 0.0))
-    ax.plot(xs, results[v], lw=0.4)
+    vs = results[v]
+    idx = extremes(len(xs), [xs, vs], PHASE_COLUMNS)  # real samples, each column's extremes of both
+    if len(idx) < len(xs):
+        xs, vs = xs[idx], vs[idx]
+    ax.plot(xs, vs, lw=0.4)
     if b is not None:
         ax.axvspan(-1e6 * b, 0.0, color="0.85", alpha=0.6, lw=0)
         ax.axvline(0.0, color="tab:red", lw=0.8)
@@ -106,7 +148,7 @@ def phase(results, x, v, path, b=None, title="Phase plot"):
     ax.set_ylabel(_label(results, v))
     ax.grid(alpha=0.3)
     ax.set_title(title + ("  (red: drive flank, blue: back flank)" if b is not None else ""), fontsize=10)
-    return _save(fig, path, {x: (xs, results[v])})
+    return _save(fig, path, {x: (xs, vs)})
 
 
 def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power spectrum (Welch, Hann, half overlap)"):
@@ -198,9 +240,9 @@ def load_sharing(results, groups, path, title="Load sharing between the branches
         total = sum(results[n] for n in names)
         with np.errstate(divide="ignore", invalid="ignore"):
             for n in names:
-                share = np.where(total != 0.0, results[n] / total, np.nan)
-                ax.plot(results.time, share, lw=0.7, label=n)
-                data[n] = (results.time, share)
+                tt, share = envelope(results.time, np.where(total != 0.0, results[n] / total, np.nan))
+                ax.plot(tt, share, lw=0.7, label=n)
+                data[n] = (tt, share)
         ax.axhline(1.0 / len(names), color="k", ls="--", lw=0.8)
         ax.set_ylabel(f"{label}\nshare of the load", fontsize=8)
         ax.legend(fontsize=7, ncol=len(names))

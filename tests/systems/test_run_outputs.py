@@ -143,3 +143,43 @@ def test_the_whole_run_with_the_window_shaded(tmp_path):
     total = sum(res[n] for n in ("m46H.F", "m56H.F", "m46L.F", "m56L.F"))
     with np.errstate(invalid="ignore"):
         np.testing.assert_allclose(share, res["m46H.F"] / total)
+
+
+def test_long_runs_are_drawn_through_their_envelope_with_every_peak():
+    """envelope() against the samples it thins: each column's samples lie between the minimum and the
+    maximum drawn for it, a one-sample spike survives, time stays in order, short series stay whole."""
+    from systems.analysis.plots import COLUMNS, envelope
+
+    rng = np.random.default_rng(3)
+    n = 250_007
+    t = np.arange(n) * 1e-4
+    y = np.sin(7.0 * t) + 1e-2 * rng.normal(size=n)
+    y[54_321], y[200_001] = 30.0, -25.0  # two impacts, one sample each
+    tt, yy = envelope(t, y)
+    assert len(tt) <= 2 * COLUMNS + 4 and np.all(np.diff(tt) >= 0)
+    assert yy.max() == 30.0 and yy.min() == -25.0 and tt[0] == t[0] and tt[-1] == t[-1]
+    k = n // COLUMNS
+    column = np.searchsorted(t, tt, side="right") - 1  # the sample index of each drawn point
+    assert np.array_equal(t[column], tt)
+    for c in range(COLUMNS):
+        inside = yy[(column >= c * k) & (column < (c + 1) * k)]
+        assert inside.min() == y[c * k:(c + 1) * k].min() and inside.max() == y[c * k:(c + 1) * k].max(), c
+    short_t, short_y = t[:2 * COLUMNS], y[:2 * COLUMNS]
+    a, b = envelope(short_t, short_y)
+    assert a is not None and np.array_equal(a, short_t) and np.array_equal(b, short_y)
+
+
+def test_a_long_phase_plot_keeps_real_samples_and_both_coordinates_extremes(tmp_path):
+    from systems.analysis.plots import PHASE_COLUMNS, phase
+
+    n = 3 * PHASE_COLUMNS + 11
+    t = np.arange(n) * 1e-5
+    x = 1e-4 * np.sin(300.0 * t)
+    v = 3e-2 * np.cos(300.0 * t)
+    v[12_345] = 5.0  # an impact's velocity jump, one sample
+    drawn = phase(Results(t, {"mesh.x": x, "mesh.x_dot": v}, {"mesh.x": "m", "mesh.x_dot": "m/s"}),
+                  "mesh.x", "mesh.x_dot", tmp_path / "phase.png")
+    xs, vs = drawn["data"]["mesh.x"]
+    assert len(xs) < n and vs.max() == 5.0 and xs.max() == 1e6 * x.max() and xs.min() == 1e6 * x.min()
+    pairs = set(zip(1e6 * x, v))
+    assert all((a, b) in pairs for a, b in zip(xs, vs))  # every drawn point is a sample, x with its own v
