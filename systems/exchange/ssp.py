@@ -173,12 +173,16 @@ def _start_text(var, value) -> str:
     return repr(float(value))
 
 
+LONG_START = 1 << 16  # characters: a start value longer than this is not written into the modelDescription
+
+
 def with_start_values(fmu, values: dict) -> bytes:
     """A copy of one of our FMUs whose parameters start at `values` ({name: (Variable, value)}):
     the modelDescription's start values and resources/start_values.json (which the FMU applies at
-    instantiation) say the same, and its GUID, derived from the original's and the values, is
-    new in both the modelDescription and resources/pyfmu_guid.txt (the binary checks the one
-    against the other)."""
+    instantiation) say the same, but for a start value longer than LONG_START characters (a
+    measured table), which only the resource file carries (the XML keeps the default); its GUID,
+    derived from the original's and the values, is new in both the modelDescription and
+    resources/pyfmu_guid.txt (the binary checks the one against the other)."""
     import io
     import uuid
 
@@ -187,13 +191,15 @@ def with_start_values(fmu, values: dict) -> bytes:
     with zipfile.ZipFile(fmu) as z:
         members = {i.filename: (i, z.read(i.filename)) for i in z.infolist()}
     md = etree.fromstring(members["modelDescription.xml"][1])
-    starts = {n: _start_text(var, value) for n, (var, value) in values.items()}
+    # a long table (a measured trace) stays out of the XML: resources/start_values.json carries it
+    starts = {n: _start_text(var, value) for n, (var, value) in values.items()
+              if len(_start_text(var, value)) <= LONG_START}
     for sv in md.iter("ScalarVariable"):
         if sv.get("name") in starts:
             sv[0].set("start", starts[sv.get("name")])
-    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, md.get("guid") + json.dumps(starts, sort_keys=True))) + "}"
-    md.set("guid", guid)
     data = {n: (v if isinstance(v, (str, bool, int)) else float(v)) for n, (_, v) in values.items()}
+    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, md.get("guid") + json.dumps(data, sort_keys=True))) + "}"
+    md.set("guid", guid)
     out = io.BytesIO()
     with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
         for n, (info, raw) in members.items():

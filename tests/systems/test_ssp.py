@@ -103,3 +103,25 @@ def test_swapped_block_survives_the_round_trip(tmp_path, fmu_dir, foreign_fmu, p
     a, b = run_cosim(s, fmu_dir), run_cosim(back, fmu_dir)
     for n in a.names:
         np.testing.assert_array_equal(a[n], b[n], err_msg=n)
+
+
+def test_a_long_table_travels_beside_the_xml_and_fmpy_runs_it_with_no_help(tmp_path, fmu_dir):
+    """A measured torque of 20 001 points on an inertia: its component's FMU copy carries the table
+    in resources/start_values.json, not as a megabyte attribute of its modelDescription, and
+    fmpy's simulate_ssp, handed nothing, runs it as our Jacobi order does."""
+    from systems.model import System
+
+    t = np.linspace(0.0, 0.05, 20_001)
+    table = "; ".join(f"{a!r} {b!r}" for a, b in zip(t.tolist(), (2.0 + np.sin(2 * np.pi * 40 * t)).tolist()))
+    s = System("trace", {"src": {"type": "TorqueSource", "params": {"mode": 2, "table": table}},
+                         "j": {"type": "Inertia", "params": {"J": 0.5}}},
+               ["src.tau -> j.tau_a"], record=["src.tau", "j.w"], step=1e-4, stop=0.02, output_interval=1e-4)
+    path = export_ssp(s, fmu_dir, tmp_path / "trace.ssp")
+    with zipfile.ZipFile(path) as z, zipfile.ZipFile(z.open("resources/src.fmu")) as fmu:
+        assert len(fmu.read("modelDescription.xml")) < 100_000 and len(table) > 500_000
+        assert table in fmu.read("resources/start_values.json").decode()
+    r = simulate_ssp(str(path), stop_time=s.stop, step_size=s.step)
+    ours = run_cosim(s, fmu_dir, order="jacobi", initial_transfer=False)
+    n = round(s.stop / s.step)
+    np.testing.assert_allclose(r["j.w"][:n], ours["j.w"][1:], rtol=1e-12, atol=1e-15)
+    assert ours["src.tau"][100] == pytest.approx(2.0 + np.sin(2 * np.pi * 40 * 0.01), abs=1e-6)
