@@ -228,7 +228,7 @@ SPEC = BlockSpec(
                             "T_c = T_k + H + d dtheta_dot of eq. (3) (seed 004's Delta-theta = -phi_rel)"),
         out("H", "N.m", "Hysteresis torque of eq. (2), regularised, in seed 004's sense (adds to T_c)"),
         out("stage", "1", "Stage: 0 idle, +1 drive (-phi_rel > theta12), -1 coast (-phi_rel < -theta12)",
-            type="Integer"),
+            type="Integer", event=True),
         loss_output("hysteresis and viscous damping"),
     ],
     kernel=Kernel(prepare=prepare, evaluate=evaluate, initial=initial, start=start, update=update,

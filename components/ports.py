@@ -67,6 +67,9 @@ class Var:
     type: str = "Real"
     depends: Optional[tuple] = None  # outputs: the inputs it depends on at the same instant (None: all)
     options: Optional[dict] = None  # Integer parameters that select a law: name -> code (codes stay valid)
+    # outputs: a change of this (integer) output is an event a master may land a step on: a contact
+    # begins or ends, a stage changes (the FMI 3.0 build returns early there: docs/native.md)
+    event: bool = False
 
     def allowed(self) -> str:
         if self.type == "String":
@@ -143,10 +146,11 @@ def inp(name, unit, description, start=0.0) -> Var:
     return Var(name, INPUT, unit, description, start)
 
 
-def out(name, unit, description, type="Real", depends=None) -> Var:
+def out(name, unit, description, type="Real", depends=None, event=False) -> Var:
     """depends: the inputs the output reacts to within a communication point
-    (direct feedthrough); () for an output that is a state, None for all."""
-    return Var(name, OUTPUT, unit, description, type=type, depends=depends)
+    (direct feedthrough); () for an output that is a state, None for all.  event: its changes
+    are the block's events (Var.event)."""
+    return Var(name, OUTPUT, unit, description, type=type, depends=depends, event=event)
 
 
 @dataclass(frozen=True)

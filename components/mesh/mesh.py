@@ -467,7 +467,7 @@ SPEC = BlockSpec(
         out("x_dot", "m/s", "Rate of the dynamic transmission error"),
         out("k_mesh", "N/m", "Current mesh stiffness"),
         out("side", "1", "Contact side: +1 drive flank, 0 separated, -1 back flank, 2 both (tooth wedging)",
-            type="Integer"),
+            type="Integer", event=True),
         out("s", "1", "Mesh position in the mesh period, [0, 1)"),
         out("v_minus", "m/s", "Approach speed of the current contact (Johnson law)"),
         out("b_eff", "m", "Backlash on the line of action at the current centre distance"),

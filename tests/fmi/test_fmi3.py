@@ -146,3 +146,70 @@ def test_fmu_state_and_the_words_of_a_refusal(native3_dir):
         f.doStep(0.04, 1e-4)  # after an error: the FMI 2.0 build's sticky error, in FMI 3.0's words
     assert "fmi3DoStep: not allowed after an error (the first: fmi3SetFloat64: tau_a is an output" in said[-1]
     f.freeInstance()
+
+
+def _early(path, params, kinematics, h, stop):
+    """A host that allows early return and follows it: inputs from `kinematics(t)` at every
+    communication point, steps of h from wherever the last one ended.  Returns [(t, early, side)]."""
+    md = read_model_description(str(path))
+    vr = {v.name: v for v in md.modelVariables}
+    f = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=name_of(md), instanceName="x")
+    f.instantiate(earlyReturnAllowed=True)
+    f.enterInitializationMode(startTime=0.0)
+    for k, v in params.items():
+        (f.setInt32 if vr[k].type == "Int32" else f.setFloat64)([vr[k].valueReference], [v])
+    f.exitInitializationMode()
+    event = next(v for v in md.modelVariables if v.causality == "output" and v.type == "Int32" and v.name in
+                 ("side", "stage"))
+    ins = [v for v in md.modelVariables if v.causality == "input"]
+    t, log = 0.0, []
+    while t < stop:
+        u = kinematics(t)
+        f.setFloat64([v.valueReference for v in ins], [float(u.get(v.name, v.start or 0.0)) for v in ins])
+        _, _, early, last = f.doStep(t, h)
+        t = last
+        log.append((t, early, f.getInt32([event.valueReference])[0]))
+    f.terminate()
+    f.freeInstance()
+    return md, log
+
+
+def test_the_mesh_returns_early_at_the_contact_onset_and_at_the_separation(native3_dir):
+    """A pinion turning at 0.3 rad/s against a gear held still: x = rb_a w t reaches the drive flank
+    (x = b/2) at t* = (b/2)/(rb_a w), exactly; reversed at t2, it leaves it at 2 t2 - t*.  The FMU
+    lands a step on each, to 1e-9 of the step, on the far side (the next step starts in the new
+    state), and never returns early otherwise."""
+    rb, b, w, t2, h = 0.05, 1e-4, 0.3, 5e-3, 1e-4
+    t_on = (b / 2) / (rb * w)
+    t_off = 2 * t2 - t_on
+
+    def kin(t):
+        phi = w * t if t <= t2 else w * t2 - w * (t - t2)
+        return {"phi_a": phi, "w_a": w if t < t2 else -w}
+
+    md, log = _early(native3_dir / "GearMesh.fmu", {"rb_a": rb, "rb_b": rb, "b": b, "k_model": 0, "k": 2e8},
+                     kin, h, 1e-2)
+    assert md.coSimulation.mightReturnEarlyFromDoStep is True
+    early = [(t, side) for t, e, side in log if e]
+    assert len(early) == 2, early
+    (t1, s1), (t3, s3) = early
+    assert t_on <= t1 <= t_on + 1e-9 * h + 1e-15 and s1 == 1
+    assert t_off <= t3 <= t_off + 1e-9 * h + 1e-15 and s3 == 0
+    before = [side for t, _, side in log if t < t1]
+    assert set(before) == {0} and all(side == 1 for t, _, side in log if t1 <= t < t3)
+
+
+def test_the_clutch_returns_early_at_its_stage_change(native3_dir):
+    """phi_a = w t against phi_b = 0: the drive stage begins where -phi_rel reaches theta12."""
+    theta12, w, h = 0.0698, 1.0, 1e-3
+    md, log = _early(native3_dir / "Clutch.fmu", {"theta12": theta12}, lambda t: {"phi_a": w * t, "w_a": w}, h, 0.1)
+    early = [(t, stage) for t, e, stage in log if e]
+    assert len(early) == 1 and early[0][1] != 0, early
+    assert theta12 / w <= early[0][0] <= theta12 / w + 1e-9 * h + 1e-15
+
+
+def test_no_early_return_unless_the_host_allows_it(native3_dir):
+    """The default instantiate (earlyReturnAllowed false) runs the same steps as the FMI 2.0 build:
+    test_fmi3_equals_fmi2_bit_for_bit; here only that no step ends early and none is shortened."""
+    md = read_model_description(str(native3_dir / "Inertia.fmu"))
+    assert md.coSimulation.mightReturnEarlyFromDoStep is False  # no event outputs

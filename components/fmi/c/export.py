@@ -93,7 +93,9 @@ def model_description3(spec, guid: str) -> bytes:
         "modelIdentifier": spec.name, "needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
         "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
         "canHandleVariableCommunicationStepSize": "true", "hasEventMode": "false",
-        "providesIntermediateUpdate": "false", "mightReturnEarlyFromDoStep": "false"})
+        "providesIntermediateUpdate": "false",
+        # a block with event outputs returns early at them when the host allows it (runtime/bk_fmi3.c)
+        "mightReturnEarlyFromDoStep": "true" if any(v.event for v in spec.outputs) else "false"})
     units = two.find("UnitDefinitions")
     if units is not None:
         root.append(units)  # the same elements in both versions: Unit, BaseUnit, DisplayUnit

@@ -6,10 +6,17 @@
  * FMI 2.0 functions are this file's helpers, not the binary's interface.
  *
  * Mapping: fmi3EnterInitializationMode = fmi2SetupExperiment + fmi2EnterInitializationMode;
- * Float64 = Real, Int32 = Integer, Boolean, String, the FMU state; fmi3DoStep = fmi2DoStep (no
- * event mode, no early return: hasEventMode and mightReturnEarlyFromDoStep are false).  FMI 3.0's
- * independent variable `time` has the value reference BK_N_VARS and reads the FMU's clock.  Every
- * other FMI 3.0 function returns fmi3Error with a message naming it.
+ * Float64 = Real, Int32 = Integer, Boolean, String, the FMU state; fmi3DoStep = fmi2DoStep, no
+ * event mode.  FMI 3.0's independent variable `time` has the value reference BK_N_VARS and reads
+ * the FMU's clock.  Every other FMI 3.0 function returns fmi3Error with a message naming it.
+ *
+ * Early return (a block with event outputs, ports.Var.event: the mesh's contact side, the
+ * clutch's stage; mightReturnEarlyFromDoStep="true"): when the host allows it, doStep looks for
+ * the first time within the step at which an event output differs from its value at the step's
+ * start, evaluating the block's own kernel at the inputs carried to t + s as doStep carries them
+ * (phi + w s), and steps only to there (bisection to EVENT_TOL of the step), returning early.  A
+ * change that goes and comes back within one step is not seen: a master takes steps shorter than
+ * the shortest contact.
  */
 #include "fmi3Functions.h"
 
@@ -21,7 +28,10 @@ typedef struct {
     fmi2Component inner;           /* the FMI 2.0 instance (a bk_instance) */
     fmi3InstanceEnvironment env;
     fmi3LogMessageCallback log;
+    int early;                     /* the host allows early return (earlyReturnAllowed) */
 } bk3_instance;
+
+#define EVENT_TOL 1e-9             /* of the step: where a located event lies */
 
 #define INSTANCE3() bk3_instance *w = (bk3_instance *)(instance); \
     if (w == NULL || w->live != BK3_LIVE) return fmi3Error;
@@ -121,7 +131,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate)
 {
-    (void)earlyReturnAllowed; (void)requiredIntermediateVariables; (void)nRequiredIntermediateVariables;
+    (void)requiredIntermediateVariables; (void)nRequiredIntermediateVariables;
     (void)intermediateUpdate; /* no intermediate update: providesIntermediateUpdate="false" */
     bk3_instance *w = (bk3_instance *)calloc(1, sizeof(bk3_instance));
     fmi2CallbackFunctions cb;
@@ -139,6 +149,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         free(w);
         return NULL;
     }
+    w->early = earlyReturnAllowed && BK_N_EVENTS > 0;
     w->inner = fmi2Instantiate(instanceName, fmi2CoSimulation, instantiationToken, resourcePath, &cb,
                                visible ? fmi2True : fmi2False, loggingOn ? fmi2True : fmi2False);
     if (w->inner == NULL) { free(w); return NULL; }
@@ -275,19 +286,59 @@ fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], s
     return (fmi3Status)fmi2SetString(w->inner, vr, nvr, values);
 }
 
+/* the event outputs of the kernel at t + s, the inputs carried there as doStep carries them */
+static void bk3_events_at(bk_instance *c, double s, double *ev)
+{
+    double u[BK_N_INPUTS + 1];
+    memcpy(u, c->u, sizeof u);
+    for (int k = 0; k < BK_N_FLANGES; k++) u[BK_FLANGES[k][0]] += u[BK_FLANGES[k][1]] * s;
+    bk_outputs_at(c, c->t + s, u);
+    for (int e = 0; e < BK_N_EVENTS; e++) ev[e] = c->y[BK_EVENTS[e]];
+}
+
+static int bk3_same(const double *a, const double *b)
+{
+    for (int e = 0; e < BK_N_EVENTS; e++)
+        if (a[e] != b[e]) return 0;
+    return 1;
+}
+
+/* the step to take: h, or the first s in (0, h) at which an event output changes (located to
+   EVENT_TOL h, on the far side of the change, so the next step starts after the event) */
+static double bk3_step_to_event(bk_instance *c, double h)
+{
+    double ev0[BK_N_EVENTS + 1], ev[BK_N_EVENTS + 1], lo = 0.0, hi = h;
+    if (!c->built || c->state != BK_STEPPING) return h;
+    bk_outputs_at(c, c->t, c->u); /* the step's own first evaluation (and the kernel's start) */
+    for (int e = 0; e < BK_N_EVENTS; e++) ev0[e] = c->y[BK_EVENTS[e]];
+    bk3_events_at(c, h, ev);
+    if (!bk3_same(ev0, ev)) {
+        while (hi - lo > EVENT_TOL * h) {
+            double mid = 0.5 * (lo + hi);
+            bk3_events_at(c, mid, ev);
+            if (bk3_same(ev0, ev)) lo = mid; else hi = mid;
+        }
+    }
+    c->key_valid = 0; /* the probes' evaluations are not the step's: doStep evaluates at (t, u) again */
+    c->y_valid = 0;
+    return hi;
+}
+
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
                       fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
                       fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
 {
     INSTANCE3()
-    fmi2Status s = fmi2DoStep(w->inner, currentCommunicationPoint, communicationStepSize,
+    double h = communicationStepSize;
+    bk_instance *c = (bk_instance *)w->inner;
+    if (w->early && h > 0.0 && isfinite(h) && isfinite(currentCommunicationPoint)) h = bk3_step_to_event(c, h);
+    fmi2Status s = fmi2DoStep(w->inner, currentCommunicationPoint, h,
                               noSetFMUStatePriorToCurrentPoint ? fmi2True : fmi2False);
     if (eventHandlingNeeded != NULL) *eventHandlingNeeded = fmi3False;
     if (terminateSimulation != NULL) *terminateSimulation = fmi3False;
-    if (earlyReturn != NULL) *earlyReturn = fmi3False;
+    if (earlyReturn != NULL) *earlyReturn = s == fmi2OK && h < communicationStepSize;
     if (lastSuccessfulTime != NULL)
-        *lastSuccessfulTime = s == fmi2OK ? currentCommunicationPoint + communicationStepSize
-                                          : currentCommunicationPoint;
+        *lastSuccessfulTime = s == fmi2OK ? currentCommunicationPoint + h : currentCommunicationPoint;
     return (fmi3Status)s;
 }
 
