@@ -16,7 +16,8 @@ from pathlib import Path
 
 INTEGER_TYPES = ("Integer", "Enumeration", "Boolean")
 # the kinds of value a connection carries: an Enumeration travels as an Integer
-KINDS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean", "String": "String"}
+KINDS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean", "String": "String",
+         "Float64": "Real", "Int32": "Integer"}  # FMI 3.0's: through the same families (systems.engines.fmu3)
 
 
 @dataclass(frozen=True)
