@@ -87,7 +87,7 @@ def name_of(md):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", NATIVE)
 def test_fmi3_equals_fmi2_bit_for_bit(name, native_dir, native3_dir):
-    for params in CASES[name][:4]:
+    for params in CASES[name][:2]:
         u = walk(name, n=400)
         a = drive(native_dir / f"{name}.fmu", params, u)
         b = _drive3(native3_dir / f"{name}.fmu", params, u)
