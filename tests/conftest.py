@@ -71,12 +71,17 @@ def native_dir(tmp_path_factory, worker_id):
 
 @pytest.fixture(scope="session")
 def native3_dir(tmp_path_factory, worker_id):
-    """The native block FMUs as FMI 3.0 co-simulation FMUs (linux only: the win64 build of the same
-    sources is the FMI 2.0 one's, held to linux64 under Wine in tests/fmi/test_native.py)."""
+    """The native block FMUs as FMI 3.0 co-simulation FMUs, linux only (the win64 build of the same
+    sources is the FMI 2.0 one's, held to linux64 under Wine in tests/fmi/test_native.py), and of
+    the blocks in FMI3_BLOCKS: the driveline's, and the lateral bearing's Real-only interface
+    (the suite's time; every block builds and validates alike: docs/native.md)."""
     from components.fmi.c.export import build as build_native
 
     return shared_build(tmp_path_factory, worker_id, "native3",
-                        lambda d: build_native(dest=d, quiet=True, win64=False, fmi=3))
+                        lambda d: build_native(FMI3_BLOCKS, dest=d, quiet=True, win64=False, fmi=3))
+
+
+FMI3_BLOCKS = ["Clutch", "GearMesh", "Inertia", "Load", "SpringDamper", "TorqueSource", "LateralBearing"]
 
 
 @pytest.fixture

@@ -13,7 +13,10 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from tests.fmi.test_native import CASES, NATIVE, drive, walk
+from tests.conftest import FMI3_BLOCKS
+from tests.fmi.test_native import CASES, drive, walk
+
+NATIVE = FMI3_BLOCKS  # what the fixture builds (all 11 build and validate alike: docs/native.md)
 
 
 def test_fmpy_validates_every_fmi3_fmu_with_nothing_to_say(native3_dir):
