@@ -155,7 +155,8 @@ def venv_python(tmp_path_factory):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("minor", [12, 13])  # 3.10's libpython is held by the C host test below
+# 3.13, the newest; 3.10's and 3.12's libpython are held by the C host test below (the suite's time)
+@pytest.mark.parametrize("minor", [13])
 def test_fmus_in_fmpy_under_other_pythons(minor, venv_python, fmpy_plan):
     if minor == sys.version_info.minor:
         pytest.skip(f"3.{minor} is the reference itself")

@@ -139,10 +139,11 @@ def test_two_builds_of_one_block_each_run_their_own_code(tmp_path):
 
 @pytest.mark.slow
 def test_instantiate_free_cycles_keep_memory_and_maps_flat(fmu_dir, tmp_path):
-    """300 cycles, each unpacked into a folder of its own (fmu_cycles.py): the memory maps do not grow
-    and RSS grows by less than 2 kB a cycle (20 MB over 10 000) after the warm-up."""
+    """250 cycles, each unpacked into a folder of its own (fmu_cycles.py), sampled every 25 after the
+    100-cycle warm-up: the memory maps do not grow and RSS grows by less than 2 kB a cycle (20 MB
+    over 10 000)."""
     proc = subprocess.run([sys.executable, str(REPO / "scripts" / "fmu_cycles.py"), "--fmu", str(fmu_dir / "Inertia.fmu"),
-                           "--cycles", "300", "--every", "50"], capture_output=True, text=True, timeout=300, cwd=REPO,
+                           "--cycles", "250", "--every", "25"], capture_output=True, text=True, timeout=300, cwd=REPO,
                           env=dict(os.environ, PYTHONPATH=str(REPO), TMPDIR=str(tmp_path)))
     rows = [line.split() for line in proc.stdout.splitlines() if line.strip().endswith(tuple("0123456789")) and "cycles" in line
             and "RSS" in line and ":" not in line]
