@@ -15,23 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
+from onset_budget import located_onsets, reference_onsets  # the same locators, beside this script
+
 from systems.engines.early import run_early
 from systems.engines.monolithic import run_monolithic
 from systems.topologies import driveline
 
 REPO = Path(__file__).resolve().parents[1]
 TOL = 1e-7
-
-
-def reference_onsets(res):
-    return np.array([t for t, k in res.meta["event_log"] if k.startswith("mesh.") and k.endswith("_contact:up")])
-
-
-def located(run, b):
-    """onsets of a fixed-step run, located by interpolation of x across b/2 (scripts/onset_budget.py)"""
-    t, g = run.time, run["mesh.x"] - b / 2
-    i = np.nonzero((g[:-1] < 0) & (g[1:] >= 0))[0]
-    return t[i] + (t[i + 1] - t[i]) * (-g[i]) / (g[i + 1] - g[i])
 
 
 def agreement(on, ref):
@@ -65,7 +56,7 @@ def main(argv=None):
         run = run_early(s, args.fmus, **kw)
         wall = time.perf_counter() - t0
         base_wall = base_wall or wall
-        on = np.array(run.onsets["mesh"]) if kw.get("early") else located(run, b)
+        on = np.array(run.onsets["mesh"]) if kw.get("early") else located_onsets(run, b)
         m, n, d = agreement(on, ref)
         print(f"{label:32s} {run.steps:7d} {wall:6.2f}s {wall / base_wall:6.2f}  {m:>4d} of {n:<4d}           "
               + ", ".join(f"{1e6 * x:+.3g}" for x in d[:5]))

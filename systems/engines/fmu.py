@@ -65,7 +65,52 @@ def instantiate(system, fmu_dir) -> dict:
     return fmus
 
 
-class Fmu:
+class Host:
+    """What the FMI 2.0 and 3.0 hosts share: calls that raise FmuError with the instance's log,
+    variables by name, the bulk reader and writer of a kind."""
+
+    def _call(self, function, *args):
+        try:
+            return getattr(self.slave, function)(*args)
+        except FMICallException as e:
+            raise FmuError(self.name, function, STATUS[e.status] if 0 <= e.status < 6 else e.status,
+                           self.messages) from None
+
+    def vr(self, name):
+        try:
+            return self.variables[name].value_reference
+        except KeyError:
+            raise KeyError(f"{self.name}: no variable {name!r}; has {', '.join(self.variables)}") from None
+
+    def getter(self, kind):
+        """The bulk reader of one kind of variable (Real, Integer, Boolean)."""
+        return {"Real": self.get_reals, "Integer": self.get_ints, "Boolean": self.get_bools}[kind]
+
+    def setter(self, kind):
+        return {"Real": self.set_reals, "Integer": self.set_ints, "Boolean": self.set_bools}[kind]
+
+    def free(self):
+        """Terminate (its error, if any, ignored: the instance goes anyway) and free, once."""
+        if self._freed:
+            return
+        self._freed = True
+        try:
+            self.slave.terminate()
+        except Exception:
+            pass
+        try:
+            self.slave.freeInstance()
+        finally:
+            self._forget()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.free()
+
+
+class Fmu(Host):
     def __init__(self, path, instance_name=None, unzip_dir=None):
         self.path = Path(path)
         self.description = read(self.path)
@@ -106,20 +151,7 @@ class Fmu:
             raise FmuError(self.name, "fmi2Instantiate", "error (no instance)", self.messages) from None
         self._freed = False
 
-    def _call(self, function, *args):
-        try:
-            return getattr(self.slave, function)(*args)
-        except FMICallException as e:
-            raise FmuError(self.name, function, STATUS[e.status] if 0 <= e.status < 6 else e.status,
-                           self.messages) from None
-
     # -- variables -----------------------------------------------------------------------
-    def vr(self, name):
-        try:
-            return self.variables[name].value_reference
-        except KeyError:
-            raise KeyError(f"{self.name}: no variable {name!r}; has {', '.join(self.variables)}") from None
-
     def set(self, **values):
         """Each value through the FMI setter of its variable's kind (Real, Integer, Boolean, String)."""
         by_kind = {"String": {}, "Real": {}, "Integer": {}, "Boolean": {}}
@@ -157,13 +189,6 @@ class Fmu:
     def set_bools(self, vrs, values):
         self._call("setBoolean", vrs, values)
 
-    def getter(self, kind):
-        """The bulk reader of one kind of variable (Real, Integer, Boolean)."""
-        return {"Real": self.get_reals, "Integer": self.get_ints, "Boolean": self.get_bools}[kind]
-
-    def setter(self, kind):
-        return {"Real": self.set_reals, "Integer": self.set_ints, "Boolean": self.set_bools}[kind]
-
     # -- life cycle ----------------------------------------------------------------------
     def initialize(self, start_time=0.0, stop_time=None, **params):
         self._call("setupExperiment", None, start_time, stop_time)
@@ -175,23 +200,7 @@ class Fmu:
     def do_step(self, t, h):
         self._call("doStep", t, h)
 
-    def free(self):
-        if self._freed:
-            return
-        self._freed = True
-        try:
-            self.slave.terminate()
-        except Exception:
-            pass
-        try:
-            self.slave.freeInstance()
-        finally:
-            _INSTANCES.pop(self._key, None)
-            if self._own_dir:
-                shutil.rmtree(self.unzip_dir, ignore_errors=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.free()
+    def _forget(self):
+        _INSTANCES.pop(self._key, None)
+        if self._own_dir:
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)

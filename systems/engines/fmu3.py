@@ -8,14 +8,13 @@ import shutil
 from pathlib import Path
 
 from fmpy import extract
-from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
 
-from systems.engines.fmu import STATUS, FmuError
+from systems.engines.fmu import STATUS, FmuError, Host
 from systems.model.modeldescription import read
 
 
-class Fmu3:
+class Fmu3(Host):
     def __init__(self, path, instance_name=None, early=False):
         self.path = Path(path)
         self.description = read(self.path)
@@ -39,19 +38,6 @@ class Fmu3:
     def _message(self, env, status, category, message):
         self.messages.append((STATUS[status] if 0 <= status < 6 else str(status),
                               message.decode("utf-8", "replace") if message else ""))
-
-    def _call(self, function, *args):
-        try:
-            return getattr(self.slave, function)(*args)
-        except FMICallException as e:
-            raise FmuError(self.name, function, STATUS[e.status] if 0 <= e.status < 6 else e.status,
-                           self.messages) from None
-
-    def vr(self, name):
-        try:
-            return self.variables[name].value_reference
-        except KeyError:
-            raise KeyError(f"{self.name}: no variable {name!r}; has {', '.join(self.variables)}") from None
 
     CALLS = {"Real": ("getFloat64", "setFloat64", float), "Integer": ("getInt32", "setInt32", int),
              "Boolean": ("getBoolean", "setBoolean", bool), "String": ("getString", "setString", str)}
@@ -85,12 +71,6 @@ class Fmu3:
     def set_bools(self, vrs, values):
         self._call("setBoolean", vrs, values)
 
-    def getter(self, kind):
-        return {"Real": self.get_reals, "Integer": self.get_ints, "Boolean": self.get_bools}[kind]
-
-    def setter(self, kind):
-        return {"Real": self.set_reals, "Integer": self.set_ints, "Boolean": self.set_bools}[kind]
-
     def initialize(self, start_time=0.0, stop_time=None, **params):
         self._call("enterInitializationMode", None, start_time, stop_time)
         if params:
@@ -111,15 +91,5 @@ class Fmu3:
     def free_state(self, state):
         self._call("freeFMUState", state)
 
-    def free(self):
-        if self._freed:
-            return
-        self._freed = True
-        try:
-            self.slave.terminate()
-        except Exception:
-            pass
-        try:
-            self.slave.freeInstance()
-        finally:
-            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+    def _forget(self):
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)
