@@ -94,16 +94,17 @@ def _step_events(fmus, eventful, t, step):
     """Step the FMUs that may return early to one common end: (the step taken, 1 if an event
     shortened it)."""
     states, done, shortened = {}, [], 0
-    for n in eventful:
+    for i, n in enumerate(eventful):
         f = fmus[n]
-        states[n] = f.get_state()
+        if i + 1 < len(eventful):  # the last is never put back: nothing after it can shorten the step
+            states[n] = f.get_state()
         try:
             reached = f.do_step(t, step)
         except FmuError as e:
             raise StepFailed(n, "doStep", t, str(e)) from None
         if reached < t + step:  # an event: the ones before step again, to it
             step, shortened = reached - t, 1
-            for m in done:
+            for m in done:  # each reached the longer step without an event: none finds one before
                 fmus[m].set_state(states[m])
                 fmus[m].do_step(t, step)
         done.append(n)

@@ -103,20 +103,34 @@ def scalar(v) -> bool:
     return isinstance(v, (int, float, bool))
 
 
+class MetricColumns:
+    """(column, metric, index) of the metrics kept, gathered record by record (a study's table is
+    never held whole): `keep` in order (a list-valued metric as name_0, name_1, ... up to its
+    longest), or every scalar metric in order of appearance."""
+
+    def __init__(self, keep):
+        self.keep = keep
+        self.names = list(keep) if keep is not None else []
+        self.width = {}
+
+    def add(self, record):
+        for k, v in record.get("metrics", {}).items():
+            if self.keep is None and scalar(v) and k not in self.names:
+                self.names.append(k)
+            if isinstance(v, (list, tuple)):
+                self.width[k] = max(self.width.get(k, 0), len(v))
+
+    def columns(self) -> list:
+        out = []
+        for name in self.names:
+            w = self.width.get(name, 0)
+            out += [(name, name, None)] if w == 0 else [(f"{name}_{j}", name, j) for j in range(w)]
+        return out
+
+
 def metric_columns(records, keep) -> list:
-    """(column, metric, index) of the metrics kept: `keep` in order (a list-valued metric as
-    name_0, name_1, ...), or every scalar metric in order of appearance."""
-    cols, seen = [], set()
-    names = keep
-    if names is None:
-        names = []
-        for r in records:
-            names += [k for k, v in r.get("metrics", {}).items() if scalar(v) and k not in names]
-    for name in names:
-        width = max((len(r["metrics"][name]) for r in records
-                     if isinstance(r.get("metrics", {}).get(name), (list, tuple))), default=0)
-        for col in ([(name, name, None)] if width == 0 else [(f"{name}_{j}", name, j) for j in range(width)]):
-            if col[0] not in seen:
-                seen.add(col[0])
-                cols.append(col)
-    return cols
+    """MetricColumns of these records."""
+    cols = MetricColumns(keep)
+    for r in records:
+        cols.add(r)
+    return cols.columns()

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from systems.studies.points import Maker, Point, check_names, expand
 from systems.studies.spec import Study
-from systems.studies.store import Store, metric_columns, scalar
+from systems.studies.store import MetricColumns, Store, metric_columns
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -328,19 +328,14 @@ class _Shape:
 
     def __init__(self, study):
         self.study = study
-        self.names = list(study.keep) if study.keep is not None else []
-        self.width, self.given, self.kinds = {}, [], {}
+        self.metric_columns = MetricColumns(study.keep)
+        self.given, self.kinds = [], {}
         self.seen_metrics, self.any_ok, self.revisions = set(), False, set()
         self.counts = {"ok": 0, "failed": 0, "timeout": 0}
 
     def add(self, rec):
-        m = rec.get("metrics", {})
-        for k, v in m.items():
-            self.seen_metrics.add(k)
-            if self.study.keep is None and scalar(v) and k not in self.names:
-                self.names.append(k)
-            if isinstance(v, (list, tuple)):
-                self.width[k] = max(self.width.get(k, 0), len(v))
+        self.metric_columns.add(rec)
+        self.seen_metrics.update(rec.get("metrics", {}))
         self.given += [k for k in rec.get("given", {}) if k not in self.given]
         self.any_ok |= rec["status"] == "ok"
         self.counts[rec["status"]] = self.counts.get(rec["status"], 0) + 1
@@ -351,11 +346,7 @@ class _Shape:
                 self.kinds.setdefault(col, set()).add(_kind(v))
 
     def metrics(self):
-        out = []
-        for name in self.names:
-            w = self.width.get(name, 0)
-            out += [(name, name, None)] if w == 0 else [(f"{name}_{j}", name, j) for j in range(w)]
-        return out
+        return self.metric_columns.columns()
 
     def columns(self):
         cont = ["line", "branch", "pos"] if self.study.continuation else []

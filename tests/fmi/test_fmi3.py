@@ -211,8 +211,34 @@ def test_the_clutch_returns_early_at_its_stage_change(native3_dir):
     assert theta12 / w <= early[0][0] <= theta12 / w + 1e-9 * h + 1e-15
 
 
-def test_no_early_return_unless_the_host_allows_it(native3_dir):
-    """The default instantiate (earlyReturnAllowed false) runs the same steps as the FMI 2.0 build:
-    test_fmi3_equals_fmi2_bit_for_bit; here only that no step ends early and none is shortened."""
-    md = read_model_description(str(native3_dir / "Inertia.fmu"))
-    assert md.coSimulation.mightReturnEarlyFromDoStep is False  # no event outputs
+def test_early_return_allowed_changes_nothing_between_events(native_dir, native3_dir):
+    """Allowed to return early, the mesh probes the end of every step with its kernel; where no
+    event lies (a backlash of 1 cm: the walk never reaches a flank) it steps as the FMI 2.0 build
+    does, to the bit: the probes leave no trace in the evaluation the step uses."""
+    params = {"rb_a": 0.05, "rb_b": 0.05, "b": 1e-2, "k_model": 0, "k": 2e8}
+    u = walk("GearMesh", n=400, ratio=1.0)  # equal radii: x is the walk's wander, well inside 1 cm
+    a = drive(native_dir / "GearMesh.fmu", params, u)
+    md = read_model_description(str(native3_dir / "GearMesh.fmu"))
+    f = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(native3_dir / "GearMesh.fmu")),
+                  modelIdentifier="GearMesh", instanceName="x")
+    f.instantiate(earlyReturnAllowed=True)
+    vr = {v.name: v for v in md.modelVariables}
+    f.enterInitializationMode(startTime=0.0)
+    for k, v in params.items():
+        (f.setInt32 if vr[k].type == "Int32" else f.setFloat64)([vr[k].valueReference], [v])
+    f.exitInitializationMode()
+    ins = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+    real = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Float64"]
+    integer = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Int32"]
+    rows, t = [], 0.0
+    for row in u:
+        f.setFloat64(ins, list(row))
+        rows.append(list(f.getFloat64(real)) + [float(x) for x in f.getInt32(integer)])
+        assert f.doStep(t, 1e-4)[2] is False  # no early return: no event
+        t += 1e-4
+    rows.append(list(f.getFloat64(real)) + [float(x) for x in f.getInt32(integer)])
+    f.terminate()
+    f.freeInstance()
+    b = np.array(rows)
+    assert np.array_equal(a.view(np.uint64), b.view(np.uint64))
+    assert read_model_description(str(native3_dir / "Inertia.fmu")).coSimulation.mightReturnEarlyFromDoStep is False

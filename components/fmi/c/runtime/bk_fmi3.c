@@ -308,9 +308,15 @@ static int bk3_same(const double *a, const double *b)
 static double bk3_step_to_event(bk_instance *c, double h)
 {
     double ev0[BK_N_EVENTS + 1], ev[BK_N_EVENTS + 1], lo = 0.0, hi = h;
+    double y[BK_N_OUTPUTS + 1], key_t;
+    bk_model m;
     if (!c->built || c->state != BK_STEPPING) return h;
     bk_outputs_at(c, c->t, c->u); /* the step's own first evaluation (and the kernel's start) */
     for (int e = 0; e < BK_N_EVENTS; e++) ev0[e] = c->y[BK_EVENTS[e]];
+    /* kept, so that the probes cost no second evaluation at (t, u): doStep finds it in place */
+    m = c->m;
+    key_t = c->key_t;
+    memcpy(y, c->y, sizeof y);
     bk3_events_at(c, h, ev);
     if (!bk3_same(ev0, ev)) {
         while (hi - lo > EVENT_TOL * h) {
@@ -319,8 +325,11 @@ static double bk3_step_to_event(bk_instance *c, double h)
             if (bk3_same(ev0, ev)) lo = mid; else hi = mid;
         }
     }
-    c->key_valid = 0; /* the probes' evaluations are not the step's: doStep evaluates at (t, u) again */
-    c->y_valid = 0;
+    c->m = m;
+    c->key_t = key_t;
+    memcpy(c->key_u, c->u, sizeof c->key_u);
+    memcpy(c->y, y, sizeof y);
+    c->key_valid = 1;
     return hi;
 }
 
