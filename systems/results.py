@@ -10,6 +10,7 @@ Results.read takes either, by the file's suffix.
 """
 from __future__ import annotations
 
+import bisect
 import csv
 import io
 import re
@@ -87,14 +88,56 @@ class ArrayWriter:
             self._f.close()
 
 
-class Results:
-    """time: array; data: name -> array; units: name -> unit."""
+class RowFile:
+    """A .npy of rows (ArrayWriter's: float64, C order, time in column 0) read a block of rows at
+    a time with plain file reads into one buffer, so a pass over a long run holds one block: the
+    pages of a memory map would stay in the process's resident set once touched, and a new array
+    per block fragments the heap."""
 
-    def __init__(self, time, data, units, meta=None):
+    def __init__(self, path):
+        self.path = Path(path)
+        with open(self.path, "rb") as f:
+            fmt = np.lib.format
+            header = fmt.read_array_header_1_0 if fmt.read_magic(f) == (1, 0) else fmt.read_array_header_2_0
+            shape, fortran, dtype = header(f)
+            self.offset = f.tell()
+        if fortran or dtype != np.dtype("<f8") or len(shape) != 2:
+            raise ValueError(f"{self.path}: not a C-ordered float64 table of rows")
+        self.n_rows, self.n_cols = shape
+
+    def blocks(self, i, j, size, overlap=0):
+        """Rows [i, j) in blocks of `size` rows, each block (an array valid until the next) led
+        by the up to `overlap` rows before it: (first row of the block proper, rows)."""
+        buf = np.empty((overlap + size, self.n_cols))
+        held = 0  # rows of the block before, kept at the buffer's start
+        with open(self.path, "rb") as f:
+            f.seek(self.offset + 8 * i * self.n_cols)
+            for k in range(i, j, size):
+                n = min(size, j - k)
+                got = f.readinto(memoryview(buf[held:held + n]).cast("B")) // (8 * self.n_cols)
+                if got < n:
+                    raise ValueError(f"{self.path}: {j} rows expected, the file ends at row {k + got}")
+                yield k, buf[:held + n]
+                if overlap:
+                    keep = min(overlap, held + n)
+                    buf[:keep] = buf[held + n - keep:held + n]
+                    held = keep
+
+
+CHUNK_BYTES = 2 << 20  # a block of a file-backed run's rows read per pass (Results.chunks)
+
+
+class Results:
+    """time: array; data: name -> array; units: name -> unit.  A run written to a file (rows:
+    (RowFile, first row, {name: column})) keeps its columns as views of a memory map, for
+    random access, and is read in blocks for passes over it (chunks())."""
+
+    def __init__(self, time, data, units, meta=None, rows=None):
         self.time = np.asarray(time, dtype=float)
         self.data = {k: np.asarray(v, dtype=float) for k, v in data.items()}
         self.units = dict(units)
         self.meta = dict(meta or {})
+        self.rows = rows
 
     def __getitem__(self, name):
         if name in ("time", "t"):
@@ -104,14 +147,48 @@ class Results:
     def __contains__(self, name):
         return name in self.data
 
+    def __len__(self):
+        return len(self.time)
+
     @property
     def names(self):
         return list(self.data)
 
+    def index(self, t0, side="left") -> int:
+        """The first row at or after t0 (side="right": after t0).  The times increase; a binary
+        search reads ~log2(n) of them, so a memory-mapped run is not paged in."""
+        return (bisect.bisect_left if side == "left" else bisect.bisect_right)(_Seq(self.time), t0)
+
+    def rows_between(self, i, j) -> "Results":
+        """Rows [i, j) as Results: views, no copy."""
+        rows = None if self.rows is None else (self.rows[0], self.rows[1] + i, self.rows[2])
+        return Results(self.time[i:j], {k: v[i:j] for k, v in self.data.items()}, self.units, self.meta, rows)
+
     def after(self, t0) -> "Results":
         """The part of the run from t0 on (to leave out a start-up transient)."""
-        keep = self.time >= t0
-        return Results(self.time[keep], {k: v[keep] for k, v in self.data.items()}, self.units, self.meta)
+        return self.rows_between(self.index(t0), len(self.time))
+
+    def between(self, t0, t1) -> "Results":
+        """The rows with t0 <= t < t1."""
+        return self.rows_between(self.index(t0), self.index(t1))
+
+    def chunks(self, names, multiple=1, overlap=0):
+        """(first row, time, [column of each name]) for consecutive blocks of rows: the whole run
+        at once when it is in memory; blocks of about CHUNK_BYTES when it is a file, a multiple
+        of `multiple` rows each but the last, as views of one buffer that the next block
+        overwrites (copy what is kept).  overlap: each block also starts with the up to
+        `overlap` rows before it (so that a crossing between two samples is seen in the block
+        it ends in); the first row is that of the block proper, and min(first row, overlap) of
+        the arrays' rows come before it."""
+        n = len(self.time)
+        if self.rows is None:
+            yield 0, self.time, [self.data[k] for k in names]
+            return
+        rowfile, i0, where = self.rows
+        size = max(multiple, (max(1, CHUNK_BYTES // (8 * rowfile.n_cols)) // multiple) * multiple)
+        cols = [where[k] for k in names]
+        for k, raw in rowfile.blocks(i0, i0 + n, size, overlap):
+            yield k - i0, raw[:, 0], [raw[:, c] for c in cols]
 
     def write(self, path) -> Path:
         w = ResultWriter(path, self.names, [self.units.get(n, "") for n in self.names])
@@ -121,16 +198,19 @@ class Results:
         return Path(path)
 
     def write_parquet(self, path) -> Path:
-        """The columns as float64, time first, each field's unit in its metadata (b"unit")."""
+        """The columns as float64, time first, each field's unit in its metadata (b"unit"); a
+        row group per block of a file-backed run, so its writing holds one block."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 
         fields = [pa.field("time", pa.float64(), metadata={"unit": "s"})]
         fields += [pa.field(n, pa.float64(), metadata={"unit": self.units.get(n, "")}) for n in self.names]
-        table = pa.Table.from_arrays([pa.array(np.asarray(self.time, np.float64))]
-                                     + [pa.array(np.asarray(self.data[n], np.float64)) for n in self.names],
-                                     schema=pa.schema(fields))
-        pq.write_table(table, path, compression="zstd")
+        schema = pa.schema(fields)
+        with pq.ParquetWriter(path, schema, compression="zstd", use_dictionary=False) as w:
+            for _, t, cols in self.chunks(self.names):
+                w.write_table(pa.Table.from_arrays([pa.array(np.asarray(t, np.float64))]
+                                                   + [pa.array(np.asarray(c, np.float64)) for c in cols],
+                                                   schema=schema))
         return Path(path)
 
     @classmethod
@@ -187,3 +267,16 @@ def steady(results, system):
     """The recorded part used for metrics: from t_settle on, or the second half of a shorter run."""
     end = float(results.time[-1]) if len(results.time) else 0.0
     return results.after(min(system.info.get("t_settle", 0.0), 0.5 * end))
+
+
+class _Seq:
+    """An array seen by bisect: one element read per probe."""
+
+    def __init__(self, a):
+        self.a = a
+
+    def __len__(self):
+        return len(self.a)
+
+    def __getitem__(self, i):
+        return float(self.a[i])

@@ -3,7 +3,7 @@
 (systems.analysis.metrics.impact_statistics)."""
 from __future__ import annotations
 
-from systems.analysis.metrics import impact_statistics
+from systems.analysis.metrics import ImpactTally
 
 
 def impact_summary(window, system) -> dict:
@@ -16,7 +16,17 @@ def impact_summary(window, system) -> dict:
             continue
         if len(window.time) < 2:
             continue
-        get = lambda port: window[f"{name}.{port}"] if f"{name}.{port}" in window else None  # noqa: E731
-        out[name] = impact_statistics(window.time, window[f"{name}.x"], window[f"{name}.x_dot"],
-                                      system.param(name, "b"), state=get("state"), counter=get("impacts"))
+        out[name] = mesh_impacts(window, name, system.param(name, "b")).statistics(
+            float(window.time[-1] - window.time[0]),
+            (window[f"{name}.impacts"][0], window[f"{name}.impacts"][-1]) if f"{name}.impacts" in window else None)
     return out
+
+
+def mesh_impacts(window, name, b) -> ImpactTally:
+    """The impacts and states of mesh `name` over the window, read a block at a time."""
+    has_state = f"{name}.state" in window
+    tally = ImpactTally(b, states=has_state)
+    names = [f"{name}.x", f"{name}.x_dot"] + ([f"{name}.state"] if has_state else [])
+    for i, t, cols in window.chunks(names, overlap=1):
+        tally.add(t, cols[0], cols[1], pre=min(i, 1), state=cols[2] if has_state else None)
+    return tally

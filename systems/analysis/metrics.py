@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from systems.analysis.sums import Sums
+
 
 def rms(x) -> float:
     x = np.asarray(x, dtype=float)
@@ -49,12 +51,18 @@ def ms_ratio_interval(ms_gear, ms_flywheel, batches=10, level=0.95):
     """rattle_index_interval from the signals' mean squares per sample (squared samples, or the
     every-step mean squares of the compiled engine's output intervals)."""
     g, f = np.asarray(ms_gear, float), np.asarray(ms_flywheel, float)
-    n = len(g) // batches
-    if batches < 2 or n < 2:
+    sums = Sums(len(g), batches)
+    sums.add(0, g=g, f=f)
+    return ratio_interval(sums, "g", "f", level)
+
+
+def ratio_interval(sums: Sums, gear, flywheel, level=0.95):
+    """ms_ratio_interval from the Sums of the two mean squares (named gear and flywheel) over a
+    window, however it was read."""
+    if sums.batches < 2 or sums.per < 2:
         return float("nan"), float("nan"), []
-    g, f = g[:n * batches], f[:n * batches]
-    ri2 = g.reshape(batches, n).mean(axis=1) / np.mean(f)
-    half = t_quantile(batches, level) * ri2.std(ddof=1) / np.sqrt(batches)
+    ri2 = sums.batch_means(gear) / sums.head_mean(flywheel)
+    half = t_quantile(sums.batches, level) * ri2.std(ddof=1) / np.sqrt(sums.batches)
     return (float(np.sqrt(max(ri2.mean() - half, 0.0))), float(np.sqrt(ri2.mean() + half)),
             [float(x) for x in np.sqrt(ri2)])
 
@@ -62,19 +70,28 @@ def ms_ratio_interval(ms_gear, ms_flywheel, batches=10, level=0.95):
 def every_step_ms(results, name, t0):
     """The compiled engine's mean square of `name` over every step of (t0, end] per output
     interval (None when the run did not keep it): row k holds the steps of (t_{k-1}, t_k]."""
-    ms = results.meta.get("every_step_ms", {}).get(name)
-    if ms is None or len(ms) != len(results.time) or len(results.time) < 2:
+    window = every_step_window(results, t0)
+    return None if window is None or name not in window else np.asarray(window[name])
+
+
+def every_step_window(results, t0):
+    """The rows of the compiled engine's every-step mean squares (Results, one column per signal)
+    over (t0, end], or None when the run did not keep them."""
+    ms = results.meta.get("every_step")
+    if ms is None or len(ms.time) != len(results.time) or len(results.time) < 2:
         return None
-    return np.asarray(ms)[results.time > t0 + 0.5 * (results.time[1] - results.time[0])]
+    return ms.after(t0 + 0.5 * (results.time[1] - results.time[0]))
 
 
-def on_grid(t, interval):
+def on_grid(t, interval, dt=None):
     """Mask of the samples that fall on a grid of `interval` (the paper's 0.1 ms sampling from a
-    finer record), or None when the record is coarser than the grid or not a divisor of it."""
+    finer record), or None when the record is coarser than the grid or not a divisor of it.  dt:
+    the record's interval, where t is one block of a longer record (else from t's first two)."""
     t = np.asarray(t, float)
-    if len(t) < 2:
-        return None
-    dt = float(t[1] - t[0])
+    if dt is None:
+        if len(t) < 2:
+            return None
+        dt = float(t[1] - t[0])
     ratio = interval / dt
     if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
         return None
@@ -106,23 +123,66 @@ def spectrum(t, x):
 
 
 # -- spectra -----------------------------------------------------------------------------------
+MAX_SEGMENT = 2 ** 16  # samples: 0.15 Hz at the default 10 kHz; a longer window averages more segments
+
+
 def welch_db(t, x, ref=1.0, segments=8):
     """Averaged power spectrum (Welch: Hann segments, half overlap, mean removed per segment) in
     dB re ref: (frequencies Hz, levels dB, segment length).  scaling='spectrum' gives each bin the
     mean square of the component it holds, so a sine of amplitude A on a bin reads
     10 log10(A^2 / 2 / ref^2) = 20 log10(A_rms / ref): the level of its RMS.  About `segments`
-    segments of a power-of-two length; their average trades frequency resolution (fs / nperseg)
-    for a spread of the estimate about 1 / sqrt(2 segments - 1) of what one FFT gives."""
+    segments of a power-of-two length, at most MAX_SEGMENT; their average trades frequency
+    resolution (fs / nperseg) for a spread of the estimate about 1 / sqrt(2 segments - 1) of
+    what one FFT gives."""
+    from systems.results import Results
+
+    return welch_db_of(Results(t, {"x": x}, {}), "x", ref, segments)
+
+
+def welch_db_of(results, name, ref=1.0, segments=8):
+    """welch_db of one column of a Results, read a block at a time: the segments are those of one
+    call on the whole column (each block carries the half segment that overlaps the next)."""
     from scipy.signal import welch
 
-    t, x = np.asarray(t, float), np.asarray(x, float)
-    if x.size < 16:
+    n = len(results.time)
+    if n < 16:
         return np.zeros(0), np.zeros(0), 0
-    fs = 1.0 / float(np.mean(np.diff(t)))
-    nperseg = int(2 ** np.floor(np.log2(max(16, 2 * x.size // (segments + 1)))))
-    f, p = welch(x, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2, detrend="constant",
-                 scaling="spectrum")
+    fs = (n - 1) / float(results.time[-1] - results.time[0])
+    nperseg = min(int(2 ** np.floor(np.log2(max(16, 2 * n // (segments + 1))))), MAX_SEGMENT)
+    hop = nperseg // 2
+    per_call = nperseg + 3 * hop  # a file's samples go to welch four segments at a time
+    first, total, count = None, 0.0, 0  # the first call's mean periodogram; the sum over segments
+    pending, held, f = [], 0, None
+    blocks = results.chunks([name], multiple=hop)
+    # copied as read: a block's buffer is reused by the next, which the look-ahead reads
+    for last, x in _last_flagged(np.array(x) for _, _, (x,) in blocks):
+        pending.append(x)
+        held += len(x)
+        if held < (nperseg if last else per_call):
+            continue
+        buf = np.concatenate(pending) if len(pending) > 1 else pending[0]
+        m = (len(buf) - nperseg) // hop + 1  # the whole segments it holds
+        f, p = welch(buf[:nperseg + (m - 1) * hop], fs=fs, window="hann", nperseg=nperseg, noverlap=hop,
+                     detrend="constant", scaling="spectrum")
+        first = p if first is None else first
+        total, count = total + p * m, count + m
+        pending = [buf[m * hop:]]
+        held = len(pending[0])
+    p = first if count == m else total / count  # one call: its own average, to the bit
     return f, 10.0 * np.log10(np.maximum(p, 1e-300) / ref ** 2), nperseg
+
+
+def _last_flagged(items):
+    """(is it the last, item) of each item."""
+    it = iter(items)
+    try:
+        prev = next(it)
+    except StopIteration:
+        return
+    for item in it:
+        yield False, prev
+        prev = item
+    yield True, prev
 
 
 # dB references: 1 of the signal's SI unit, except lengths on the line of action, read in um
@@ -158,6 +218,54 @@ def impacts(t, x, x_dot, b):
     return out
 
 
+class ImpactTally:
+    """The impacts and meshing states of one mesh with total backlash b, its recorded x, x_dot
+    (and state) handed in a block at a time (impacts() on each; a block starts with the last
+    sample of the block before, so a flank entered between two blocks is seen once)."""
+
+    def __init__(self, b, states=False):
+        self.b, self.states = b, states
+        self.hits = {"drive": ([], []), "back": ([], [])}
+        self.counts = {}
+
+    def add(self, t, x, x_dot, pre=0, state=None):
+        """pre: how many of the leading samples belong to the block before (0 or 1)."""
+        for flank, (times, speeds) in impacts(t, x, x_dot, self.b).items():
+            self.hits[flank][0].append(times)
+            self.hits[flank][1].append(speeds)
+        if state is not None:
+            s = np.rint(np.asarray(state, float)[pre:]).astype(int)
+        else:
+            xs = np.asarray(x, float)[pre:]
+            s = np.where(xs > 0.5 * self.b, 1, np.where(xs < -0.5 * self.b, -1, 0))
+        for c, n in zip(*np.unique(s, return_counts=True)):
+            self.counts[int(c)] = self.counts.get(int(c), 0) + int(n)
+
+    def impacts(self) -> dict:
+        """{'drive': (times, speeds), 'back': (times, speeds)} over every block."""
+        return {flank: (np.concatenate(ts) if ts else np.zeros(0), np.concatenate(vs) if vs else np.zeros(0))
+                for flank, (ts, vs) in self.hits.items()}
+
+    def statistics(self, duration, counter=None) -> dict:
+        """impact_statistics' dict; counter: the mesh's `impacts` output at the window's first and
+        last sample."""
+        out = {"duration_s": duration}
+        for flank, (times, speeds) in self.impacts().items():
+            out[f"{flank}_impacts"] = int(times.size)
+            out[f"{flank}_impacts_per_s"] = times.size / duration if duration else float("nan")
+            out[f"{flank}_v_impact_mean_m_s"] = float(speeds.mean()) if speeds.size else 0.0
+            out[f"{flank}_v_impact_max_m_s"] = float(speeds.max()) if speeds.size else 0.0
+        names = STATE_NAMES if self.states else {0: "separated", 1: "drive", -1: "back"}
+        total = sum(self.counts.values())
+        out["time_fraction"] = {names.get(c, str(c)): float(n) / total for c, n in sorted(self.counts.items())}
+        if counter is not None:
+            counted = float(counter[-1] - counter[0])
+            seen = out["drive_impacts"] + out["back_impacts"]
+            out["impacts_counted_by_mesh"] = int(counted)
+            out["impacts_between_samples"] = int(max(counted - seen, 0))
+        return out
+
+
 def impact_statistics(t, x, x_dot, b, state=None, counter=None) -> dict:
     """Impact statistics of one mesh over the recorded window (SI units): impacts per second and
     mean / max impact velocity on each flank, the fraction of time in each meshing state (from
@@ -165,25 +273,7 @@ def impact_statistics(t, x, x_dot, b, state=None, counter=None) -> dict:
     impacts the mesh counted itself (`counter`, its `impacts` output) against those the samples
     show."""
     t = np.asarray(t, float)
-    duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
-    hits = impacts(t, x, x_dot, b)
-    out = {"duration_s": duration}
-    for flank, (times, speeds) in hits.items():
-        out[f"{flank}_impacts"] = int(times.size)
-        out[f"{flank}_impacts_per_s"] = times.size / duration if duration else float("nan")
-        out[f"{flank}_v_impact_mean_m_s"] = float(speeds.mean()) if speeds.size else 0.0
-        out[f"{flank}_v_impact_max_m_s"] = float(speeds.max()) if speeds.size else 0.0
-    if state is not None:
-        s = np.rint(np.asarray(state, float)).astype(int)
-    else:
-        x = np.asarray(x, float)
-        s = np.where(x > 0.5 * b, 1, np.where(x < -0.5 * b, -1, 0))
-    codes, counts = np.unique(s, return_counts=True)
-    names = STATE_NAMES if state is not None else {0: "separated", 1: "drive", -1: "back"}
-    out["time_fraction"] = {names.get(int(c), str(int(c))): float(n) / s.size for c, n in zip(codes, counts)}
-    if counter is not None and len(counter) > 1:
-        counted = float(counter[-1] - counter[0])
-        seen = out["drive_impacts"] + out["back_impacts"]
-        out["impacts_counted_by_mesh"] = int(counted)
-        out["impacts_between_samples"] = int(max(counted - seen, 0))
-    return out
+    tally = ImpactTally(b, states=state is not None)
+    tally.add(t, x, x_dot, state=state)
+    counter = (counter[0], counter[-1]) if counter is not None and len(counter) > 1 else None
+    return tally.statistics(float(t[-1] - t[0]) if t.size > 1 else 0.0, counter)

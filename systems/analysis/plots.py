@@ -26,7 +26,9 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from systems.analysis.metrics import db_reference, impacts, welch_db  # noqa: E402
+from systems.analysis.meshes import mesh_impacts  # noqa: E402
+from systems.analysis.metrics import db_reference, welch_db_of  # noqa: E402
+from systems.analysis.sums import Sums  # noqa: E402
 
 RUN_UP = 0.10  # a reference speed whose range over the window exceeds this fraction of its mean: a run-up
 
@@ -34,40 +36,65 @@ RUN_UP = 0.10  # a reference speed whose range over the window exceeds this frac
 COLUMNS = 2400  # a plot is 810 px wide at 90 dpi: a minimum and a maximum per column is all the eye sees
 
 
-def extremes(n, arrays, columns):
-    """Sample indices, in time order, that keep each column's minimum and maximum of every array:
-    the n samples cut into `columns` runs of equal length (a last, shorter run for the rest), and
-    the first and last sample.  All of them if n <= 2 columns."""
-    if n <= 2 * columns:
-        return np.arange(n)
-    k = n // columns
-    base = np.arange(columns) * k
-    picks = [np.array([0, n - 1])]
-    for y in arrays:
-        body = np.asarray(y)[:columns * k].reshape(columns, k)
-        picks += [base + np.argmin(body, axis=1), base + np.argmax(body, axis=1)]
-        if columns * k < n:  # the tail that did not fill a column
-            tail = np.asarray(y)[columns * k:]
-            picks.append(columns * k + np.array([np.argmin(tail), np.argmax(tail)]))
-    return np.unique(np.concatenate(picks))
-
-
 def envelope(t, y, columns=None):
     """(t, y) thinned for drawing a long run: each pixel column's minimum and maximum kept, in
     their time order, so that no peak (an impact's spike) and no trough is lost, and the line drawn
     through them covers the same pixels.  At most 2 columns' worth of samples are drawn as they
     are.  For the eye only: every metric uses the full data."""
-    t, y = np.asarray(t), np.asarray(y)
-    idx = extremes(len(t), [y], columns or COLUMNS)
-    return (t, y) if len(idx) == len(t) else (t[idx], y[idx])
+    from systems.results import Results
+
+    tt, (yy,) = extremes_of(Results(t, {"y": y}, {}), ["y"], columns or COLUMNS)
+    return tt, yy
 
 
 PHASE_COLUMNS = 20000  # a phase plot's loops overlap: its samples are thinned by time, keeping both coordinates' extremes
 
 
+def extremes_of(results, names, columns):
+    """The samples that keep each pixel column's minimum and maximum of every named column of a
+    Results, read a block at a time (a long run's file is never held whole): the n samples cut
+    into `columns` runs of equal length (a last, shorter run for the rest), and the first and
+    last sample; all of them if n <= 2 columns.  Returns (time, [each column]) at the kept
+    samples, in time order.  A last run that straddles two blocks keeps the extremes of each part."""
+    n = len(results.time)
+    every = n <= 2 * columns
+    k = max(n // columns, 1)
+    ts, vs = [], [[] for _ in names]
+    for i, t, cols in results.chunks(names, multiple=k):
+        m = 0 if every else max(0, min(len(t), columns * k - i))  # the rows of whole columns
+        picks = [np.arange(len(t))] if every else [np.array([0] if i == 0 else [], int)]
+        if i + len(t) == n:
+            picks.append(np.array([len(t) - 1]))
+        if not every:
+            base = np.arange(m // k) * k
+            for y in cols:
+                body = y[:m].reshape(m // k, k)
+                picks += [base + np.argmin(body, axis=1), base + np.argmax(body, axis=1)]
+                if m < len(t):
+                    picks.append(m + np.array([np.argmin(y[m:]), np.argmax(y[m:])]))
+        sel = np.unique(np.concatenate(picks)) if len(t) else np.zeros(0, int)
+        ts.append(t[sel])
+        for v, y in zip(vs, cols):
+            v.append(y[sel])
+    if not ts:
+        return np.zeros(0), [np.zeros(0) for _ in names]
+    return np.concatenate(ts), [np.concatenate(v) for v in vs]
+
+
+def envelope_of(results, name, columns=None):
+    """envelope() of one column of a Results, read a block at a time."""
+    t, (y,) = extremes_of(results, [name], columns or COLUMNS)
+    return t, y
+
+
+PATH_CHUNK = 2000  # vertices per piece Agg rasterizes: a path drawn whole holds a cell per pixel it crosses
+#                    until the end, 300 MB for a long run's phase plot, 10 MB in pieces
+
+
 def _save(fig, path, data):
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    with matplotlib.rc_context({"agg.path.chunksize": PATH_CHUNK}):
+        fig.savefig(path, dpi=90)
     plt.close(fig)
     return {"path": Path(path), "data": data}
 
@@ -87,7 +114,7 @@ def time_histories(results, names, path, title="", shade=None):
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 1.6 * len(names) + 0.6), sharex=True, squeeze=False)
     data = {}
     for ax, n in zip(axes[:, 0], names):
-        tt, y = envelope(results.time, results[n])
+        tt, y = envelope_of(results, n)
         ax.plot(tt, y, lw=0.7)
         _shade(ax, shade)
         ax.set_ylabel(_label(results, n), fontsize=8)
@@ -106,11 +133,12 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
     fig, axes = plt.subplots(len(rows), 1, figsize=(9, 1.9 * len(rows) + 0.8), sharex=True, squeeze=False)
     data = {}
     for ax, (n, b) in zip(axes[:, 0], rows):
+        tt, x = envelope_of(results, n)  # x - b/2 is increasing in x: the same samples are its extremes
         if b is None:
-            y = 1e6 * results[n]
+            y = 1e6 * x
             ax.set_ylabel(f"{n} [um]", fontsize=8)
         else:
-            y = 1e6 * (results[n] - 0.5 * b)
+            y = 1e6 * (x - 0.5 * b)
             ax.axhspan(-1e6 * b, 0.0, color="0.85", alpha=0.6, lw=0)  # the gap
             ax.axhline(0.0, color="tab:red", lw=0.8)
             ax.axhline(-1e6 * b, color="tab:blue", lw=0.8)
@@ -121,7 +149,6 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
                 ax.set_ylim(lo - pad, hi + pad)
                 ax.text(0.99, 0.04, f"back flank at {-1e6 * b:.4g} um, out of view", transform=ax.transAxes,
                         ha="right", fontsize=7, color="tab:blue")
-        tt, y = envelope(results.time, y)
         ax.plot(tt, y, lw=0.7, color="k")
         _shade(ax, shade)
         ax.grid(alpha=0.3)
@@ -134,11 +161,8 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
 def phase(results, x, v, path, b=None, title="Phase plot"):
     """x_dot against the DTE from the drive flank, x - b/2 (b None: x as it is)."""
     fig, ax = plt.subplots(figsize=(6, 5))
-    xs = 1e6 * (results[x] - (0.5 * b if b is not None else 0.0))
-    vs = results[v]
-    idx = extremes(len(xs), [xs, vs], PHASE_COLUMNS)  # real samples, each column's extremes of both
-    if len(idx) < len(xs):
-        xs, vs = xs[idx], vs[idx]
+    _, (xs, vs) = extremes_of(results, [x, v], PHASE_COLUMNS)  # real samples, each column's extremes of both
+    xs = 1e6 * (xs - (0.5 * b if b is not None else 0.0))
     ax.plot(xs, vs, lw=0.4)
     if b is not None:
         ax.axvspan(-1e6 * b, 0.0, color="0.85", alpha=0.6, lw=0)
@@ -160,7 +184,7 @@ def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power
     data, resolution = {}, ""
     for i, (ax, n) in enumerate(zip(axes[:, 0], names)):
         ref, ref_text = db_reference(results.units.get(n, ""))
-        f, level, nperseg = welch_db(results.time, results[n], ref)
+        f, level, nperseg = welch_db_of(results, n, ref)
         if f.size > 1:
             resolution = f"   (resolution {f[1] - f[0]:.3g} Hz, segments of {nperseg} samples)"
         keep = (f <= fmax if fmax else np.ones(f.size, bool)) & ((f > 0.0) if log else True)
@@ -216,7 +240,7 @@ def impact_plot(results, meshes, path, title="Impacts: when, how hard, on which 
     data = {}
     markers = iter("o^sDv<>p*h" * 4)
     for name, b in meshes:
-        hits = impacts(results.time, results[f"{name}.x"], results[f"{name}.x_dot"], b)
+        hits = mesh_impacts(results, name, b).impacts()
         m = next(markers)
         for flank, color in (("drive", "tab:red"), ("back", "tab:blue")):
             times, speeds = hits[flank]
@@ -268,9 +292,11 @@ def reference_frequency(results, system, spec):
     whether it is a run-up)."""
     speed = spec.get("order_speed")
     if speed and speed in results:
-        w = np.abs(results[speed])
-        mean = float(w.mean()) if w.size else 0.0
-        run_up = mean > 0.0 and float(w.max() - w.min()) > RUN_UP * mean
+        sums = Sums(len(results.time), batches=0)
+        for i, _, (w,) in results.chunks([speed]):
+            sums.add(i, w=np.abs(w))
+        mean = sums.mean("w") if sums.n else 0.0
+        run_up = mean > 0.0 and sums.max["w"] - sums.min["w"] > RUN_UP * mean
         return mean / (2 * math.pi) or None, speed, run_up
     return system.info.get("f_ref"), None, False
 

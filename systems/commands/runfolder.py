@@ -11,7 +11,8 @@ from pathlib import Path
 from components.errors import BadInput
 
 # what a run writes; --force removes exactly these from a folder it reuses, nothing else
-RESULT_FILES = ("system.toml", "results.csv", "results.npy", "results.parquet", "metrics.json", "error.txt")
+RESULT_FILES = ("system.toml", "results.csv", "results.npy", "results.every_step_ms.npy", "results.parquet",
+                "metrics.json", "error.txt")
 
 
 class FolderError(BadInput):

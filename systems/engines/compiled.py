@@ -240,7 +240,6 @@ class Plan:
         # recorded signals whose mean square over every step is kept per output interval (the
         # rattle index from all the step's samples beside the one from the recorded ones)
         self.every_step = list(obs.every_step)
-        self.msq = []  # the run's per-chunk blocks of those mean squares
 
     def _lay_out(self):
         """Each block's Layout (shared by the blocks of one type whose tuples have the same shapes)
@@ -424,7 +423,9 @@ def _source(plan: Plan) -> str:
         emit("        bonds[k, 1] += received")
         emit("    return 0")
         emit("")
-    emit("@numba.njit(cache=True)")  # called from Python: with its wrapper
+    # called from Python: with its wrapper; nogil, so that the writer thread (systems.engines.rows)
+    # turns the rows before into text on the other core while this chunk runs
+    emit("@numba.njit(cache=True, nogil=True)")
     # W: every block's parameters, memory and inputs (the layout above); P and S of the blocks
     # alone in their layout also come as arguments, and their memory goes back as the result
     args = "".join(f", P{b}, S{b}" for b in plan.alone)
@@ -570,20 +571,25 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
           plan.W0(), *plan.alone_args(plan.S0))  # compile/load
     compile_s = time.perf_counter() - t0
-    sink = Sink(plan.observation.record, plan.observation.units, clock, csv_path, progress, system.name)
+    sink = Sink(plan.observation.record, plan.observation.units, clock, csv_path, progress, system.name,
+                [plan.observation.record[c] for c in plan.every_step])
+    timing = {"compile_s": compile_s, "loop_cpu_s": 0.0}
+    c0, w0 = time.process_time(), time.perf_counter()
     try:
         with deferred_interrupts() as interrupted:
-            _loop(plan, chunk, clock, clock.chunk(chunk_steps), bonds, prev, sink, interrupted)
+            _loop(plan, chunk, clock, clock.chunk(chunk_steps), bonds, prev, sink, interrupted, timing)
     except KeyboardInterrupt:
-        raise sink.interrupted(_meta(plan, bonds, h, compile_s)) from None
+        raise sink.interrupted(_meta(plan, bonds, h, timing)) from None
     except StepFailed as e:
-        raise sink.failed(system, e, _meta(plan, bonds, h, compile_s)) from None
+        raise sink.failed(system, e, _meta(plan, bonds, h, timing)) from None
     finally:
         sink.close()
-    return sink.results(_meta(plan, bonds, h, compile_s))
+        # loop_cpu_s: the compiled loop's own CPU; run_cpu_s: the process's (the rows' writer included)
+        timing.update(run_s=time.perf_counter() - w0, run_cpu_s=time.process_time() - c0)
+    return sink.results(_meta(plan, bonds, h, timing))
 
 
-def _loop(plan, chunk, clock, chunk_steps, bonds, prev, sink, interrupted):
+def _loop(plan, chunk, clock, chunk_steps, bonds, prev, sink, interrupted, timing):
     h, every, n_steps = clock.h, clock.every, clock.n_steps
     W = plan.W0()
     S = list(plan.S0)  # of the blocks passed as arguments (Plan.alone); the others' memory is in W
@@ -595,8 +601,10 @@ def _loop(plan, chunk, clock, chunk_steps, bonds, prev, sink, interrupted):
         rows = (n1 - 1 - n) // every + 1
         rec, msq = np.empty((rows, len(plan.record))), np.empty((rows, nms))
         try:
+            c0 = time.thread_time()  # this thread's: the rows' writer works beside it
             status, n_end, bad, S_alone = chunk(n, n1, n_steps, h, every, rec, msq, acc, bonds, prev, W,
                                                 *plan.alone_args(S))
+            timing["loop_cpu_s"] += time.thread_time() - c0
             for b, S_b in zip(plan.alone, S_alone):
                 S[b] = S_b
         except Exception as e:  # a kernel that raised (numba keeps the type and text, not the block)
@@ -606,8 +614,7 @@ def _loop(plan, chunk, clock, chunk_steps, bonds, prev, sink, interrupted):
                              f"the block") from e
         # rows of [n, n_end): n_end is the chunk's end, or the step that failed (not recorded)
         kept = (n_end - 1 - n) // every + 1 if n_end > n else 0
-        sink.add(rec[:kept], n)
-        plan.msq.append(msq[:kept].copy())
+        sink.add(rec[:kept], n, msq[:kept])
         if status:
             t = n_end * h
             S_bad, u = plan.memory(W, bad)
@@ -621,12 +628,7 @@ def _loop(plan, chunk, clock, chunk_steps, bonds, prev, sink, interrupted):
             raise KeyboardInterrupt
 
 
-def _meta(plan, bonds, h, compile_s):
+def _meta(plan, bonds, h, timing):
     for bond, (d, r) in zip(plan.bonds, bonds):
         bond.delivered, bond.received = float(d), float(r)
-    meta = {"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE, "compile_s": compile_s}
-    if plan.every_step:
-        msq = np.concatenate(plan.msq) if plan.msq else np.zeros((0, len(plan.every_step)))
-        # name -> per recorded row, the mean square over the steps since the row before
-        meta["every_step_ms"] = {plan.observation.record[c]: msq[:, k] for k, c in enumerate(plan.every_step)}
-    return meta
+    return {"bonds": [b.as_dict() for b in plan.bonds], "step": h, "engine": ENGINE, **timing}

@@ -124,13 +124,13 @@ class Sink:
     """Where every engine's recorded rows go, with the progress bar and the words of a run that
     stops.  rows are recorded from point n0 on, one every clock.every points."""
 
-    def __init__(self, names, units, clock: Clock, csv_path=None, progress=False, desc=""):
+    def __init__(self, names, units, clock: Clock, csv_path=None, progress=False, desc="", every_step=()):
         self.clock, self.csv_path = clock, csv_path
-        self.rows = Rows(names, units, csv_path)
+        self.rows = Rows(names, units, csv_path, every_step)
         self.bar = Progress(clock.n_steps, desc) if progress else None
 
-    def add(self, rows, n0):
-        self.rows.add(rows, n0, self.clock.every, self.clock.h)
+    def add(self, rows, n0, every_step=None):
+        self.rows.add(rows, n0, self.clock.every, self.clock.h, every_step)
 
     def advanced(self, n_from, n_to):
         """The loop went from point n_from to n_to (both at most n_steps count)."""

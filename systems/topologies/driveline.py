@@ -28,6 +28,7 @@ from components.mesh.stiffness import SEED004_TABLE1
 from components.units import DEG
 
 from systems.model import System
+from systems.analysis.metrics import on_grid
 from systems.results import steady
 from systems.topologies import resolve
 
@@ -173,66 +174,98 @@ def build(**overrides) -> System:
 
 
 def metrics(results, system) -> dict:
-    from systems.analysis.metrics import rattle_index, rattle_index_interval, rms
+    """The run folder's numbers over the steady window, from two passes over its rows read a block
+    at a time (Results.chunks), so that a long run's metrics hold one block, not its columns."""
+    from systems.analysis.metrics import ratio_interval
+    from systems.analysis.sums import Sums
 
     r = steady(results, system)
     b = system.param("mesh", "b")
-    x = r["mesh.x"]
-    fa = r["flywheel.a"]
     theta12 = system.param("clutch", "theta12")
+    n = len(r.time)
+    dt = float(r.time[1] - r.time[0]) if n > 1 else None
+    grid_any = n > 1 and on_grid(r.time[:2], PAPER_SAMPLING, dt) is not None
+    first = Sums(n)
+    n_grid = 0
+    for i, t, (g, f, phi, x, w) in r.chunks(["gear.a", "flywheel.a", "clutch.phi_rel", "mesh.x", "shaft.w"]):
+        first.add(i, g=g, f=f, g2=g * g, f2=f * f, phi=phi, x2=x * x, w=w,
+                  separated=(x > -b / 2) & (x < b / 2), back=x <= -b / 2,
+                  drive=-phi > theta12, idle=abs(phi) <= theta12)
+        if grid_any:
+            n_grid += int(on_grid(t, PAPER_SAMPLING, dt).sum())
+    g_mean, f_mean = first.mean("g"), first.mean("f")
+    # the 0.1 ms samples are the window's own when it was recorded at 0.1 ms (the default)
+    grid = first if n_grid == n else Sums(n_grid)
+    second, k = Sums(n), 0
+    for i, t, (g, f) in r.chunks(["gear.a", "flywheel.a"]):
+        gc, fc = g - g_mean, f - f_mean
+        second.add(i, gc2=gc * gc, fc2=fc * fc)
+        if grid is not first and n_grid:
+            on = on_grid(t, PAPER_SAMPLING, dt)
+            grid.add(k, g2=g[on] * g[on], f2=f[on] * f[on])
+            k += int(on.sum())
+    rms = lambda sums, k: float(np.sqrt(sums.mean(k)))  # noqa: E731
     return {
-        "RI": rattle_index(r["gear.a"], r["flywheel.a"]),
+        # seed 004 eq. (8), after Padmanabhan et al.: rms(gear acceleration) / rms(flywheel acceleration)
+        "RI": rms(first, "g2") / rms(first, "f2"),
         # batch means over 10 equal parts of the window (0.1 s each by default: 2.5 engine periods)
-        "RI_ci95": list(rattle_index_interval(r["gear.a"], r["flywheel.a"])[:2]),
-        **rattle_sources(results, r, system),
-        "rms_gear_a_rad_s2": rms(r["gear.a"]),
-        "rms_flywheel_a_rad_s2": rms(r["flywheel.a"]),
+        "RI_ci95": list(ratio_interval(first, "g2", "f2")[:2]),
+        **rattle_sources(results, r, system, grid if n_grid >= 20 else None),
+        "rms_gear_a_rad_s2": rms(first, "g2"),
+        "rms_flywheel_a_rad_s2": rms(first, "f2"),
         # seed 004's Delta-theta = phi_a - phi_b (flywheel ahead of the hub in drive) = -phi_rel
-        "clutch_dtheta_mean_deg": float(-r["clutch.phi_rel"].mean() / DEG),
-        "clutch_dtheta_range_deg": [float(-r["clutch.phi_rel"].max() / DEG), float(-r["clutch.phi_rel"].min() / DEG)],
-        "rms_dte_m": rms(x),
-        "fraction_separated": float(((x > -b / 2) & (x < b / 2)).mean()),
-        "fraction_back_flank": float((x <= -b / 2).mean()),
-        "shaft_speed_mean_rad_s": float(r["shaft.w"].mean()),
+        "clutch_dtheta_mean_deg": float(-first.mean("phi") / DEG),
+        "clutch_dtheta_range_deg": [float(-first.max["phi"] / DEG), float(-first.min["phi"] / DEG)],
+        "rms_dte_m": rms(first, "x2"),
+        "fraction_separated": first.mean("separated"),
+        "fraction_back_flank": first.mean("back"),
+        "shaft_speed_mean_rad_s": first.mean("w"),
         # eq. (8) with both accelerations taken about their means over the window.  Without drag
         # (seed 004's undamped model of Fig. 6, 10, 11) the driveline speeds up at T_mean/J_total,
         # 18.7 rad/s2 here, which then outweighs the flywheel's 25 Hz part (3.5 rad/s2 rms) in the
         # printed RI; the seed does not say which it took (docs/studies/seed004.md)
-        "RI_ac": rattle_index(r["gear.a"] - r["gear.a"].mean(), fa - fa.mean()),
-        "RI_ac_ci95": list(rattle_index_interval(r["gear.a"] - r["gear.a"].mean(), fa - fa.mean())[:2]),
-        "gear_a_peak_rad_s2": float(abs(r["gear.a"]).max()),
-        "clutch_fraction_drive": float((-r["clutch.phi_rel"] > theta12).mean()),
-        "clutch_fraction_idle": float((abs(r["clutch.phi_rel"]) <= theta12).mean()),
+        "RI_ac": rms(second, "gc2") / rms(second, "fc2"),
+        "RI_ac_ci95": list(ratio_interval(second, "gc2", "fc2")[:2]),
+        "gear_a_peak_rad_s2": max(first.max["g"], -first.min["g"]),
+        "clutch_fraction_drive": first.mean("drive"),
+        "clutch_fraction_idle": first.mean("idle"),
         "impacts_per_s": float((r["mesh.impacts"][-1] - r["mesh.impacts"][0]) / max(r.time[-1] - r.time[0], 1e-12)),
         **clutch_history(results, system),
     }
 
 
-def rattle_sources(results, r, system) -> dict:
-    """RI from the recorded samples at the paper's 0.1 ms and from every step of the run, each
-    with its batch-means interval and the sampling it was made from.  The
-    acceleration peaks of an impact last a few tens of us, so a 0.1 ms sampling sees each impact
-    at a random phase: its RI scatters about the every-step one (docs/convergence.md)."""
-    from systems.analysis.metrics import every_step_ms, ms_ratio_interval, on_grid
+def rattle_sources(results, r, system, grid) -> dict:
+    """RI from the recorded samples at the paper's 0.1 ms (grid: their Sums of g2 and f2, None
+    when the record has fewer than 20 on that grid) and from every step of the run, each with its
+    batch-means interval and the sampling it was made from.  The acceleration peaks of an impact
+    last a few tens of us, so a 0.1 ms sampling sees each impact at a random phase: its RI
+    scatters about the every-step one (docs/convergence.md)."""
+    from systems.analysis.metrics import every_step_window, ratio_interval
+    from systems.analysis.sums import Sums
 
     out = {}
-    grid = on_grid(r.time, PAPER_SAMPLING)
-    if grid is not None and grid.sum() >= 20:
-        g, f = r["gear.a"][grid], r["flywheel.a"][grid]
-        lo, hi, _ = ms_ratio_interval(g * g, f * f)
-        out["RI_0.1ms"] = float(np.sqrt(np.mean(g * g) / np.mean(f * f)))
+    if grid is not None:
+        lo, hi, _ = ratio_interval(grid, "g2", "f2")
+        out["RI_0.1ms"] = float(np.sqrt(grid.mean("g2") / grid.mean("f2")))
         out["RI_0.1ms_ci95"] = [lo, hi]
         out["RI_0.1ms_sampling_s"] = PAPER_SAMPLING
     else:
         out["RI_0.1ms"], out["RI_0.1ms_ci95"], out["RI_0.1ms_sampling_s"] = None, None, None
     t0 = float(r.time[0]) if len(r.time) else 0.0
-    g2, f2 = every_step_ms(results, "gear.a", t0), every_step_ms(results, "flywheel.a", t0)
-    if g2 is None or f2 is None:
-        if len(r.time) > 1 and abs((r.time[1] - r.time[0]) - system.step) < 1e-9 * system.step:
-            g2, f2 = r["gear.a"] ** 2, r["flywheel.a"] ** 2  # recorded at every step
-    if g2 is not None and f2 is not None and len(g2) >= 20:
-        lo, hi, _ = ms_ratio_interval(g2, f2)
-        out["RI_every_step"] = float(np.sqrt(np.mean(g2) / np.mean(f2)))
+    window = every_step_window(results, t0)
+    source = None
+    if window is not None and "gear.a" in window and "flywheel.a" in window:
+        source = (window, lambda g2, f2: (g2, f2))
+    elif len(r.time) > 1 and abs((r.time[1] - r.time[0]) - system.step) < 1e-9 * system.step:
+        source = (r, lambda g, f: (g * g, f * f))  # recorded at every step
+    if source is not None and len(source[0].time) >= 20:
+        rows, square = source
+        sums = Sums(len(rows.time))
+        for i, _, (a, c) in rows.chunks(["gear.a", "flywheel.a"]):
+            g2, f2 = square(a, c)
+            sums.add(i, g2=g2, f2=f2)
+        lo, hi, _ = ratio_interval(sums, "g2", "f2")
+        out["RI_every_step"] = float(np.sqrt(sums.mean("g2") / sums.mean("f2")))
         out["RI_every_step_ci95"] = [lo, hi]
         out["RI_every_step_sampling_s"] = system.step
     else:  # the FMU engines keep the recorded samples only
@@ -248,13 +281,13 @@ def clutch_history(results, system) -> dict:
     """Mean Delta-theta [deg] over the engine period that ends at each of HISTORY_TIMES up to the
     run's end: seed 004 Fig. 7 without its 25 Hz ripple."""
     t = results.time
-    dth = -results["clutch.phi_rel"] / DEG
     period = 1.0 / system.param("engine", "f1")
     out = {}
     for tk in HISTORY_TIMES:
-        sel = (t > tk - period - 1e-12) & (t <= tk + 1e-12)
-        if len(t) and t[-1] >= tk - 1e-9 and sel.any():
-            out[f"clutch_dtheta_t{tk:g}s_deg"] = float(dth[sel].mean())
+        # the rows of (tk - period, tk], found by binary search: the rest of the run is not read
+        i, j = results.index(tk - period - 1e-12, "right"), results.index(tk + 1e-12, "right")
+        if len(t) and t[-1] >= tk - 1e-9 and j > i:
+            out[f"clutch_dtheta_t{tk:g}s_deg"] = float((-results["clutch.phi_rel"][i:j] / DEG).mean())
     return out
 
 

@@ -1,0 +1,161 @@
+"""A run written to its files is analysed a block of rows at a time (issue #23 item 3: memory
+bounded by the output, not the run).  Here the blocks are made a few dozen rows long, so that
+every boundary case occurs hundreds of times, and the run folder's numbers are held against
+numpy on the whole arrays read back from the Parquet file, written out in the test: the
+metrics, the impacts the samples show, the envelope the plots draw, the Welch spectrum (scipy
+on the whole column), and the Parquet file itself against the .npy."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.signal import welch
+
+import systems.results as results_mod
+from systems.analysis.meshes import impact_summary
+from systems.analysis.metrics import impacts, welch_db_of
+from systems.analysis.plots import extremes_of
+from systems.engines.compiled import run_compiled
+from systems.results import Results, steady
+from systems.topologies import driveline
+
+STOP = 0.6  # the rattle starts at about 0.08 s; the window is the run's second half: 3000 rows
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("streamed")
+    system = driveline.build(stop=STOP)
+    res = run_compiled(system, csv_path=folder / "results.csv")
+    assert res.rows is not None  # the file-backed Results the CLI analyses
+    res.write_parquet(folder / "results.parquet")
+    return system, res, Results.read(folder / "results.parquet"), folder
+
+
+@pytest.fixture()
+def small_blocks(monkeypatch):
+    """Blocks of 8 kB: 46 rows of this run's 22 columns."""
+    monkeypatch.setattr(results_mod, "CHUNK_BYTES", 8 * 1024)
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(x * x)))
+
+
+def _interval(ms_g, ms_f, batches=10):
+    """Batch means of RI^2 written out: 10 equal parts of the window, over the flywheel's mean."""
+    n = len(ms_g) // batches
+    ri2 = np.array([ms_g[b * n:(b + 1) * n].mean() for b in range(batches)]) / ms_f[:n * batches].mean()
+    from scipy import stats
+
+    half = stats.t.ppf(0.975, batches - 1) * ri2.std(ddof=1) / np.sqrt(batches)
+    return np.sqrt(max(ri2.mean() - half, 0.0)), np.sqrt(ri2.mean() + half)  # a lower bound below 0 reads 0
+
+
+def test_the_parquet_file_holds_the_npy_rows_to_the_bit(run):
+    _, res, back, folder = run
+    raw = np.load(folder / "results.npy")
+    assert back.time.tobytes() == raw[:, 0].tobytes()
+    for i, name in enumerate(res.names):
+        assert back[name].tobytes() == raw[:, i + 1].tobytes(), name
+
+
+def test_the_metrics_read_in_blocks_are_numpy_on_the_whole_arrays(run, small_blocks):
+    system, res, back, _ = run
+    m = driveline.metrics(res, system)
+    w = steady(back, system)
+    g, f, phi, x = w["gear.a"], w["flywheel.a"], w["clutch.phi_rel"], w["mesh.x"]
+    b, theta12 = system.param("mesh", "b"), system.param("clutch", "theta12")
+    rel = 1e-12  # sums of block sums against numpy's pairwise sum of the whole
+    assert m["RI"] == pytest.approx(_rms(g) / _rms(f), rel=rel)
+    assert m["RI_ci95"] == pytest.approx(_interval(g * g, f * f), rel=1e-9)
+    gc, fc = g - g.mean(), f - f.mean()
+    assert m["RI_ac"] == pytest.approx(_rms(gc) / _rms(fc), rel=rel)
+    assert m["RI_ac_ci95"] == pytest.approx(_interval(gc * gc, fc * fc), rel=1e-9)
+    assert m["RI_0.1ms"] == pytest.approx(np.sqrt(np.mean(g * g) / np.mean(f * f)), rel=rel)
+    assert m["gear_a_peak_rad_s2"] == np.abs(g).max()
+    assert m["clutch_dtheta_range_deg"] == [-phi.max() / driveline.DEG, -phi.min() / driveline.DEG]
+    assert m["fraction_separated"] == np.mean((x > -b / 2) & (x < b / 2))
+    assert m["fraction_back_flank"] == np.mean(x <= -b / 2)
+    assert m["clutch_fraction_drive"] == np.mean(-phi > theta12)
+    assert m["clutch_fraction_idle"] == np.mean(np.abs(phi) <= theta12)
+    assert m["shaft_speed_mean_rad_s"] == pytest.approx(w["shaft.w"].mean(), rel=rel)
+    assert m["rms_dte_m"] == pytest.approx(_rms(x), rel=rel)
+    # the every-step mean squares, from their own file, over the rows after the window's start
+    es = np.load(res.meta["every_step"].rows[0].path)
+    keep = es[:, 0] > w.time[0] + 0.5 * (w.time[1] - w.time[0])
+    assert m["RI_every_step"] == pytest.approx(np.sqrt(es[keep, 1].mean() / es[keep, 2].mean()), rel=rel)
+    assert m["RI_every_step_ci95"] == pytest.approx(_interval(es[keep, 1], es[keep, 2]), rel=1e-9)
+    assert 0.5 < m["fraction_separated"] < 1.0 and m["RI"] > 1.0  # the window rattles: the checks bite
+
+
+def test_one_block_gives_the_numbers_of_the_same_rows_in_memory(run):
+    """A run in memory is one block: the same code gives numpy's own bits."""
+    system, res, back, _ = run
+    back.meta = res.meta
+    m_file, m_mem = driveline.metrics(res, system), driveline.metrics(back, system)
+    assert m_file == m_mem
+
+
+def test_impacts_seen_in_blocks_are_those_of_the_whole_window(run, monkeypatch):
+    system, res, back, _ = run
+    w, wf = steady(back, system), steady(res, system)
+    b = system.param("mesh", "b")
+    whole = impacts(w.time, w["mesh.x"], w["mesh.x_dot"], b)
+    p = w["mesh.x"] - b / 2
+    first = int(np.nonzero((p[1:] > 0) & (p[:-1] <= 0))[0][0]) + 1  # the first sample inside the drive flank
+    n_cols = res.rows[0].n_cols
+    for rows in (46, first):  # the second puts a block boundary between the samples of an impact
+        monkeypatch.setattr(results_mod, "CHUNK_BYTES", rows * 8 * n_cols)
+        s = impact_summary(wf, system)["mesh"]
+        for flank in ("drive", "back"):
+            assert s[f"{flank}_impacts"] == whole[flank][0].size, rows
+            if whole[flank][1].size:
+                assert s[f"{flank}_v_impact_max_m_s"] == whole[flank][1].max()
+    # without the row before each block, that impact would be lost
+    alone = sum(impacts(t, x, v, b)["drive"][0].size for _, t, (x, v) in wf.chunks(["mesh.x", "mesh.x_dot"]))
+    assert alone < whole["drive"][0].size
+    states, counts = np.unique(np.rint(w["mesh.state"]).astype(int), return_counts=True)
+    assert sum(s["time_fraction"].values()) == pytest.approx(1.0)
+    assert len(s["time_fraction"]) == states.size and max(s["time_fraction"].values()) == counts.max() / w.time.size
+
+
+def test_the_envelope_read_in_blocks_keeps_every_columns_extremes(run, small_blocks):
+    system, res, back, _ = run
+    w, wf = steady(back, system), steady(res, system)
+    columns = 100
+    t, (y,) = extremes_of(wf, ["mesh.F"], columns)
+    whole = w["mesh.F"]
+    k = whole.size // columns
+    body = whole[:columns * k].reshape(columns, k)
+    kept = set(zip(t.tolist(), y.tolist()))
+    tt = w.time[:columns * k].reshape(columns, k)
+    for c in range(columns):
+        lo, hi = np.argmin(body[c]), np.argmax(body[c])
+        assert (tt[c, lo], body[c, lo]) in kept and (tt[c, hi], body[c, hi]) in kept
+    assert np.all(np.diff(t) > 0) and t[0] == w.time[0] and t[-1] == w.time[-1]
+    assert len(t) <= 2 * columns + 4 + 2  # a column's two, the ends, a tail split by a block boundary
+
+
+def test_the_welch_spectrum_read_in_blocks_is_scipys_on_the_whole_column(run, small_blocks):
+    system, res, back, _ = run
+    w = steady(back, system)
+    f, level, nperseg = welch_db_of(steady(res, system), "gear.a")
+    x = w["gear.a"]
+    fs = 1.0 / np.mean(np.diff(w.time))
+    f0, p0 = welch(x, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2, detrend="constant",
+                   scaling="spectrum")
+    assert (len(x) - nperseg) // (nperseg // 2) + 1 > 4  # several calls of four segments each
+    np.testing.assert_allclose(f, f0, rtol=1e-9)
+    np.testing.assert_allclose(level, 10 * np.log10(p0), rtol=0, atol=1e-9)
+
+
+def test_blocks_with_an_overlap_lead_with_the_rows_before(run, small_blocks):
+    _, res, _, folder = run
+    raw = np.load(folder / "results.npy")
+    seen = []
+    for i, t, (x,) in res.chunks(["mesh.x"], overlap=1):
+        pre = min(i, 1)
+        assert t.tobytes() == raw[i - pre:i - pre + len(t), 0].tobytes()
+        assert x.tobytes() == raw[i - pre:i - pre + len(t), res.names.index("mesh.x") + 1].tobytes()
+        seen.append(len(t) - pre)
+    assert sum(seen) == len(raw) and len(seen) > 50
