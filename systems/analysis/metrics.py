@@ -141,48 +141,31 @@ def welch_db(t, x, ref=1.0, segments=8):
 
 def welch_db_of(results, name, ref=1.0, segments=8):
     """welch_db of one column of a Results, read a block at a time: the segments are those of one
-    call on the whole column (each block carries the half segment that overlaps the next)."""
-    from scipy.signal import welch
-
+    Welch average over the whole column (each block carries the part of a segment that runs on
+    into the next).  Written with numpy's FFT: scipy.signal costs a run 1.5 s of import and 50 MB
+    for this one average; tests/systems/test_streamed_results.py holds it to scipy.signal.welch."""
     n = len(results.time)
     if n < 16:
         return np.zeros(0), np.zeros(0), 0
     fs = (n - 1) / float(results.time[-1] - results.time[0])
     nperseg = min(int(2 ** np.floor(np.log2(max(16, 2 * n // (segments + 1))))), MAX_SEGMENT)
     hop = nperseg // 2
-    per_call = nperseg + 3 * hop  # a file's samples go to welch four segments at a time
-    first, total, count = None, 0.0, 0  # the first call's mean periodogram; the sum over segments
-    pending, held, f = [], 0, None
-    blocks = results.chunks([name], multiple=hop)
-    # copied as read: a block's buffer is reused by the next, which the look-ahead reads
-    for last, x in _last_flagged(np.array(x) for _, _, (x,) in blocks):
-        pending.append(x)
-        held += len(x)
-        if held < (nperseg if last else per_call):
-            continue
-        buf = np.concatenate(pending) if len(pending) > 1 else pending[0]
-        m = (len(buf) - nperseg) // hop + 1  # the whole segments it holds
-        f, p = welch(buf[:nperseg + (m - 1) * hop], fs=fs, window="hann", nperseg=nperseg, noverlap=hop,
-                     detrend="constant", scaling="spectrum")
-        first = p if first is None else first
-        total, count = total + p * m, count + m
-        pending = [buf[m * hop:]]
-        held = len(pending[0])
-    p = first if count == m else total / count  # one call: its own average, to the bit
-    return f, 10.0 * np.log10(np.maximum(p, 1e-300) / ref ** 2), nperseg
-
-
-def _last_flagged(items):
-    """(is it the last, item) of each item."""
-    it = iter(items)
-    try:
-        prev = next(it)
-    except StopIteration:
-        return
-    for item in it:
-        yield False, prev
-        prev = item
-    yield True, prev
+    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nperseg) / nperseg)  # Hann, periodic (scipy's 'hann')
+    total, count, rest = np.zeros(nperseg // 2 + 1), 0, np.zeros(0)
+    for _, _, (x,) in results.chunks([name], multiple=hop):
+        buf = np.concatenate([rest, x]) if rest.size else x
+        m = (len(buf) - nperseg) // hop + 1 if len(buf) >= nperseg else 0  # the whole segments in buf
+        for j in range(0, m, 4):  # four segments at a time: a long run in memory is not copied whole
+            seg = np.lib.stride_tricks.sliding_window_view(buf[j * hop:(min(j + 4, m) + 1) * hop], nperseg)[::hop]
+            seg = seg - seg.mean(axis=1, keepdims=True)  # detrend 'constant', per segment
+            total += (np.abs(np.fft.rfft(seg * window, axis=1)) ** 2).sum(axis=0)
+        count += m
+        rest = buf[m * hop:].copy()  # a copy: the block's buffer is reused
+    # scaling 'spectrum': the mean square of each bin's component; one-sided: the negative
+    # frequencies folded onto the positive ones (not the DC bin, nor Nyquist's for an even length)
+    p = total / count / window.sum() ** 2
+    p[1:-1 if nperseg % 2 == 0 else None] *= 2.0
+    return np.fft.rfftfreq(nperseg, 1.0 / fs), 10.0 * np.log10(np.maximum(p, 1e-300) / ref ** 2), nperseg
 
 
 # dB references: 1 of the signal's SI unit, except lengths on the line of action, read in um
