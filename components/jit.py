@@ -33,7 +33,7 @@ import sys
 import types
 from pathlib import Path
 
-from .kernel import KERNELS
+from .kernel import INLINED, KERNELS
 
 _SHADOWS: dict = {}
 _TWINS: dict = {}
@@ -83,7 +83,7 @@ def _build(cache):
         ns = _SHADOWS[f.__module__].__dict__
         copy = types.FunctionType(f.__code__, ns, f.__name__, f.__defaults__, f.__closure__)
         copy.__qualname__, copy.__module__ = f.__qualname__, f.__module__
-        _TWINS[id(f)] = numba.njit(cache=cache, **INNER)(copy)
+        _TWINS[id(f)] = numba.njit(cache=cache, inline="always" if id(f) in INLINED else "never", **INNER)(copy)
     for shadow in _SHADOWS.values():
         ns = shadow.__dict__
         for key, value in list(ns.items()):

@@ -41,10 +41,20 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 KERNELS: dict = {}
+INLINED: set = set()  # ids of the kernels numba inlines into their callers (components.jit)
 
 
 def kernel(f):
     KERNELS[f"{f.__module__}.{f.__qualname__}"] = f
+    return f
+
+
+def inlined(f):
+    """A kernel (under @kernel) that numba compiles into each caller instead of calling it: a
+    small helper handed a tuple of arrays, whose every call otherwise takes and drops a
+    reference to each array (the measured table lookup: 45 ns a call, 26 ns inlined).  The
+    interpreted function is unchanged."""
+    INLINED.add(id(f))
     return f
 
 

@@ -25,7 +25,7 @@ import functools
 import math
 
 from .interfaces import NODE_TORQUES, node_torque_inputs
-from .kernel import Kernel, kernel
+from .kernel import Kernel, inlined, kernel
 from .ports import BlockSpec, inp, out, param, rule
 
 TWO_PI = 2.0 * math.pi
@@ -87,6 +87,7 @@ def prepare_table(text, periodic):
 NO_TABLE = prepare_table("0 0; 1 0", PERIODIC["no"])
 
 
+@inlined
 @kernel
 def table_segment(T, x):
     """(i, x in the table's range) with xs[i] <= x <= xs[i+1]: periodic tables wrap x into
@@ -126,6 +127,7 @@ def table_segment(T, x):
     return lo, x
 
 
+@inlined
 @kernel
 def table_value(T, x):
     """The linear interpolant at x; held at the end values outside a non-periodic table."""
@@ -139,6 +141,7 @@ def table_value(T, x):
     return vs[i] + (x - xs[i]) * (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
 
 
+@inlined
 @kernel
 def table_slope(T, x):
     """d value / dx of the interpolant (0 beyond a non-periodic table's ends)."""
@@ -149,6 +152,7 @@ def table_slope(T, x):
     return (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
 
 
+@inlined
 @kernel
 def table_integral(T, x):
     """int_{x0}^{x} of the interpolant (whole periods of a periodic table, the held end values of

@@ -18,7 +18,11 @@ ratios between them.  Yardsticks measured in the same run, because the machines 
 * compile times of the compiled engine, first (in a fresh cache) and from the disk cache, each
   in a new process;
 * peak memory of a 60 s driveline run (6 million steps, output every 1e-4 s) in the compiled
-  engine, in a new process.
+  engine, in a new process;
+* a measured engine torque against time of 10^3 to 10^6 points (10 kHz) in the compiled loop,
+  per step against the harmonic engine torque's, and its compile (one loop for every length);
+* the command line end to end (scripts/bench_cli.py, one run each, --no-cli to leave it out):
+  CPU after start-up over the loop's own CPU, and peak RSS against the run's length.
 """
 from __future__ import annotations
 
@@ -121,6 +125,28 @@ CHILD_MEMORY = textwrap.dedent("""
 """)
 
 
+CHILD_TABLES = textwrap.dedent("""
+    import json, sys
+    import numpy as np
+    from systems.topologies import get
+    from systems.engines.compiled import run_compiled
+    out = {}
+    for n in [0] + [int(x) for x in sys.argv[1:]]:  # 0: the harmonic engine torque of the default driveline
+        s = get("driveline").build(stop=2.0)
+        if n:
+            t = np.arange(n) * 1e-4
+            pairs = zip(t.tolist(), (2.0 + 0.5 * np.sin(2 * np.pi * 25 * t)).tolist())
+            s.blocks["engine"].params.update(mode="table", table="; ".join(f"{a!r} {b!r}" for a, b in pairs))
+        best, compile_s = float("inf"), None
+        for _ in range(3):  # the best of three loops; the first one's compile or cache load
+            r = run_compiled(s.copy())
+            compile_s = r.meta["compile_s"] if compile_s is None else compile_s
+            best = min(best, r.meta["loop_cpu_s"])
+        out[n] = {"ns_step": best / round(s.stop / s.step) * 1e9, "compile_s": compile_s}
+    print(json.dumps(out))
+""")
+
+
 def child(script, *args, env=None):
     out = subprocess.run([sys.executable, "-c", script, *args], capture_output=True, text=True, cwd=REPO,
                          env=env, check=True).stdout
@@ -171,6 +197,8 @@ def main(argv=None):
     ap.add_argument("--fmus", type=Path, default=REPO / "fmus")
     ap.add_argument("--no-compile-times", action="store_true")
     ap.add_argument("--no-memory", action="store_true")
+    ap.add_argument("--no-tables", action="store_true")
+    ap.add_argument("--no-cli", action="store_true")
     ap.add_argument("--fmu-only", action="store_true", help="only the FMU masters' figures (per FMU-step)")
     ap.add_argument("--against", type=Path, help="with --fmu-only: a second build of the FMUs to compare with")
     ap.add_argument("--repeat", type=int, default=5, help="with --against: runs of each, best taken")
@@ -239,6 +267,21 @@ def main(argv=None):
             size = (Path(tmp) / "results.csv").stat().st_size / 1e6
         print(f"\n60 s driveline, compiled, output every 1e-4 s: {m['rows']:,} rows in {m['wall_s']:.1f} s, "
               f"peak RSS {m['peak_rss_mb']:.0f} MB, CSV {size:.0f} MB")
+    if not args.no_tables:
+        lengths = (1_001, 100_001, 1_000_001)
+        m = child(CHILD_TABLES, *map(str, lengths))
+        h = m["0"]
+        print(f"\nengine torque as a measured table against time (10 kHz), compiled loop CPU per step, best of 3, "
+              f"against the harmonic torque's {h['ns_step']:.1f} ns:")
+        for n in lengths:
+            r = m[str(n)]
+            print(f"  {n:>9,} points: {r['ns_step']:6.1f} ns per step ({r['ns_step'] / h['ns_step']:.2f}x), "
+                  f"first run's compile or cache load {r['compile_s']:.2f} s")
+    if not args.no_cli:
+        import bench_cli
+
+        print()
+        bench_cli.main(["--repeat", "1"])
     self_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"(this benchmark process: peak RSS {self_rss:.0f} MB)")
 
