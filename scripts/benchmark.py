@@ -130,19 +130,33 @@ CHILD_TABLES = textwrap.dedent("""
     import numpy as np
     from systems.topologies import get
     from systems.engines.compiled import run_compiled
+
+    def table(t, v):
+        return "; ".join(f"{a!r} {b!r}" for a, b in zip(t.tolist(), v.tolist()))
+
+    # each trace is the block's own formula sampled, so that the motion, and the work of a step
+    # (contacts cost more than flight), stays that of the formula's run
+    def torque(s, n):  # the driveline's engine torque, measured: its harmonic as a 10 kHz trace
+        t = np.arange(n) * 1e-4
+        s.blocks["engine"].params.update(mode="table", table=table(t, 2.0 + 0.5 * np.sin(2 * np.pi * 25 * t)))
+
+    def speed(s, n):  # the internal pair's pinion speed, measured: its constant speed as a trace (the same
+        t, w0 = np.arange(n) * 1e-4, s.blocks["pinion"].params["w0"]  # motion, so the same work per step)
+        s.blocks["pinion"].params.update(mode="table", table=table(t, np.full(n, w0)))
+
     out = {}
-    for n in [0] + [int(x) for x in sys.argv[1:]]:  # 0: the harmonic engine torque of the default driveline
-        s = get("driveline").build(stop=2.0)
-        if n:
-            t = np.arange(n) * 1e-4
-            pairs = zip(t.tolist(), (2.0 + 0.5 * np.sin(2 * np.pi * 25 * t)).tolist())
-            s.blocks["engine"].params.update(mode="table", table="; ".join(f"{a!r} {b!r}" for a, b in pairs))
-        best, compile_s = float("inf"), None
-        for _ in range(3):  # the best of three loops; the first one's compile or cache load
-            r = run_compiled(s.copy())
-            compile_s = r.meta["compile_s"] if compile_s is None else compile_s
-            best = min(best, r.meta["loop_cpu_s"])
-        out[n] = {"ns_step": best / round(s.stop / s.step) * 1e9, "compile_s": compile_s}
+    for family, topology, edit in (("torque", "driveline", torque), ("speed", "internal_pair", speed)):
+        for n in [0] + [int(x) for x in sys.argv[1:]]:  # 0: the block's own harmonic torque or ramp speed
+            s = get(topology).build()
+            s.stop = 2.0
+            if n:
+                edit(s, n)
+            best, compile_s = float("inf"), None
+            for _ in range(3):  # the best of three loops; the first one's compile or cache load
+                r = run_compiled(s.copy())
+                compile_s = r.meta["compile_s"] if compile_s is None else compile_s
+                best = min(best, r.meta["loop_cpu_s"])
+            out[f"{family} {n}"] = {"ns_step": best / round(s.stop / s.step) * 1e9, "compile_s": compile_s}
     print(json.dumps(out))
 """)
 
@@ -270,13 +284,13 @@ def main(argv=None):
     if not args.no_tables:
         lengths = (1_001, 100_001, 1_000_001)
         m = child(CHILD_TABLES, *map(str, lengths))
-        h = m["0"]
-        print(f"\nengine torque as a measured table against time (10 kHz), compiled loop CPU per step, best of 3, "
-              f"against the harmonic torque's {h['ns_step']:.1f} ns:")
-        for n in lengths:
-            r = m[str(n)]
-            print(f"  {n:>9,} points: {r['ns_step']:6.1f} ns per step ({r['ns_step'] / h['ns_step']:.2f}x), "
-                  f"first run's compile or cache load {r['compile_s']:.2f} s")
+        print("\nmeasured tables against time (10 kHz), compiled loop CPU per step, best of 3, against the same "
+              "block's own formula (0 points):")
+        for family, what in (("torque", "driveline, TorqueSource"), ("speed", "internal pair, SpeedSource")):
+            h = m[f"{family} 0"]
+            cells = [f"{n:,} pts {m[f'{family} {n}']['ns_step']:.1f} ns ({m[f'{family} {n}']['ns_step'] / h['ns_step']:.2f}x, "
+                     f"load {m[f'{family} {n}']['compile_s']:.2f} s)" for n in lengths]
+            print(f"  {what}: formula {h['ns_step']:.1f} ns; " + "; ".join(cells))
     if not args.no_cli:
         import bench_cli
 
