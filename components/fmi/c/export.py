@@ -238,16 +238,17 @@ def package(fmu: Path, identifier: str, description: bytes, main: Path, win64=Tr
     return fmu
 
 
-# the translation parses the kernels with ast one block at a time: CPython 3.11's AST validator keeps
-# its recursion depth in one global, so two threads in ast.parse at once raise "AST constructor
-# recursion depth mismatch" (seen in the suite's fixtures; cpython gh-106905, threaded use); the compilers still run in parallel
+# the translation parses the kernels with ast one block at a time: CPython 3.11's AST constructor
+# keeps its recursion depth in one per-interpreter global, so two threads in ast.parse at once raise
+# "AST constructor recursion depth mismatch" (seen in the suite's fixtures; cpython gh-106905); the
+# compilers still run in parallel
 _TRANSLATING = threading.Lock()
 
 
 def build_one(spec, dest: Path, win64=True, fmi=2) -> Path:
-    guid = guid_of(spec, fmi)
     with tempfile.TemporaryDirectory(prefix="native_") as tmp:
-        with _TRANSLATING:
+        with _TRANSLATING:  # guid_of translates too: it hashes the block's C
+            guid = guid_of(spec, fmi)
             main = write_sources(spec, Path(tmp) / "sources", guid, fmi)
         description = model_description3(spec, guid) if fmi == 3 else model_description(spec, guid)
         return package(dest / f"{spec.name}.fmu", spec.name, description, main, win64, fmi)
