@@ -29,10 +29,23 @@ def rattle_index_interval(a_gear, a_flywheel, batches=10, level=0.95):
     return ms_ratio_interval(g * g, f * f, batches, level)
 
 
+# Student's t at 0.975 (a two-sided 95 % interval) for 1 to 30 degrees of freedom: the values
+# scipy.special.stdtrit(dof, 0.975) gives (tests/systems/test_streamed_results.py holds them to
+# scipy.stats.t.ppf), so that a run's metrics need not import scipy.special (13 MB) for one number
+T_975 = (12.706204736174694, 4.302652729749462, 3.1824463052837078, 2.7764451051977934, 2.5705818356363146,
+         2.4469118511449786, 2.364624251592784, 2.306004135204166, 2.262157162798205, 2.228138851986274,
+         2.200985160091639, 2.1788128296672284, 2.1603686564627913, 2.144786687917804, 2.131449545559776,
+         2.1199052992212546, 2.1098155778333156, 2.1009220402410382, 2.0930240544083087, 2.085963447265864,
+         2.0796138447276795, 2.0738730679040254, 2.0686576104190486, 2.0638985616280245, 2.0595385527532972,
+         2.0555294386428735, 2.0518305164802846, 2.0484071417952454, 2.045229642132703, 2.0422724563012378)
+
+
 def t_quantile(n, level=0.95) -> float:
     """Student's t quantile of a two-sided interval at `level` from n samples (n - 1 degrees of
-    freedom).  From scipy.special: scipy.stats costs a run seconds of import for this one number,
-    and stdtrit gives the same bits."""
+    freedom): from the table T_975 for a 95 % interval of up to 31 samples, else from
+    scipy.special (scipy.stats costs a run seconds of import for this one number)."""
+    if level == 0.95 and 1 <= n - 1 <= len(T_975):
+        return T_975[n - 2]
     from scipy.special import stdtrit
 
     return float(stdtrit(n - 1, 0.5 + level / 2))

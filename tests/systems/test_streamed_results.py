@@ -159,3 +159,14 @@ def test_blocks_with_an_overlap_lead_with_the_rows_before(run, small_blocks):
         assert x.tobytes() == raw[i - pre:i - pre + len(t), res.names.index("mesh.x") + 1].tobytes()
         seen.append(len(t) - pre)
     assert sum(seen) == len(raw) and len(seen) > 50
+
+
+def test_the_t_table_is_students_t():
+    """metrics.T_975 against scipy.stats (its own implementation, not the stdtrit the table was made from)."""
+    from scipy import stats
+
+    from systems.analysis.metrics import t_quantile
+
+    for n in range(2, 33):
+        assert t_quantile(n) == pytest.approx(stats.t.ppf(0.975, n - 1), rel=1e-12), n
+    assert t_quantile(11, 0.9) == pytest.approx(stats.t.ppf(0.95, 10), rel=1e-12)  # other levels: scipy
