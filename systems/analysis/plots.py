@@ -63,7 +63,7 @@ def extremes_of(results, names, columns):
     for i, t, cols in results.chunks(names, multiple=k):
         m = 0 if every else max(0, min(len(t), columns * k - i))  # the rows of whole columns
         picks = [np.arange(len(t))] if every else [np.array([0] if i == 0 else [], int)]
-        if i + len(t) == n:
+        if i + len(t) == n and len(t):
             picks.append(np.array([len(t) - 1]))
         if not every:
             base = np.arange(m // k) * k
