@@ -39,8 +39,8 @@ def _run(system, fmu_dir, csv_path, progress, stop, order, initial_transfer, int
                                             for name, b in system.blocks.items()})
         obs = Observation.of(system, clock, units)
         samples = Samples(obs, system, master.fmus)
-        sink = Sink(obs.record, obs.units, clock, csv_path, progress, system.name)
         bonds = BondEnergies(obs.bonds, system, master, h)
+        sink = Sink(obs.record, obs.units, clock, csv_path, progress, system.name)  # last: it starts the writer
         observers = [bonds, FiniteCheck(samples), Recording(samples, sink), Ticks(sink)]
 
         def meta():

@@ -57,28 +57,46 @@ class _Writer:
     """write(t, rec, every_step) of each block, in order, on a thread of its own."""
 
     def __init__(self, write):
-        self._write, self._error = write, None
+        self._write, self._error, self._closed = write, None, False
         self._queue = queue.Queue(maxsize=QUEUED)
+        self._done = threading.Event()  # not Thread.join: a join cut by Ctrl-C marks the thread ended (3.11)
         self._thread = threading.Thread(target=self._drain, name="results-writer", daemon=True)
         self._thread.start()
 
     def _drain(self):
-        while (item := self._queue.get()) is not None:
-            if self._error is None:
-                try:
-                    self._write(*item)
-                except BaseException as e:  # noqa: BLE001 - handed to the engine's thread
-                    self._error = e
+        try:
+            while (item := self._queue.get()) is not None:
+                if self._error is None:
+                    try:
+                        self._write(*item)
+                    except BaseException as e:  # noqa: BLE001 - handed to the engine's thread
+                        self._error = e
+        finally:
+            self._done.set()
 
     def put(self, *item):
+        if self._closed:
+            raise RuntimeError("rows added after the run's files were closed")
         self._raise()
         self._queue.put(item)
 
     def close(self):
-        if self._thread.is_alive():
-            self._queue.put(None)
-            self._thread.join()
+        """Waits until every block handed in is written, also through a Ctrl-C (the rows the
+        engine recorded are the run's to keep; the files are closed after the thread ends), then
+        raises the Ctrl-C, or the writer's own error."""
+        interrupted = None
+        if not self._closed:
+            self._closed = True
+            for wait in (lambda: self._queue.put(None), self._done.wait):
+                while True:
+                    try:
+                        wait()
+                        break
+                    except KeyboardInterrupt as e:  # a few blocks at most: milliseconds
+                        interrupted = e
         self._raise()
+        if interrupted is not None:
+            raise interrupted
 
     def _raise(self):
         if self._error is not None:
@@ -91,10 +109,10 @@ class Rows:
         """every_step: the names of the mean squares the engine hands in beside the rows."""
         self.names, self.units = list(names), list(units)
         self.csv = ResultWriter(csv_path, self.names, self.units) if csv_path else None
-        stem = Path(csv_path).with_suffix("") if csv_path else None
-        self.table = _Table(self.names, self.units, stem.with_suffix(".npy") if stem else None)
+        path = Path(csv_path) if csv_path else None  # x.csv -> x.npy, x.every_step_ms.npy (x may hold dots)
+        self.table = _Table(self.names, self.units, path.with_suffix(".npy") if path else None)
         self.every_step = (_Table(every_step, [""] * len(every_step),
-                                  stem.with_name(stem.name + EVERY_STEP_SUFFIX) if stem else None)
+                                  path.with_suffix(EVERY_STEP_SUFFIX) if path else None)
                            if every_step else None)
         self.writer = _Writer(self._write) if csv_path else None
         self.last_t = None

@@ -170,3 +170,51 @@ def test_the_t_table_is_students_t():
     for n in range(2, 33):
         assert t_quantile(n) == pytest.approx(stats.t.ppf(0.975, n - 1), rel=1e-12), n
     assert t_quantile(11, 0.9) == pytest.approx(stats.t.ppf(0.95, 10), rel=1e-12)  # other levels: scipy
+
+
+def test_a_name_with_dots_keeps_its_own_npy(tmp_path):
+    """x.0.5.csv -> x.0.5.npy: two runs in one folder never share the rows' file."""
+    from systems.engines.rows import Rows
+
+    for k, name in enumerate(("case.k1.csv", "case.k2.csv")):
+        rows = Rows(["a.x"], ["m"], tmp_path / name, every_step=["a.x"])
+        rows.add(np.full((3, 1), float(k)), 0, 1, 0.1, np.full((3, 1), float(k)))
+        rows.close()
+    for k, stem in enumerate(("case.k1", "case.k2")):
+        assert np.load(tmp_path / f"{stem}.npy")[:, 1].tolist() == [k] * 3
+        assert np.load(tmp_path / f"{stem}.every_step_ms.npy")[:, 1].tolist() == [k] * 3
+
+
+def test_a_ctrl_c_while_the_writer_catches_up_keeps_every_row(tmp_path):
+    """close() waits for the rows handed to the writer through a Ctrl-C, then raises it: the files
+    hold every row the engine recorded (the error message says they do)."""
+    import signal
+    import time
+
+    from systems.engines.rows import Rows
+
+    rows = Rows(["a.x"], ["m"], tmp_path / "r.csv")
+    write = rows.csv.append_block
+
+    def slow(t, rec):
+        time.sleep(0.05)
+        write(t, rec)
+
+    rows.csv.append_block = slow
+    for b in range(8):
+        rows.add(np.full((10, 1), float(b)), 10 * b, 1, 0.1)
+
+    def interrupt(*_):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.08)
+        with pytest.raises(KeyboardInterrupt):
+            rows.close()
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    rows.close()  # a second close: nothing left to do, no stale error
+    assert len(np.load(tmp_path / "r.npy")) == 80
+    assert len(Results.read(tmp_path / "r.csv").time) == 80
