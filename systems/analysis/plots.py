@@ -55,30 +55,95 @@ def extremes_of(results, names, columns):
     Results, read a block at a time (a long run's file is never held whole): the n samples cut
     into `columns` runs of equal length (a last, shorter run for the rest), and the first and
     last sample; all of them if n <= 2 columns.  Returns (time, [each column]) at the kept
-    samples, in time order.  A last run that straddles two blocks keeps the extremes of each part."""
+    samples, in time order.  A run may span blocks (it is longer than a block in a very long run,
+    or a block boundary falls in it): its extremes so far are carried to the next block, with the
+    time and values at them, as numpy's argmin / argmax of the whole run would find them (the
+    first of equal values)."""
     n = len(results.time)
-    every = n <= 2 * columns
-    k = max(n // columns, 1)
-    ts, vs = [], [[] for _ in names]
-    for i, t, cols in results.chunks(names, multiple=k):
-        m = 0 if every else max(0, min(len(t), columns * k - i))  # the rows of whole columns
-        picks = [np.arange(len(t))] if every else [np.array([0] if i == 0 else [], int)]
-        if i + len(t) == n and len(t):
-            picks.append(np.array([len(t) - 1]))
-        if not every:
-            base = np.arange(m // k) * k
-            for y in cols:
-                body = y[:m].reshape(m // k, k)
-                picks += [base + np.argmin(body, axis=1), base + np.argmax(body, axis=1)]
-                if m < len(t):
-                    picks.append(m + np.array([np.argmin(y[m:]), np.argmax(y[m:])]))
-        sel = np.unique(np.concatenate(picks)) if len(t) else np.zeros(0, int)
-        ts.append(t[sel])
-        for v, y in zip(vs, cols):
-            v.append(y[sel])
-    if not ts:
-        return np.zeros(0), [np.zeros(0) for _ in names]
-    return np.concatenate(ts), [np.concatenate(v) for v in vs]
+    picked = _Picks(len(names))
+    if n <= 2 * columns:
+        for i, t, cols in results.chunks(names):
+            picked.add(i, t, cols, np.arange(len(t)))
+        return picked.result()
+    k, full = n // columns, columns * (n // columns)  # runs of k rows, then the tail [full, n)
+    run = None  # the run that goes on into the next block
+    for i, t, cols in results.chunks(names):
+        size = len(t)
+        picked.add(i, t, cols, np.array([0] if i == 0 else [], int))
+        if i + size == n:
+            picked.add(i, t, cols, np.array([size - 1]))
+        j = 0
+        while j < size:
+            if run is None:  # a run begins at row i + j
+                g = i + j
+                whole = (max(0, min(size, full - i) - j) // k) * k if g % k == 0 and g < full else 0
+                if whole:  # whole runs inside the block at once
+                    base = j + np.arange(whole // k) * k
+                    for y in cols:
+                        body = y[j:j + whole].reshape(whole // k, k)
+                        picked.add(i, t, cols, base + np.argmin(body, axis=1))
+                        picked.add(i, t, cols, base + np.argmax(body, axis=1))
+                    j += whole
+                    continue
+                run = _Run(g // k * k + k if g < full else n, len(names))
+            end = min(run.end - i, size)
+            run.merge(i, t, cols, j, end)
+            j = end
+            if run.end <= i + size:
+                picked.extend(run.picks)
+                run = None
+    return picked.result()
+
+
+class _Picks:
+    """Kept samples: their row, time and values, gathered as found, sorted once."""
+
+    def __init__(self, n_names):
+        self.rows, self.times, self.values = [], [], [[] for _ in range(n_names)]
+
+    def add(self, i, t, cols, sel):
+        """The block's rows sel (its first row is row i of the run)."""
+        self.rows.append(i + sel)
+        self.times.append(np.asarray(t)[sel])
+        for v, y in zip(self.values, cols):
+            v.append(np.asarray(y)[sel])
+
+    def extend(self, picks):
+        """(row, time, [values]) found across blocks."""
+        for row, time, values in picks:
+            self.rows.append(np.array([row]))
+            self.times.append(np.array([time]))
+            for v, x in zip(self.values, values):
+                v.append(np.array([x]))
+
+    def result(self):
+        if not self.rows:
+            return np.zeros(0), [np.zeros(0) for _ in self.values]
+        _, first = np.unique(np.concatenate(self.rows), return_index=True)
+        return np.concatenate(self.times)[first], [np.concatenate(v)[first] for v in self.values]
+
+
+class _Run:
+    """A run that spans blocks: per name its minimum and maximum so far, with the row, the time
+    and every name's value at each."""
+
+    def __init__(self, end, n_names):
+        self.end = end  # its first row after it
+        self.best = [[None, None] for _ in range(n_names)]  # per name: [(value, row, time, values)] x (min, max)
+
+    def merge(self, i, t, cols, a, b):
+        for name, y in enumerate(cols):
+            part = y[a:b]
+            for side, at in ((0, a + int(np.argmin(part))), (1, a + int(np.argmax(part)))):
+                old = self.best[name][side]
+                v = float(y[at])
+                better = old is None or (v < old[0] if side == 0 else v > old[0])
+                if better or (math.isnan(v) and not math.isnan(old[0])):  # numpy's argmin: the first nan
+                    self.best[name][side] = (v, i + at, float(t[at]), [float(c[at]) for c in cols])
+
+    @property
+    def picks(self):
+        return [(row, time, values) for sides in self.best for (_, row, time, values) in sides]
 
 
 def envelope_of(results, name, columns=None):

@@ -218,3 +218,32 @@ def test_a_ctrl_c_while_the_writer_catches_up_keeps_every_row(tmp_path):
     rows.close()  # a second close: nothing left to do, no stale error
     assert len(np.load(tmp_path / "r.npy")) == 80
     assert len(Results.read(tmp_path / "r.csv").time) == 80
+
+
+@pytest.mark.parametrize("block_rows", [17, 135, 300, 6000])
+def test_envelope_runs_that_span_blocks(tmp_path, monkeypatch, block_rows):
+    """Runs of 135 rows read in blocks shorter than a run, equal to it, longer and not a
+    multiple of it, and the whole file: the samples kept are those numpy's argmin / argmax over
+    each whole run (and the tail) pick, with their times and both signals' values."""
+    from systems.results import ArrayWriter, RowFile
+
+    rng = np.random.default_rng(7)
+    n, columns = 5003, 37  # k = 135, a tail of 8
+    t = np.arange(n) * 1e-3
+    data = rng.normal(size=(n, 2))
+    data[100:110, 0] = 3.0  # equal maxima: the first one is kept
+    w = ArrayWriter(tmp_path / "r.npy", 2)
+    w.append_block(t, data)
+    w.close()
+    res = Results(t, {"a": data[:, 0], "b": data[:, 1]}, {}, rows=(RowFile(tmp_path / "r.npy"), 0, {"a": 1, "b": 2}))
+    monkeypatch.setattr(results_mod, "CHUNK_BYTES", block_rows * 3 * 8)
+    got_t, (got_a, got_b) = extremes_of(res, ["a", "b"], columns)
+    k = n // columns
+    want = {0, n - 1}
+    for lo in list(range(0, columns * k, k)) + [columns * k]:
+        hi = lo + k if lo < columns * k else n
+        for c in (0, 1):
+            want |= {lo + int(np.argmin(data[lo:hi, c])), lo + int(np.argmax(data[lo:hi, c]))}
+    rows = np.array(sorted(want))
+    assert got_t.tolist() == t[rows].tolist()
+    assert got_a.tolist() == data[rows, 0].tolist() and got_b.tolist() == data[rows, 1].tolist()
