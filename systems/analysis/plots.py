@@ -53,8 +53,8 @@ PHASE_COLUMNS = 20000  # a phase plot's loops overlap: its samples are thinned b
 def extremes_of(results, names, columns):
     """The samples that keep each pixel column's minimum and maximum of every named column of a
     Results, read a block at a time (a long run's file is never held whole): the n samples cut
-    into `columns` runs of equal length (a last, shorter run for the rest), and the first and
-    last sample; all of them if n <= 2 columns.  Returns (time, [each column]) at the kept
+    into runs of n // columns samples (the last one shorter), and the first and last sample; all
+    of them if n <= 2 columns.  Returns (time, [each column]) at the kept
     samples, in time order.  A run may span blocks (it is longer than a block in a very long run,
     or a block boundary falls in it): its extremes so far are carried to the next block, with the
     time and values at them, as numpy's argmin / argmax of the whole run would find them (the
@@ -65,7 +65,10 @@ def extremes_of(results, names, columns):
         for i, t, cols in results.chunks(names):
             picked.add(i, t, cols, np.arange(len(t)))
         return picked.result()
-    k, full = n // columns, columns * (n // columns)  # runs of k rows, then the tail [full, n)
+    # runs of k rows, then the tail [full, n), shorter than a run: cut into `columns` runs only, the
+    # rest (up to columns - 1 runs of rows) was one run drawn as a straight line at the plot's end
+    k = n // columns
+    full = (n // k) * k
     run = None  # the run that goes on into the next block
     for i, t, cols in results.chunks(names):
         size = len(t)

@@ -156,9 +156,9 @@ def test_long_runs_are_drawn_through_their_envelope_with_every_peak():
     y = np.sin(7.0 * t) + 1e-2 * rng.normal(size=n)
     y[54_321], y[200_001] = 30.0, -25.0  # two impacts, one sample each
     tt, yy = envelope(t, y)
-    assert len(tt) <= 2 * COLUMNS + 4 and np.all(np.diff(tt) >= 0)
-    assert yy.max() == 30.0 and yy.min() == -25.0 and tt[0] == t[0] and tt[-1] == t[-1]
     k = n // COLUMNS
+    assert len(tt) <= 2 * -(-n // k) + 2 and np.all(np.diff(tt) >= 0)  # two per run of k, the ends
+    assert yy.max() == 30.0 and yy.min() == -25.0 and tt[0] == t[0] and tt[-1] == t[-1]
     column = np.searchsorted(t, tt, side="right") - 1  # the sample index of each drawn point
     assert np.array_equal(t[column], tt)
     for c in range(COLUMNS):

@@ -133,7 +133,7 @@ def test_the_envelope_read_in_blocks_keeps_every_columns_extremes(run, small_blo
         lo, hi = np.argmin(body[c]), np.argmax(body[c])
         assert (tt[c, lo], body[c, lo]) in kept and (tt[c, hi], body[c, hi]) in kept
     assert np.all(np.diff(t) > 0) and t[0] == w.time[0] and t[-1] == w.time[-1]
-    assert len(t) <= 2 * columns + 4 + 2  # a column's two, the ends, a tail split by a block boundary
+    assert len(t) <= 2 * -(-whole.size // k) + 2  # two per run of k samples, and the ends
 
 
 def test_the_welch_spectrum_read_in_blocks_is_scipys_on_the_whole_column(run, small_blocks):
@@ -220,15 +220,17 @@ def test_a_ctrl_c_while_the_writer_catches_up_keeps_every_row(tmp_path):
     assert len(Results.read(tmp_path / "r.csv").time) == 80
 
 
-@pytest.mark.parametrize("block_rows", [17, 135, 300, 6000])
-def test_envelope_runs_that_span_blocks(tmp_path, monkeypatch, block_rows):
+@pytest.mark.parametrize("block_rows, n, columns", [(17, 5003, 37), (135, 5003, 37), (300, 5003, 37),
+                                                     (6000, 5003, 37), (300, 10001, 2400)])
+def test_envelope_runs_that_span_blocks(tmp_path, monkeypatch, block_rows, n, columns):
     """Runs of 135 rows read in blocks shorter than a run, equal to it, longer and not a
     multiple of it, and the whole file: the samples kept are those numpy's argmin / argmax over
-    each whole run (and the tail) pick, with their times and both signals' values."""
+    each whole run (and the tail) pick, with their times and both signals' values.  10 001 rows
+    in 2400 columns: runs of 4, and no stretch of the record is left without a sample (cut into
+    2400 runs, the last 401 rows were one run, two samples)."""
     from systems.results import ArrayWriter, RowFile
 
     rng = np.random.default_rng(7)
-    n, columns = 5003, 37  # k = 135, a tail of 8
     t = np.arange(n) * 1e-3
     data = rng.normal(size=(n, 2))
     data[100:110, 0] = 3.0  # equal maxima: the first one is kept
@@ -240,10 +242,10 @@ def test_envelope_runs_that_span_blocks(tmp_path, monkeypatch, block_rows):
     got_t, (got_a, got_b) = extremes_of(res, ["a", "b"], columns)
     k = n // columns
     want = {0, n - 1}
-    for lo in list(range(0, columns * k, k)) + [columns * k]:
-        hi = lo + k if lo < columns * k else n
+    for lo in range(0, n, k):  # runs of k rows, the last one shorter
         for c in (0, 1):
-            want |= {lo + int(np.argmin(data[lo:hi, c])), lo + int(np.argmax(data[lo:hi, c]))}
+            want |= {lo + int(np.argmin(data[lo:lo + k, c])), lo + int(np.argmax(data[lo:lo + k, c]))}
     rows = np.array(sorted(want))
     assert got_t.tolist() == t[rows].tolist()
     assert got_a.tolist() == data[rows, 0].tolist() and got_b.tolist() == data[rows, 1].tolist()
+    assert np.diff(rows).max() < 2 * k  # every run holds a kept sample
