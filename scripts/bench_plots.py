@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import math
 import tempfile
-import time
 
 import numpy as np
 
@@ -18,6 +17,8 @@ from components.catalog import SPECS
 from systems.analysis import plots
 from systems.results import Results
 from systems.topologies import driveline
+
+from bench_results_io import best  # the best of n timed calls (run from scripts/, as every script here)
 
 
 def synthetic(system, n):
@@ -29,15 +30,6 @@ def synthetic(system, n):
         units[ref] = SPECS[system.blocks[block].type].var(port).unit
         data[ref] = 1e-4 * np.sin(2 * math.pi * (25.0 + i) * t) + 1e-6 * rng.normal(size=n)
     return Results(t, data, units)
-
-
-def best(f, repeat):
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        out.append(time.perf_counter() - t0)
-    return min(out)
 
 
 def main(argv=None):

@@ -89,11 +89,24 @@ def test_the_metrics_read_in_blocks_are_numpy_on_the_whole_arrays(run, small_blo
 
 
 def test_one_block_gives_the_numbers_of_the_same_rows_in_memory(run):
-    """A run in memory is one block: the same code gives numpy's own bits."""
+    """A run in memory is one block: its metrics are numpy's own bits on the whole arrays
+    (written out here), and the file read in one block gives the same."""
     system, res, back, _ = run
     back.meta = res.meta
-    m_file, m_mem = driveline.metrics(res, system), driveline.metrics(back, system)
-    assert m_file == m_mem
+    m_mem = driveline.metrics(back, system)
+    w = steady(back, system)
+    g, f, phi, x = w["gear.a"], w["flywheel.a"], w["clutch.phi_rel"], w["mesh.x"]
+    b = system.param("mesh", "b")
+    gc, fc = g - g.mean(), f - f.mean()
+    assert m_mem["RI"] == _rms(g) / _rms(f)
+    assert m_mem["RI_ac"] == _rms(gc) / _rms(fc)
+    assert m_mem["RI_0.1ms"] == float(np.sqrt(np.mean(g * g) / np.mean(f * f)))
+    assert m_mem["clutch_dtheta_mean_deg"] == float(-phi.mean() / driveline.DEG)
+    assert m_mem["rms_dte_m"] == _rms(x)
+    assert m_mem["fraction_separated"] == float(((x > -b / 2) & (x < b / 2)).mean())
+    assert m_mem["shaft_speed_mean_rad_s"] == float(w["shaft.w"].mean())
+    assert len(w.time) * res.rows[0].n_cols * 8 < results_mod.CHUNK_BYTES  # the file is one block too
+    assert driveline.metrics(res, system) == m_mem
 
 
 def test_impacts_seen_in_blocks_are_those_of_the_whole_window(run, monkeypatch):
