@@ -77,6 +77,11 @@ def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
     summary["timing"] = {k: results.meta[k] for k in ("compile_s", "loop_cpu_s", "run_cpu_s", "run_s")
                          if k in results.meta}
     summary["energy_residuals"] = results.meta.get("bonds", [])
+    if "early_returns" in results.meta:  # the early engine (systems.engines.early): its steps and where they landed
+        m = results.meta
+        summary["early_return"] = {"base_step_s": m["step"], "contact_step_s": m["contact_step"],
+                                   "steps": m["steps"], "early_returns": m["early_returns"],
+                                   "onsets_s": m["onsets"]}
     if results.meta.get("unknown_bonds"):  # torque through another tool's FMU that declares no bond
         summary["unknown_bonds"] = results.meta["unknown_bonds"]
     window = steady(results, system) if system.kind else results
@@ -130,8 +135,12 @@ def main(argv=None):
                     help="compiled: the system's kernels in one numba loop (bit for bit the FMU co-simulation, "
                          "~1000x faster); fmu: the FMUs stepped by our master's loop in C; fmpy: the same master "
                          "in Python (the readable reference); libcosim: the FMUs in libcosim; monolithic: one "
-                         "scipy ODE (DOP853, the yardstick); auto (default): compiled when every block is ours, "
-                         "else fmu")
+                         "scipy ODE (DOP853, the yardstick); early: the fmpy master over the FMI 3.0 FMUs with "
+                         "its steps landed on the contact onsets (early return); auto (default): compiled when "
+                         "every block is ours, else fmu")
+    ap.add_argument("--contact-step", type=float, metavar="S",
+                    help="with --engine early: the step while a gear mesh is in contact (default: the step / 20; "
+                         "docs/convergence.md, 'Contact onsets')")
     ap.add_argument("--force", action="store_true", help="write into an --out folder that holds results")
     ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
     args = ap.parse_args(argv)
@@ -173,8 +182,16 @@ def _export(what, path, write):
 
 
 def _run_engine(engine, system, args, out):
+    options = {}
+    if engine == "early":
+        options["contact_step"] = args.contact_step if args.contact_step is not None else system.step / CONTACT_STEPS
     return engines.run(system, engine, fmu_dir=args.fmus, csv_path=out / "results.csv",
-                       progress=not args.no_progress and engine not in ("libcosim", "monolithic"))
+                       progress=not args.no_progress and engine not in ("libcosim", "monolithic"), **options)
+
+
+# --engine early's default contact step, the step / 20: at the driveline's 5e-6 s, 2.5e-7 s, which puts
+# its first two contact onsets within 1e-7 s of the event-located reference (docs/convergence.md)
+CONTACT_STEPS = 20
 
 
 def _keep(kept, system, out, why):
@@ -203,6 +220,10 @@ def _main(args):
     engine, why = engines.choose(system, args.engine)
     if why:
         print(f"engine: {engine} (the FMUs in the compiled FMU master), because {why}", file=sys.stderr)
+    if args.contact_step is not None and engine != "early":
+        raise BadInput(f"--contact-step is the early engine's (--engine early), not the {engine} engine's")
+    if args.contact_step is not None and not args.contact_step > 0.0:
+        raise BadInput(f"--contact-step {args.contact_step!r}: allowed > 0 s")
     try:
         out = (runfolder.given_folder(args.out, args.force) if args.out
                else runfolder.new_folder(os.environ.get("BACKLASH_RUNS") or REPO / "runs", system.name))
@@ -221,8 +242,10 @@ def _main(args):
         with contextlib.suppress(OSError):
             out.rmdir()  # the folder just made for a run that will not happen (only if empty)
         raise
-    if engines.NEEDS_FMUS[engine] or args.export_ssp or (args.export_fmu and not args.native):
+    if (engines.NEEDS_FMUS[engine] and engine != "early") or args.export_ssp or (args.export_fmu and not args.native):
         engines.ensure_fmus(args.fmus, system)
+    if engine == "early":
+        engines.ensure_fmi3(args.fmus, system)
     system.to_toml(out / "system.toml")
     if args.export_ssp:
         from systems.exchange.ssp import export_ssp

@@ -110,9 +110,11 @@ class BondEnergies(Observer):
     """Sums every bond's delivered and received energy from the values the master transfers
     (its angle is read from the node when the master does not read it anyway)."""
 
-    def __init__(self, bonds, system, master, h):
-        """bonds: the observation's (systems.engines.observation), whose energies this sums."""
-        self.master, self.h = master, h
+    def __init__(self, bonds, system, master, h, driven=False):
+        """bonds: the observation's (systems.engines.observation), whose energies this sums.
+        driven: the steps vary, and the master's algorithm calls account(h) at every point it
+        reaches with the step that reached it (systems.engines.early); observe() then does nothing."""
+        self.master, self.h, self.driven = master, h, driven
         self.bonds = list(bonds)
         self.taps = []  # (bond, where the master reads tau, w, the node, angle vr, where it reads phi)
         for bond in self.bonds:
@@ -125,7 +127,13 @@ class BondEnergies(Observer):
         self._prev = [None] * len(self.taps)
 
     def observe(self, n, t):
-        vals, h = self.master.values, self.h
+        if not self.driven:
+            self.account(self.h)
+
+    def account(self, h):
+        """The energies of the step of h that reached the point whose inputs were just set (h is
+        not used at the first point)."""
+        vals = self.master.values
         for k, (bond, tau_at, w_at, fmu, phi_vr, phi_at) in enumerate(self.taps):
             if tau_at is None or w_at is None or phi_vr is None or vals[tau_at[0]] is None:
                 continue  # vals[...] is None before a Jacobi master's first transfer

@@ -21,30 +21,39 @@ from systems.engines.protocol import Clock, Sink, deferred_interrupts
 
 def run_cosim(system, fmu_dir, csv_path=None, progress=False, stop=None, order="gauss-seidel",
               initial_transfer=True):
+    return run_with(system, fmu_dir, csv_path, progress, stop, algorithm(order, initial_transfer))
+
+
+def run_with(system, fmu_dir, csv_path, progress, stop, algo, make_fmus=instantiate, variable_steps=False):
+    """The run over the FMUs make_fmus(system, fmu_dir) gives, stepped by algo (before/after, as
+    systems.engines.algorithms; with variable_steps it also has bind(master, system, bonds),
+    sums the bond energies itself and adds meta()): systems.engines.early's too."""
     # SIGINT/SIGTERM wait for the next point, and a second one cannot cut the FMUs' cleanup short
     with deferred_interrupts() as interrupted:
-        return _run(system, fmu_dir, csv_path, progress, stop, order, initial_transfer, interrupted)
+        return _run(system, fmu_dir, csv_path, progress, stop, algo, make_fmus, variable_steps, interrupted)
 
 
-def _run(system, fmu_dir, csv_path, progress, stop, order, initial_transfer, interrupted):
+def _run(system, fmu_dir, csv_path, progress, stop, algo, make_fmus, variable_steps, interrupted):
     clock = Clock.of(system, stop)
     h, n_steps = clock.h, clock.n_steps
-    algo = algorithm(order, initial_transfer)
     system.validate(fmu_dir)
     units = [system.ports(r.split(".", 1)[0], fmu_dir)[r.split(".", 1)[1]].unit for r in system.record]
-    fmus = instantiate(system, fmu_dir)
+    fmus = make_fmus(system, fmu_dir)
     try:
         master = Master(fmus, system.fmu_connections())
         master.initialize(0.0, clock.stop, {name: b.fmu_parameters()
                                             for name, b in system.blocks.items()})
         obs = Observation.of(system, clock, units)
         samples = Samples(obs, system, master.fmus)
-        bonds = BondEnergies(obs.bonds, system, master, h)
+        bonds = BondEnergies(obs.bonds, system, master, h, driven=variable_steps)
+        if variable_steps:
+            algo.bind(master, system, bonds)
         sink = Sink(obs.record, obs.units, clock, csv_path, progress, system.name)  # last: it starts the writer
         observers = [bonds, FiniteCheck(samples), Recording(samples, sink), Ticks(sink)]
 
         def meta():
-            return {"bonds": bonds.as_dicts(), "step": h, "engine": f"fmpy-{algo.name}"}
+            out = {"bonds": bonds.as_dicts(), "step": h, "engine": f"fmpy-{algo.name}"}
+            return out | algo.meta() if variable_steps else out
         try:
             for n in range(n_steps + 1):
                 if interrupted["signal"] is not None:  # between two points: every row kept is whole

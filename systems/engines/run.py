@@ -11,6 +11,9 @@ cases call.
     fmpy        the same master in Python over fmpy (the readable reference)  yes
     libcosim    the FMUs in libcosim (a Jacobi master), in a child process    yes
     monolithic  the equations as one ODE integrated by scipy's DOP853         no
+    early       the fmpy master over FMI 3.0 FMUs, its steps landed on the    yes (FMI 3.0:
+                meshes' contact onsets and the clutches' stage changes        fmu_dir/native-fmi3)
+                (early return), contact_step while in contact
     auto        compiled when every block is the library's own, else fmu
 
 Every engine follows systems.engines.protocol (the clock, the interruptions, the sink, RunFailed
@@ -23,8 +26,9 @@ from pathlib import Path
 
 from components.errors import BadInput
 
-NAMES = ("auto", "compiled", "fmu", "fmpy", "libcosim", "monolithic")
-NEEDS_FMUS = {"compiled": False, "fmu": True, "fmpy": True, "libcosim": True, "monolithic": False}
+NAMES = ("auto", "compiled", "fmu", "fmpy", "libcosim", "monolithic", "early")
+NEEDS_FMUS = {"compiled": False, "fmu": True, "fmpy": True, "libcosim": True, "monolithic": False, "early": True}
+FMI3_FOLDER = "native-fmi3"  # where the early engine finds the FMI 3.0 FMUs under the FMUs' folder
 
 
 def choose(system, engine="auto"):
@@ -75,9 +79,44 @@ def ensure_fmus(fmu_dir, system, quiet=False):
         build(missing, fmu_dir, quiet=True)
 
 
+def fmi3_dir(fmu_dir) -> Path:
+    """The FMI 3.0 FMUs the early engine steps: fmu_dir itself if it holds FMI 3.0 FMUs, else its
+    native-fmi3 folder (python -m components.fmi.build --native --fmi3 --dest <it>)."""
+    import zipfile
+
+    fmu_dir = Path(fmu_dir)
+    for fmu in sorted(fmu_dir.glob("*.fmu"))[:1]:
+        try:
+            with zipfile.ZipFile(fmu) as z:
+                if b'fmiVersion="3.0"' in z.read("modelDescription.xml"):
+                    return fmu_dir
+        except (zipfile.BadZipFile, KeyError):
+            pass
+    return fmu_dir / FMI3_FOLDER
+
+
+def ensure_fmi3(fmu_dir, system, quiet=False) -> Path:
+    """Build the native FMI 3.0 FMUs of the system's blocks that fmi3_dir(fmu_dir) lacks; the folder."""
+    folder = fmi3_dir(fmu_dir)
+    missing = sorted({b.type for b in system.blocks.values() if b.fmu is None
+                      and not (folder / f"{b.type}.fmu").exists()})
+    if missing:
+        from components.fmi.c.export import build, native_names
+
+        why = native_names()
+        cannot = [why[m] for m in missing if why.get(m)]
+        if cannot:
+            raise BadInput("engine early runs native FMI 3.0 FMUs: " + "; ".join(cannot))
+        if not quiet:
+            print(f"building native FMI 3.0 FMUs {', '.join(missing)} into {folder}", file=sys.stderr)
+        build(missing, folder, quiet=True, win64=False, fmi=3)
+    return folder
+
+
 def run(system, engine="auto", fmu_dir=None, csv_path=None, progress=False, stop=None, **options):
     """Run the system on an engine (choose() resolves `auto`); options go to the engine itself
-    (monolithic: rtol, atol, max_step, events; fmpy: order, initial_transfer).  Results, or
+    (monolithic: rtol, atol, max_step, events; fmpy: order, initial_transfer; early: contact_step,
+    early, trace).  Results, or
     RunFailed / RunInterrupted with the rows recorded so far."""
     engine, _ = choose(system, engine)
     if NEEDS_FMUS[engine] and fmu_dir is None:
@@ -94,6 +133,10 @@ def run(system, engine="auto", fmu_dir=None, csv_path=None, progress=False, stop
         from systems.engines.cosim import run_cosim
 
         return run_cosim(system, fmu_dir, csv_path=csv_path, progress=progress, stop=stop, **options)
+    if engine == "early":
+        from systems.engines.early import run_early
+
+        return run_early(system, fmi3_dir(fmu_dir), csv_path=csv_path, progress=progress, stop=stop, **options)
     if engine == "libcosim":
         from systems.engines.libcosim import run_libcosim
 

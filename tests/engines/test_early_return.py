@@ -6,6 +6,10 @@ monolithic reference at four times the default step, and every landed onset is w
 changed side."""
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -13,6 +17,7 @@ from systems.engines.cosim import run_cosim
 from systems.engines.early import run_early
 from systems.engines.monolithic import run_monolithic
 from systems.topologies import driveline
+from tests.support.paths import REPO
 
 
 def test_without_early_return_it_is_the_fixed_step_master_bit_for_bit(native3_dir, fmu_dir):
@@ -20,27 +25,54 @@ def test_without_early_return_it_is_the_fixed_step_master_bit_for_bit(native3_di
     s.output_interval = 2e-5
     s.record = ["mesh.x", "gear.w", "shaft.w", "clutch.tau"]
     a, b = run_early(s, native3_dir, early=False), run_cosim(s, fmu_dir)
-    assert a.steps == 1500 and a.early_returns == 0
+    assert a.meta["steps"] == 1500 and a.meta["early_returns"] == 0
     for n in s.record:
         assert np.array_equal(a[n], b[n]), n
+    assert a.meta["bonds"] == b.meta["bonds"]  # the energies summed over the same steps, to the bit
 
 
 @pytest.mark.slow
 def test_steps_land_on_the_contact_onsets(native3_dir):
     s = driveline.build(stop=0.03, step=2e-5, T_amp=1.5)
     s.record = ["mesh.x", "mesh.side"]
-    run = run_early(s, native3_dir, contact_step=1e-6)
+    res = run_early(s, native3_dir, contact_step=1e-6, trace=["mesh.x", "mesh.side"])
     ref = run_monolithic(driveline.build(stop=0.03, T_amp=1.5), rtol=1e-12)
     onsets = [t for t, k in ref.meta["event_log"] if k.startswith("mesh.") and k.endswith("_contact:up")]
-    assert onsets and run.onsets["mesh"], (onsets, run.onsets)
-    assert abs(run.onsets["mesh"][0] - onsets[0]) < 1e-7  # after 23 ms of flight at 2e-5 s steps
-    assert run.early_returns >= 2 * len(run.onsets["mesh"]) - 1  # an onset and a separation each
+    landed = res.meta["onsets"]["mesh"]
+    assert onsets and landed, (onsets, landed)
+    assert abs(landed[0] - onsets[0]) < 1e-7  # after 23 ms of flight at 2e-5 s steps
+    assert res.meta["early_returns"] >= 2 * len(landed) - 1  # an onset and a separation each
+    assert [e[0] for e in res.meta["events"] if e[1] == "mesh.side" and e[2] == 0] == landed
     b = s.param("mesh", "b")
-    for t in run.onsets["mesh"]:
+    trace = res.meta["trace"]
+    for t in landed:
         # landed where the mesh changed side, x at the flank but for the inertias' leapfrog against
         # the FMU's linear carry of its flanges over the step (a s^2: 1e-11 m here, b/2 = 5e-5 m)
-        i = int(np.searchsorted(run.time, t))
-        assert run.time[i] == t and run["mesh.side"][i] == 1 and run["mesh.side"][i - 1] == 0
-        assert abs(run["mesh.x"][i] - b / 2) < 1e-9
-    grid = run.time[np.isclose(run.time / 2e-5, np.round(run.time / 2e-5), rtol=0, atol=1e-9)]
-    assert len(grid) >= 1501  # every point of the base grid is a communication point
+        i = int(np.searchsorted(trace["time"], t))
+        assert trace["time"][i] == t and trace["mesh.side"][i] == 1 and trace["mesh.side"][i - 1] == 0
+        assert abs(trace["mesh.x"][i] - b / 2) < 1e-9
+    grid = trace["time"][np.isclose(trace["time"] / 2e-5, np.round(trace["time"] / 2e-5), rtol=0, atol=1e-9)]
+    assert len(grid) == 1501  # every point of the base grid is a communication point
+    # and the rows are the output grid's, as every engine's
+    assert np.array_equal(res.time, np.arange(0, 1501, 5) * 2e-5)
+    assert np.array_equal(res["mesh.x"], trace["mesh.x"][np.isin(trace["time"], res.time)])
+
+
+def test_the_cli_runs_the_early_engine_and_says_where_its_steps_landed(native3_dir, tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "systems", "driveline", "--engine", "early", "--stop", "0.03",
+                           "--set", "T_amp=1.5", "--no-plots", "--no-progress", "--fmus", str(native3_dir),
+                           "--out", str(out)], capture_output=True, text=True, cwd=REPO)
+    assert proc.returncode == 0, proc.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["engine"] == "fmpy-early-return" and m["provenance"]["engine"] == "fmpy-early-return"
+    er = m["early_return"]
+    assert er["base_step_s"] == 5e-6 and er["contact_step_s"] == 5e-6 / 20  # the default: the step / 20
+    ref = run_monolithic(driveline.build(stop=0.03, T_amp=1.5), rtol=1e-12)
+    onsets = [t for t, k in ref.meta["event_log"] if k.startswith("mesh.") and k.endswith("_contact:up")]
+    assert len(er["onsets_s"]["mesh"]) == len(onsets) and abs(er["onsets_s"]["mesh"][0] - onsets[0]) < 1e-7
+    bad = subprocess.run([sys.executable, "-m", "systems", "driveline", "--engine", "compiled",
+                          "--contact-step", "1e-7", "--stop", "0.01", "--out", str(tmp_path / "no")],
+                         capture_output=True, text=True, cwd=REPO)
+    assert bad.returncode == 2 and "--contact-step is the early engine's" in bad.stderr
+    assert not (tmp_path / "no").exists()
