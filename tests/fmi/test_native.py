@@ -401,3 +401,31 @@ def test_fmu_state_restores_the_run_bit_for_bit(name, build, native_dir, fmu_dir
     f.terminate()
     f.freeInstance()
     g.freeInstance()
+
+
+@pytest.mark.parametrize("build", ["native", "python"])
+def test_a_state_handed_to_free_instead_of_its_pointer_is_freed_with_a_warning(build, native_dir, fmu_dir):
+    """fmusim 0.0.39 calls fmi2FreeFMUstate(c, state) where the standard has fmi2FMUstate* (a pointer
+    to the state): the FMU freed the state's magic bytes as a pointer and crashed its host.  Now it
+    tells the two apart (the magic is never a pointer), frees the state, logs a warning, and runs on."""
+    import ctypes
+
+    from systems.engines.fmu import Fmu
+
+    f = Fmu((native_dir if build == "native" else fmu_dir) / "Inertia.fmu", "x")
+    try:
+        f.initialize(0.0, None, J=2e-3)
+        f.set(tau_a=1.0)
+        f.do_step(0.0, 1e-4)
+        state = f.slave.getFMUState()
+        raw = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p)(
+            ctypes.cast(f.slave.dll.fmi2FreeFMUstate, ctypes.c_void_p).value)
+        assert raw(f.slave.component, state) == 0  # fmi2OK: freed; the warning goes to the logger
+        assert any(st == "warning" and "given the FMU state itself, not a pointer to it" in m for st, m in f.messages), \
+            f.messages
+        f.do_step(1e-4, 1e-4)  # the instance goes on
+        assert f.get("w") == pytest.approx(2 * 1e-4 / 2e-3, rel=1e-12)  # w = tau t / J
+        kept = f.slave.getFMUState()
+        f.slave.freeFMUState(kept)  # the standard's call still frees and clears
+    finally:
+        f.free()

@@ -421,7 +421,19 @@ fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate s)
 fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *s)
 {
     if (!LIVE((Component *)comp)) return fmi2Error;
-    if (s != NULL) { free(*s); *s = NULL; }
+    if (s == NULL) return fmi2OK;
+    /* the state itself handed over instead of a pointer to it (fmusim 0.0.39): its first bytes are
+       the magic, never a pointer (not a canonical address), so it is freed and the host warned through
+       its logger (components/fmi/c/runtime/bk_fmi2.c does the same) */
+    if (memcmp((const void *)s, PYFMU_STATE_MAGIC, 8) == 0) {
+        free((void *)s);
+        log_msg((Component *)comp, fmi2Warning, "logStatusWarning",
+                "fmi2FreeFMUstate: given the FMU state itself, not a pointer to it (the standard's call takes a "
+                "pointer to the state); the state is freed");
+        return fmi2OK; /* the call did what it is for; fmusim ends a restored run on anything else */
+    }
+    free(*s);
+    *s = NULL;
     return fmi2OK;
 }
 

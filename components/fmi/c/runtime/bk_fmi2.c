@@ -428,7 +428,21 @@ typedef struct {
 fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *s)
 {
     INSTANCE()
-    if (s != NULL) { free(*s); *s = NULL; }
+    if (s == NULL) return fmi2OK;
+    /* A host that hands over the state itself instead of a pointer to it (fmusim 0.0.39 does) would
+       have us free the state's first bytes as a pointer.  Those bytes are our magic, never a
+       pointer (0x3165746174736b62 is not a canonical address), so the mistake is told apart from a
+       call as the standard has it: the state is freed, and the host warned through its logger. */
+    if (memcmp((const void *)s, BK_STATE_MAGIC, 8) == 0) {
+        char text[BK_TEXT];
+        free((void *)s);
+        snprintf(text, sizeof text, "%s '%s': fmi2FreeFMUstate: given the FMU state itself, not a pointer to it "
+                 "(the standard's call takes a pointer to the state); the state is freed", BK_NAME, c->name);
+        bk_log(c, fmi2Warning, text);
+        return fmi2OK; /* the call did what it is for; fmusim ends a restored run on anything else */
+    }
+    free(*s);
+    *s = NULL;
     return fmi2OK;
 }
 
