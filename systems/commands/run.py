@@ -72,6 +72,8 @@ def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
             spec = _recorded_only(getattr(mod, "PLOTS", {}), set(results.names))
             make_plots(results, system, out, plot_window, spec, getattr(mod, "derived", None))
     summary["engine"] = results.meta.get("engine")
+    # where the run started (topologies.with_start): from rest, or at the quasi-static operating point
+    summary["start"] = {"state": system.info.get("start", "rest"), "notes": system.info.get("start_notes", [])}
     # where the run's time went (the compiled engine): compile or cache load, the loop's own CPU, and
     # with the rows written as they came
     summary["timing"] = {k: results.meta[k] for k in ("compile_s", "loop_cpu_s", "run_cpu_s", "run_s")

@@ -74,6 +74,8 @@ def make_system(name, sets, stop=None):
     except (KeyError, ValueError, TypeError) as e:  # the topology names the parameter and what it takes
         raise BadInput(f"--set: {e.args[0] if e.args else e}") from None
     _set_blocks(system, block_over)
+    if block_over:  # the operating point of the parameters that run (topologies.with_start)
+        topologies.with_start(system)  # a LinearizationError is bad input, and says start = 'operating'
     if stop is not None:
         system.stop = stop
     return _tables(system)

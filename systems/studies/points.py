@@ -157,10 +157,14 @@ def build_system(study: Study, values: dict, blocks=True) -> System:
     else:
         system = System.from_toml(study.source["system"])
         run.update(top)  # a system file's top-level names are run settings (stop, step, ...)
+    blocks_set = False
     for k, v in over.items():
         if "." in k:
             b, p = k.split(".", 1)
             system.blocks[b].params[p] = _typed(system, k, v)
+            blocks_set = True
+    if blocks_set and "topology" in study.source:  # the operating point of the point's own parameters
+        topologies.with_start(system)
     if "stop" in run:
         system.stop = float(run["stop"])
     if "step" in run:

@@ -156,6 +156,8 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
         base = point.get("base_dir")
         system = System.from_dict(point["system"], base_dir=Path(base) if base else None)
         carry.apply(system, state)
+        # the table's started_from: a continuation's point starts where the one before it ended
+        outcome["started_from"] = "carried" if state else system.info.get("start", "rest")
         wanted = point.get("artefacts") or {}
         extra = [n for n in wanted.get("spectra", []) + wanted.get("states", []) + wanted.get("poincare", [])
                  if n not in system.record]

@@ -110,7 +110,9 @@ def _signals():
 
 def _record(study, p: Point, outcome: dict, end_state=None) -> dict:
     rec = {"key": p.key, "study": study.name, "index": p.index, "values": p.values, "given": p.given,
-           "line": p.line, "branch": p.branch, "pos": p.pos, **outcome,
+           "line": p.line, "branch": p.branch, "pos": p.pos,
+           # where the point's run started (topologies.with_start), unless the run says it was carried
+           "started_from": (p.system.get("info") or {}).get("start", "rest"), **outcome,
            "finished_at": _dt.datetime.now().isoformat(timespec="seconds")}
     if p.line is not None:
         rec["end_state"] = end_state
@@ -323,7 +325,7 @@ class _Shape:
     appearance, a list-valued one as name_0, name_1, ...), the given units' columns, and per
     column the kinds of value seen."""
 
-    TAIL = ["status", "failure", "error", "warnings", "wall_s", "engine", "version", "git", "python", "numba", "host",
+    TAIL = ["status", "failure", "error", "warnings", "wall_s", "engine", "started_from", "version", "git", "python", "numba", "host",
             "finished_at", "key"]
 
     def __init__(self, study):
@@ -374,7 +376,7 @@ def _row(rec, metrics):
     row = {"point": rec["index"], "line": rec.get("line"), "branch": rec.get("branch"), "pos": rec.get("pos"),
            **rec.get("values", {}), **rec.get("given", {}),
            "status": rec["status"], "failure": rec.get("failure", ""), "error": rec.get("error", ""), "warnings": "; ".join(rec.get("warnings", [])),
-           "wall_s": rec.get("wall_s"), "engine": rec.get("engine")}
+           "wall_s": rec.get("wall_s"), "engine": rec.get("engine"), "started_from": rec.get("started_from")}
     for k in ("version", "git", "python", "numba", "host", "finished_at", "key"):
         row[k] = rec.get(k)
     m = rec.get("metrics", {})

@@ -21,6 +21,79 @@ def get(name):
     return importlib.import_module(f"{__name__}.{name}")
 
 
+# every topology's `start` parameter (its DEFAULTS entry): where a run starts from
+START = ("rest", "1", "the start state: 'rest' (every inertia at its phi_start and w_start, 0 unless set) or "
+                      "'operating' (the quasi-static operating point under the mean loads, as `modes` solves it: the "
+                      "steady rotation where the loads' damping holds the system, else the uniformly accelerating "
+                      "equilibrium; it sets every inertia's phi_start and w_start; docs/studies.md, 'Start state')")
+STARTS = ("rest", "operating")
+
+
+def with_start(system, start=None):
+    """The system set to start where system.info["start"] (or `start`) says: 'rest' leaves the
+    inertias' start values as they are; 'operating' puts them at the quasi-static operating point
+    of the system's current parameters (systems.analysis.linear.Linearizer.equilibrium: the mean
+    loads, the mean mesh stiffness, no hysteresis; a clutch's slider starts relaxed, H_start = 0
+    unless set).  Called by every topology's build() and again after block parameters are set
+    (run --set, a study's point), so the point follows the parameters that run."""
+    start = system.info.get("start", "rest") if start is None else start
+    if start not in STARTS:
+        raise ValueError(f"{system.kind or system.name}: start = {start!r}; allowed: {', '.join(map(repr, STARTS))}")
+    system.info["start"] = start
+    if start == "operating":
+        from systems.analysis.linear import LinearizationError, Linearizer
+
+        try:
+            lin = Linearizer(system)
+            q, w, notes = lin.equilibrium()
+        except LinearizationError as e:
+            raise LinearizationError(f"{system.kind or system.name}: start = 'operating': {e}") from None
+        q = _open_meshes_as_started(lin, q, w)
+        for name, q_i, w_i in zip(lin.dofs, q, w):
+            system.blocks[name].params["phi_start"] = float(q_i)
+            system.blocks[name].params["w_start"] = float(w_i)
+        system.info["start_notes"] = list(notes)
+    return system
+
+
+def _open_meshes_as_started(lin, q, w):
+    """An inertia held by nothing but a mesh open at the operating point (an unloaded gear) may sit
+    anywhere in the backlash: the equilibrium leaves it where its continuation stopped, at a flank's
+    edge, one touch from an impact.  It is put where the start angles put it (the DTE those give:
+    the middle of the backlash at rest), which is also where a slow run-up from rest leaves it."""
+    import numpy as np
+
+    q0, w0 = lin.start_state()
+    q = np.array(q, float)
+    tangents = lin.tangents(q, w, closed=False)[0]
+    lin.start(q, w)
+    forces = {el.name: lin.force(el, q, w) for el in lin.elements}
+    scale = max([np.abs(f).max() for f in forces.values()] + [1e-300])
+    for el in lin.elements:
+        if lin.types[el.name] != "GearMesh":
+            continue
+        ix = el.out_idx["x"]
+        others = [e.name for e in lin.elements if e is not el]
+        K_others = sum((tangents[n][0] for n in others), np.zeros_like(q[:, None] * q))
+        # held by nothing else, and the mesh carries no more than the equilibrium's residual
+        js = {lin.index[n] for _, n, what in el.feeds if what == "phi" and n in lin.index}
+        js = {j for j in js if not np.any(K_others[j]) and all(forces[n][j] == 0.0 for n in others)
+              and abs(forces[el.name][j]) <= 1e-8 * scale}
+        if len(js) != 1:
+            continue
+        j = js.pop()
+        lin.start(q0, w0)
+        target = lin.outputs(el, q0, w0)[ix]
+        lin.start(q, w)
+        x = lin.outputs(el, q, w)[ix]
+        moved = q.copy()
+        moved[j] += 1e-3
+        slope = (lin.outputs(el, moved, w)[ix] - x) / 1e-3  # x is linear in each flange angle
+        if slope != 0.0:
+            q[j] += (target - x) / slope
+    return q
+
+
 def resolve(defaults: dict, overrides: dict, topology: str) -> dict:
     """Defaults merged with overrides; an unknown name is an error that lists the known ones."""
     unknown = [k for k in overrides if k not in defaults]

@@ -36,7 +36,7 @@ from components.units import DEG, NMM
 
 from systems.model import System
 from systems.results import steady
-from systems.topologies import resolve
+from systems.topologies import START, resolve, with_start
 
 RPM = 2 * math.pi / 60
 
@@ -82,6 +82,7 @@ DEFAULTS = {
     "step": (1e-6, "s", "chosen: mesh modes near 20 kHz with these small gears need omega*h < 0.2; "
                         "docs/convergence.md: trajectory error against the step, rattling on both flanks"),
     "stop": (0.05, "s", "chosen: 33 mesh periods at 2000 rpm"),
+    "start": START,
     "output_interval": (1e-5, "s", "seed 000 uses a 1e-5 s step"),
     "t_settle": (0.01, "s", "metrics use t >= t_settle"),
 }
@@ -155,9 +156,9 @@ def build(**overrides) -> System:
         "spring.tau_a -> g2.tau_c", "spring.tau_b -> g3.tau_b",
     ]
     m_e = equivalent_mass(rb1, p["J1"], rb2, p["J2"])
-    return System("antibacklash", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
+    return with_start(System("antibacklash", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="antibacklash",
-                  info={"t_settle": p["t_settle"], "m_e": m_e})
+                  info={"start": p["start"], "t_settle": p["t_settle"], "m_e": m_e}))
 
 
 def metrics(results, system) -> dict:

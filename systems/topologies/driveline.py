@@ -30,7 +30,7 @@ from components.units import DEG
 from systems.model import System
 from systems.analysis.metrics import on_grid
 from systems.results import steady
-from systems.topologies import resolve
+from systems.topologies import START, resolve, with_start
 
 DEFAULTS = {
     "gear": (5, "1", "seed 004 Table 1 gear pair 1..5 (5th: highest rattle index in the paper)"),
@@ -67,6 +67,7 @@ DEFAULTS = {
                         "docs/convergence.md: RI's long-window statistics at 5e-6 s lie inside those of "
                         "steps down to 1e-7 s"),
     "stop": (2.0, "s", "seed 004 §5.1 reads the operating point after 2 s"),
+    "start": START,
     "output_interval": (1e-4, "s", "seed 004 §4: 0.1 ms sampling"),
     "t_settle": (1.0, "s", "metrics use t >= t_settle (seed 004's 1-2 s window; the rattle is chaotic and "
                            "intermittent, so this window pins RI to tens of per cent only: docs/convergence.md "
@@ -166,11 +167,11 @@ def build(**overrides) -> System:
         "mesh.tau_a -> shaft.tau_c", "mesh.tau_b -> gear.tau_a",
         "gear.w -> drag_gear.w", "drag_gear.tau -> gear.tau_b",
     ]
-    return System("driveline", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
+    return with_start(System("driveline", blocks, connections, record=list(RECORD), step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="driveline",
                   # orders of the engine's crankshaft: f_engine is the 2nd order of a four-cylinder engine
-                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"], "f_ref": 0.5 * p["f_engine"],
-                        "every_step": list(EVERY_STEP)})
+                  info={"start": p["start"], "t_settle": p["t_settle"], "alpha_t": g["alpha_t"], "f_ref": 0.5 * p["f_engine"],
+                        "every_step": list(EVERY_STEP)}))
 
 
 def metrics(results, system) -> dict:

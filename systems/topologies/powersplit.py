@@ -37,7 +37,7 @@ from components.units import DEG
 
 from systems.model import System
 from systems.results import steady
-from systems.topologies import resolve
+from systems.topologies import START, resolve, with_start
 
 RPM = 2 * math.pi / 60
 SETS = ("H", "L")
@@ -98,6 +98,7 @@ DEFAULTS = {
     "step": (5e-6, "s", "chosen: below 1/40 of the fastest mesh period at 6000 rpm; docs/convergence.md: "
                         "trajectory error against the step without load, every mesh rattling"),
     "stop": (0.2, "s", "chosen"),
+    "start": START,
     "output_interval": (2e-5, "s", "chosen"),
     "t_settle": (0.05, "s", "metrics use t >= t_settle"),
 }
@@ -290,9 +291,9 @@ def build(**overrides) -> System:
             record += [f"{mI}.state", f"{mII}.state"]
             record += [f"{m}.{c}" for m in (mI, mII) for c in ("impacts", "short_contacts")]  # resolution
         record += [f"in{s}.tau"]
-    return System("powersplit", blocks, conns, record=record, step=p["step"], stop=p["stop"],
+    return with_start(System("powersplit", blocks, conns, record=record, step=p["step"], stop=p["stop"],
                   output_interval=p["output_interval"], kind="powersplit",
-                  info={"t_settle": p["t_settle"], "alpha_t": g["alpha_t"]})
+                  info={"start": p["start"], "t_settle": p["t_settle"], "alpha_t": g["alpha_t"]}))
 
 
 def metrics(results, system) -> dict:

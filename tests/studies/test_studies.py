@@ -209,6 +209,8 @@ def test_continuation_sweep_reproduces_the_jump_on_both_branches(tmp_path, warm)
     up = {r["src.f1"]: r for r in res.rows if r["branch"] == "up"}
     down = {r["src.f1"]: r for r in res.rows if r["branch"] == "down"}
     assert [r["branch"] for r in res.rows] == ["up"] * 21 + ["down"] * 21
+    # the table says where each point's run started: the line's first from rest, the rest carried on
+    assert res.rows[0]["started_from"] == "rest" and {r["started_from"] for r in res.rows[1:]} == {"carried"}
 
     u = (2 - 4 * ZETA**2 - math.sqrt((2 - 4 * ZETA**2) ** 2 - 4 * (1 - (F_A / F_M) ** 2))) / 2
     f1 = math.sqrt(u) * F_N

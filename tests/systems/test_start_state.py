@@ -1,0 +1,98 @@
+"""The start state is a topology parameter (systems.topologies.with_start): from rest, or at the
+quasi-static operating point under the mean loads.  Held against closed forms of the driveline
+(seed 004's clutch stage law, the drag balance, d'Alembert's uniform acceleration), which the
+library's equilibrium solver does not use: a run started there stays there, one started from rest
+rattles; the point follows block parameters set after the build; metrics.json and the study table
+say which start a run had."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from systems.commands.sets import make_system
+from systems.engines.run import run
+from systems.topologies import antibacklash, base_radii, driveline, powersplit
+
+T = 2.0  # N.m, the driveline's mean engine torque (T_mean)
+
+
+def _twist(system, torque):
+    """Seed 004 eq. (1): the clutch's two-stage law solved for the twist under a torque."""
+    k1, k2, th12 = (system.param("clutch", k) for k in ("k1", "k2", "theta12"))
+    return torque / k1 if torque <= k1 * th12 else th12 + (torque - k1 * th12) / k2
+
+
+def test_the_loaded_operating_point_is_held_and_rest_is_not():
+    s = driveline.build(start="operating", T_amp=0.0, stop=0.2)
+    r = run(s, "compiled")
+    c_s = s.param("drag_shaft", "d_load")
+    rb_a, rb_b = base_radii(s, "mesh")
+    assert np.allclose(-r["clutch.phi_rel"], _twist(s, T), rtol=0, atol=1e-12)   # 4.16 deg: theta12 + (T - k1 theta12)/k2
+    assert math.isclose(math.degrees(_twist(s, T)), 4.16, rel_tol=1e-12)
+    # the drag takes the whole torque (to the equilibrium solver's tolerance, 1e-10 of the torques)
+    assert np.allclose(r["shaft.w"], T / c_s, rtol=1e-9, atol=0)
+    assert np.allclose(r["gear.w"], T / c_s * rb_a / rb_b, rtol=1e-9, atol=0)
+    assert np.abs(r["mesh.x"]).max() < 1e-10                                      # the unloaded gear mid-backlash (b/2 = 5e-5 m)
+    assert r["mesh.impacts"][-1] == 0 and np.abs(r["gear.a"]).max() == 0.0
+    assert s.info["start"] == "operating" and "steady rotation" in s.info["start_notes"][0]
+    rest = run(driveline.build(T_amp=0.0, stop=0.2), "compiled")
+    assert rest["mesh.impacts"][-1] > 10  # the same system from rest: the decay of its start rattles (25 in 0.2 s)
+
+
+def test_without_drag_it_starts_on_the_uniformly_accelerating_equilibrium():
+    s = driveline.build(start="operating", T_amp=0.0, c_s=0.0, stop=0.2)
+    r = run(s, "compiled")
+    rb_a, rb_b = base_radii(s, "mesh")
+    i = rb_a / rb_b
+    J = s.param("flywheel", "J"), s.param("hub", "J"), s.param("shaft", "J"), s.param("gear", "J") * i * i
+    a = T / sum(J)  # d'Alembert: the whole driveline as one inertia
+    # the clutch carries what accelerates the rest (the mesh's stiffness varying under the gear's small
+    # torque moves it in the eighth digit)
+    assert np.allclose(-r["clutch.phi_rel"], _twist(s, a * sum(J[1:])), rtol=1e-6, atol=0)
+    t = r.time[r.time > 0.01]
+    # the inertias' leapfrog starts half a step behind (w at t_{1/2}): a h / 2 of speed, 2e-4 of a at 0.01 s
+    assert np.allclose(r["shaft.w"][r.time > 0.01], a * t, rtol=1e-3, atol=0)
+    assert np.allclose(r["gear.w"][-1] / r["shaft.w"][-1], i, rtol=1e-4)
+    b = s.param("mesh", "b")
+    assert np.all(r["mesh.x"] > b / 2)  # on its drive flank throughout: the gear is driven, never flies
+
+
+def test_the_point_follows_block_parameters_set_after_the_build(tmp_path):
+    s = make_system("driveline", ["start=operating", "T_amp=0", "clutch.k2=5 N*m/deg"])
+    r = run(s, "compiled", stop=0.05)
+    assert s.param("clutch", "k2") == pytest.approx(5.0 / math.radians(1.0))
+    assert np.allclose(-r["clutch.phi_rel"], _twist(s, T), rtol=0, atol=1e-12)  # 4.32 deg with the new k2
+    assert math.isclose(math.degrees(_twist(s, T)), 4.32, rel_tol=1e-12)
+    from systems.commands.run import main
+
+    out = tmp_path / "run"
+    assert main(["driveline", "--set", "start=operating", "--stop", "0.01", "--no-plots", "--no-progress",
+                 "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["start"]["state"] == "operating" and m["start"]["notes"]
+    # a start the topology does not know: bad input (exit 2), named with the allowed ones
+    assert main(["driveline", "--set", "start=moving", "--stop", "0.01", "--out", str(tmp_path / "no")]) == 2
+
+
+def test_a_start_other_than_rest_or_operating_is_refused():
+    with pytest.raises(ValueError, match="start = 'moving'; allowed: 'rest', 'operating'"):
+        driveline.build(start="moving")
+
+
+@pytest.mark.parametrize("mod", [antibacklash, powersplit])
+def test_every_topology_starts_at_its_operating_point_on_request(mod):
+    """The other topologies: their inertias set to the operating point, the first accelerations no
+    larger than from rest (the antibacklash gear's fall 280-fold, 5e6 to 1.8e4 rad/s^2; the power
+    split's are its sources' harmonics either way, equal to 2e-13)."""
+    s = mod.build(start="operating")
+    assert s.info["start"] == "operating"
+    starts = {n: (b.params["phi_start"], b.params["w_start"]) for n, b in s.blocks.items() if b.type == "Inertia"}
+    assert starts and any(w != 0.0 for _, w in starts.values())
+    first = {}
+    for state in ("rest", "operating"):
+        r = run(mod.build(start=state, stop=0.002), "compiled")
+        first[state] = max(np.abs(r[n][:20]).max() for n in r.names if n.endswith(".a"))
+    assert first["operating"] <= first["rest"] * (1 + 1e-9)
