@@ -1,6 +1,8 @@
 """Metrics the papers report, computed from recorded time series (numpy)."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from systems.analysis.sums import Sums
@@ -78,6 +80,46 @@ def ratio_interval(sums: Sums, gear, flywheel, level=0.95):
     half = t_quantile(sums.batches, level) * ri2.std(ddof=1) / np.sqrt(sums.batches)
     return (float(np.sqrt(max(ri2.mean() - half, 0.0))), float(np.sqrt(ri2.mean() + half)),
             [float(x) for x in np.sqrt(ri2)])
+
+
+def settling(sums: Sums, num, den, level=0.95):
+    """Has the ratio sqrt(num / den) over a window (RI from the Sums of its mean squares) settled?
+    The window's first and last batches // 2 batches (its halves) give each half's ratio, and
+    the difference of the halves' batch ratios (those of ratio_interval) its interval by Welch's
+    t: a start that has not decayed, or a drift, shows as halves that differ beyond their scatter.
+    {"halves": [first, second], "drift_ci95": [lo, hi] of second^2 - first^2 over the batches,
+    "settled": the interval holds 0}, or None for fewer than 4 batches.  A transient that dies
+    within the first batch alone inflates that half's scatter and can pass: the window law of
+    docs/convergence.md (t_settle, the window's length) is the guard for that one."""
+    if sums.batches < 4 or sums.per < 2 or not sums.head_mean(den) > 0.0:
+        return None
+    k = sums.batches // 2
+    ri2 = sums.batch_means(num) / sums.head_mean(den)
+    a, b = ri2[:k], ri2[-k:]
+    va, vb = a.var(ddof=1) / k, b.var(ddof=1) / k
+    d = float(b.mean() - a.mean())
+    if va + vb > 0.0:
+        df = (va + vb) ** 2 / ((va * va + vb * vb) / (k - 1))  # Welch-Satterthwaite
+        half = t_quantile(int(max(1.0, math.floor(df))) + 1, level) * math.sqrt(va + vb)
+    else:
+        half = 0.0
+    halves = [float(np.sqrt(sums.batch[num][sl].sum() / sums.batch[den][sl].sum())) if sums.batch[den][sl].sum() > 0
+              else float("nan") for sl in (slice(0, k), slice(sums.batches - k, sums.batches))]
+    return {"halves": halves, "drift_ci95": [d - half, d + half], "settled": bool(abs(d) <= half)}
+
+
+def unsettled(metrics: dict) -> list:
+    """A warning for each metric NAME whose NAME_settled is False (settling), with its halves: a
+    number a user would quote from a window its start still shapes."""
+    out = []
+    for key, ok in metrics.items():
+        if key.endswith("_settled") and ok is False:
+            name = key[: -len("_settled")]
+            first, second = (metrics.get(f"{name}_halves") or [float("nan")] * 2)[:2]
+            out.append(f"unsettled: {name} is {first:.4g} over the metrics' window's first half and {second:.4g} over "
+                       f"its second, apart beyond their scatter (batch means, 95 %): the start has not decayed or the "
+                       f"run drifts; start the window later (t_settle), run longer, or start = 'operating'")
+    return out
 
 
 def every_step_ms(results, name, t0):

@@ -25,6 +25,7 @@ from systems import topologies
 from systems.commands import guard, runfolder
 from systems.analysis.provenance import provenance
 from systems.analysis.meshes import impact_summary
+from systems.analysis.metrics import unsettled
 from systems.analysis.resolution import resolution
 from systems.engines import run as engines
 from systems.engines.protocol import RunFailed
@@ -88,6 +89,7 @@ def write_outputs(results, system, out: Path, plots=True, plot_window="steady"):
         summary["unknown_bonds"] = results.meta["unknown_bonds"]
     window = steady(results, system) if system.kind else results
     summary["resolution"] = resolution(window, system, summary["energy_residuals"])
+    summary["resolution"]["warnings"] += unsettled(summary.get("metrics") or {})
     summary["impacts"] = impact_summary(window, system)
     summary["provenance"] = provenance(results, system, (window.time[0], window.time[-1], len(window.time))
                                        if len(window.time) else (0.0, 0.0, 0))

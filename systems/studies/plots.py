@@ -69,25 +69,39 @@ def _finish(fig, path):
     plt.close(fig)
 
 
+def unsettled_rows(s: StudyData, y):
+    """The rows whose y the run flagged unsettled (its column y_settled False: metrics.settling),
+    or none where the table has no such column."""
+    flag = s.columns.get(f"{y}_settled")
+    if flag is None:
+        return np.zeros(len(s.col(y)), dtype=bool)
+    return np.array([v is False or v == 0.0 for v in flag.tolist()], dtype=bool)
+
+
 def metric_vs_parameter(s: StudyData, x, y, group=None, path=None, logx=False, logy=False, title=""):
-    """y against x, one line per value of group (e.g. per gear).  Returns {group value: (x, y)}, x sorted."""
+    """y against x, one line per value of group (e.g. per gear).  Returns {group value: (x, y)}, x
+    sorted, of the settled points: a point whose y is flagged unsettled (y_settled False) is drawn
+    as a hollow grey marker, off the line, and is not a result."""
     X, Y = s.col(x), s.col(y)
     G = s.col(group) if group else np.zeros(len(X))
+    bad = unsettled_rows(s, y)
     lines = {}
     fig, ax = plt.subplots(figsize=(8, 5))
     for g in sorted(set(G.tolist())):
-        sel = G == g
+        sel = (G == g) & ~bad
         order = np.argsort(X[sel])
         xs, ys = X[sel][order], Y[sel][order]
         lines[g] = (xs, ys)
         ax.plot(xs, ys, "o-", ms=3, label=f"{group} = {g:g}" if group else None)
+    if bad.any():
+        ax.plot(X[bad], Y[bad], "o", ms=5, mfc="none", mec="0.5", label=f"unsettled ({int(bad.sum())}): not a result")
     if logx:
         ax.set_xscale("log")
     if logy:
         ax.set_yscale("log")
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    if group:
+    if group or bad.any():
         ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     ax.set_title(title or f"{y} against {x}")

@@ -167,7 +167,9 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
         results = engines.run(system, point["engine"], fmu_dir=fmu_dir)
         m = metrics(results, system)
         outcome["metrics"] = m
-        outcome["warnings"] = _warnings(results, system)
+        from systems.analysis.metrics import unsettled
+
+        outcome["warnings"] = _warnings(results, system) + unsettled(m)
         if wanted:
             outcome["artefacts"] = artefacts(results, system, wanted)
         bad = [k for k, v in m.items() if isinstance(v, float) and not math.isfinite(v)]

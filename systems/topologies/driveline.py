@@ -177,7 +177,7 @@ def build(**overrides) -> System:
 def metrics(results, system) -> dict:
     """The run folder's numbers over the steady window, from two passes over its rows read a block
     at a time (Results.chunks), so that a long run's metrics hold one block, not its columns."""
-    from systems.analysis.metrics import ratio_interval
+    from systems.analysis.metrics import ratio_interval, settling
     from systems.analysis.sums import Sums
 
     r = steady(results, system)
@@ -206,11 +206,15 @@ def metrics(results, system) -> dict:
             grid.add(k, g2=g[on] * g[on], f2=f[on] * f[on])
             k += int(on.sum())
     rms = lambda sums, k: float(np.sqrt(sums.mean(k)))  # noqa: E731
+    settled = settling(first, "g2", "f2")
     return {
         # seed 004 eq. (8), after Padmanabhan et al.: rms(gear acceleration) / rms(flywheel acceleration)
         "RI": rms(first, "g2") / rms(first, "f2"),
         # batch means over 10 equal parts of the window (0.1 s each by default: 2.5 engine periods)
         "RI_ci95": list(ratio_interval(first, "g2", "f2")[:2]),
+        # the window's halves, and whether they differ beyond their scatter (a start not decayed)
+        "RI_halves": settled["halves"] if settled else None,
+        "RI_settled": settled["settled"] if settled else None,
         **rattle_sources(results, r, system, grid if n_grid >= 20 else None),
         "rms_gear_a_rad_s2": rms(first, "g2"),
         "rms_flywheel_a_rad_s2": rms(first, "f2"),

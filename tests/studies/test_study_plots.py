@@ -74,3 +74,14 @@ def test_state_map_in_contact_throughout(study):
     total = sum(shares.values())
     np.testing.assert_allclose(total, 1.0, rtol=1e-12)
     assert set(shares) <= {"1", "2"} and all(float(k) > 0 for k in shares)
+
+
+def test_an_unsettled_point_is_drawn_apart_and_is_not_a_result(tmp_path):
+    """A point whose RI the run flagged unsettled (RI_settled False in its row: the start had not
+    decayed) is off the line and out of what the plot returns; one with no flag (None) stays."""
+    s = plots.StudyData(tmp_path, {"k1": np.array([1.0, 2.0, 3.0, 4.0]), "RI": np.array([5.0, 9.0, 6.0, 7.0]),
+                                   "RI_settled": np.array([1.0, 0.0, 1.0, np.nan])}, {})
+    lines = plots.metric_vs_parameter(s, "k1", "RI", path=tmp_path / "ri.png")
+    xs, ys = lines[0.0]
+    assert xs.tolist() == [1.0, 3.0, 4.0] and ys.tolist() == [5.0, 6.0, 7.0]
+    assert (tmp_path / "ri.png").stat().st_size > 0

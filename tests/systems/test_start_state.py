@@ -96,3 +96,48 @@ def test_every_topology_starts_at_its_operating_point_on_request(mod):
         r = run(mod.build(start=state, stop=0.002), "compiled")
         first[state] = max(np.abs(r[n][:20]).max() for n in r.names if n.endswith(".a"))
     assert first["operating"] <= first["rest"] * (1 + 1e-9)
+
+
+def test_the_settling_check_is_welch_s_interval_on_the_window_s_halves():
+    """metrics.settling against scipy's Welch t-test on the same batch ratios: its interval of the
+    halves' difference holds scipy's (it floors the Welch degrees of freedom, so it is a little
+    wider, never narrower); a decaying series is unsettled, a stationary one settled."""
+    from scipy import stats
+
+    from systems.analysis.metrics import settling
+    from systems.analysis.sums import Sums
+
+    rng = np.random.default_rng(7)
+    n = 10_000
+    t = np.arange(n) / n
+    f = 1.0 + 0.1 * rng.standard_normal(n)
+    for g, expected in ((1.0 + 0.5 * rng.standard_normal(n), True), ((1.0 + 3.0 * np.exp(-t / 0.5)) * (1.0 + 0.5 * rng.standard_normal(n)), False)):
+        sums = Sums(n)
+        sums.add(0, g2=g * g, f2=f * f)
+        got = settling(sums, "g2", "f2")
+        ri2 = sums.batch_means("g2") / sums.head_mean("f2")
+        ref = stats.ttest_ind(ri2[5:], ri2[:5], equal_var=False).confidence_interval(0.95)
+        lo, hi = got["drift_ci95"]
+        assert lo <= ref.low and hi >= ref.high and (hi - lo) <= 1.15 * (ref.high - ref.low)
+        assert got["settled"] is expected and bool(ref.low <= 0.0 <= ref.high) is expected
+        halves = [np.sqrt(np.mean((g * g)[sl]) / np.mean((f * f)[sl])) for sl in (slice(0, n // 2), slice(n // 2, n))]
+        assert np.allclose(got["halves"], halves, rtol=1e-12)
+
+
+def test_the_no_drag_driveline_from_rest_is_flagged_unsettled_and_from_its_operating_point_is_not(tmp_path):
+    """Seed 004's undamped driveline (c_s = 0, Figs. 6a, 6b, 10, 11): from rest its RI over the
+    default 1-2 s window is the decay of the start (1700 impacts/s, halves 3.70 and 3.24); from the
+    accelerating equilibrium it has no impact at all, and its halves agree (1.326, 1.328)."""
+    from systems.commands.run import main
+
+    got = {}
+    for start in ("rest", "operating"):
+        out = tmp_path / start
+        assert main(["driveline", "--set", "c_s=0", "--set", f"start={start}", "--no-plots", "--no-progress",
+                     "--out", str(out)]) == 0
+        got[start] = json.loads((out / "metrics.json").read_text())
+    rest, op = got["rest"], got["operating"]
+    assert rest["metrics"]["RI_settled"] is False and rest["metrics"]["impacts_per_s"] > 1000
+    assert any(w.startswith("unsettled: RI is") for w in rest["resolution"]["warnings"])
+    assert op["metrics"]["RI_settled"] is True and op["metrics"]["impacts_per_s"] == 0
+    assert not any(w.startswith("unsettled") for w in op["resolution"]["warnings"])
