@@ -44,6 +44,7 @@ Back flank stiffness (k_back):
 """
 from __future__ import annotations
 
+import functools
 import math
 
 from ..interfaces import FLANGE_BONDS, FLANGE_INPUTS, loss_output
@@ -371,11 +372,25 @@ CROSS_CHECKS = (
 N_MEAN = 4096  # samples of a mesh period for the mean stiffness
 
 
+def _mean_stiffness(K):
+    return sum(st.stiffness(K, (j + 0.5) / N_MEAN) for j in range(N_MEAN)) / N_MEAN
+
+
+@functools.lru_cache(maxsize=256)
+def _mean_stiffness_of(K):
+    # the operating point of every run started there (systems.topologies.with_start) and every point
+    # of a study takes this mean; sampling a period is most of their set-up time
+    return _mean_stiffness(K)
+
+
 def linear_mean(name, p):
     """GearMesh parameters for the linear model: constant mean stiffness, the damping it had,
     mean STE only, no friction.  p: the block's checked parameters."""
     K = prepare_stiffness(p)
-    k_mean = sum(st.stiffness(K, (j + 0.5) / N_MEAN) for j in range(N_MEAN)) / N_MEAN
+    try:
+        k_mean = _mean_stiffness_of(K)
+    except TypeError:  # a prepared stiffness that holds a list (a table) is not hashable
+        k_mean = _mean_stiffness(K)
     c = prepare(p)[P_CONTACT][C_DAMPING]
     q = dict(p)
     q.update(k_model=st.CONSTANT, k=k_mean, c=c, zeta=0.0, mu_model=0, k_back=0, e1=0.0)

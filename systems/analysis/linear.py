@@ -204,6 +204,7 @@ class Linearizer:
     def _tangent(self, el, q, w, P, notes):
         n = len(self.dofs)
         K, C = np.zeros((n, n)), np.zeros((n, n))
+        f0 = self.force(el, q, w, P=P)  # the unshifted force, the same for every column
         for j in sorted(el.dofs):
             for M_, x, d in ((K, q, D_PHI), (C, w, D_W)):
                 xp, xm = x.copy(), x.copy()
@@ -212,7 +213,6 @@ class Linearizer:
                 args = (lambda xx: (xx, w)) if x is q else (lambda xx: (q, xx))
                 fp = self.force(el, *args(xp), P=P)
                 fm = self.force(el, *args(xm), P=P)
-                f0 = self.force(el, *args(x), P=P)
                 M_[:, j] = -(fp - fm) / (2 * d)
                 fwd, bwd = (fp - f0) / d, (f0 - fm) / d
                 scale = max(np.abs(fwd).max(), np.abs(bwd).max())

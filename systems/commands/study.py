@@ -8,6 +8,8 @@
     study studies/example.toml --list            the points and their keys, nothing run
     study plot runs/studies/example metric --x k1 --y RI --group gear     plots of the table
                                                  (systems.studies.plots: metric, speed, spectra, states)
+    study fit studies/fit.toml [--workers 2]     the study's [fit]: its free parameters fitted to its
+                                                 targets (systems.studies.fit; resumable)
 
 Exit status: 0 when every point has a result (failed points are results: see the status
 column), 2 for a study file that cannot run (or a scheduler that cannot be reached), 130 when stopped by SIGINT/SIGTERM.
@@ -33,6 +35,8 @@ def main(argv=None):
         from systems.studies.plots import main as plot_main
 
         return plot_main(argv[1:])
+    if argv[:1] == ["fit"]:
+        return fit_main(argv[1:])
     ap = argparse.ArgumentParser(prog="study", description=__doc__.split("\n\n")[0])
     ap.add_argument("file", type=Path, help="the study file (TOML; docs/studies.md)")
     ap.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
@@ -71,6 +75,38 @@ def _main(args):
         print(f"interrupted; the finished points are kept in {result.out / 'points'}; resume with: "
               f"{' '.join(shlex.quote(a) for a in again)}", file=sys.stderr)
         return guard.EXIT_INTERRUPTED
+    return 0
+
+
+def fit_main(argv):
+    ap = argparse.ArgumentParser(prog="study fit", description="fit a study's [fit] free parameters to its targets")
+    ap.add_argument("file", type=Path, help="the study file with a [fit] table (docs/studies.md, 'Calibration')")
+    ap.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    ap.add_argument("--out", type=Path, help="fit folder (default runs/fits/<study name>)")
+    ap.add_argument("--fmus", type=Path, help="folder of the built FMUs (engines fmu, fmpy, libcosim)")
+    ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    args = ap.parse_args(argv)
+    return guard.run(lambda: _fit(args), debug=args.debug)
+
+
+def _fit(args):
+    from systems.studies.fit import run_fit
+
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"--workers {args.workers}: at least 1 (the default is one per core)")
+    study = load(args.file)
+    if study.fit is None:
+        raise BadInput(f"{args.file}: no [fit] table (docs/studies.md, 'Calibration')")
+    out = writable(args.out or default_out(study).parent.parent / "fits" / study.name, "--out", "the fit folder")
+    s = run_fit(study, out, workers=args.workers, fmu_dir=args.fmus)
+    best = ", ".join(f"{k} = {v:.6g}" for k, v in s["best"].items())
+    per = f", {s['chi2_per_dof']:.3g} per degree of freedom" if s["chi2_per_dof"] is not None else ""
+    print(f"fit {study.name}: {best}; chi2 {s['chi2']:.4g}{per} ({s['search']['evaluations']} evaluations, "
+          f"{s['search']['reused']} kept) -> {out / 'fit.json'}")
+    for f in s["free"]:
+        lo, hi = f["slice_ci95"]
+        print(f"  {f['name']}: 95 % slice [{'its lower bound' if lo is None else format(lo, '.4g')}, "
+              f"{'its upper bound' if hi is None else format(hi, '.4g')}] of range {f['range']} ({f['source']})")
     return 0
 
 

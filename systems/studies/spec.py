@@ -59,7 +59,7 @@ from components.units import DEG, NMM
 
 ENGINES = ("auto", "compiled", "fmu", "fmpy", "libcosim")
 RUN_KEYS = ("stop", "settle", "step", "output_interval", "timeout")
-TOP_KEYS = {"name", "topology", "system", "engine", "fixed", "sweep", "points", "run", "metrics", "continuation",
+TOP_KEYS = {"name", "topology", "system", "engine", "fixed", "sweep", "points", "run", "metrics", "continuation", "fit",
             "description", "artefacts"}
 ARTEFACT_KEYS = ("spectra", "fmax", "bins", "states", "poincare", "period", "orbit_periods")
 BRANCHES = ("up", "down")
@@ -103,6 +103,7 @@ class Study:
     keep: list | None = None                       # metric names; None: every scalar
     continuation: dict | None = None               # {"parameter": name, "branches": [...]}
     artefacts: dict | None = None                  # {"spectra": [...], "fmax", "bins", "states": [...]}
+    fit: dict | None = None                        # the [fit] table as given (systems.studies.fit parses it)
     path: Path | None = None
     text: str = ""                                  # the file as read, kept beside the table
 
@@ -302,7 +303,7 @@ def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
         artefacts = _artefacts(artefacts, problems)
     if problems:
         raise StudyError(name, problems)
-    return Study(artefacts=artefacts, name=name, source=source, engine=engine, fixed=dict(d.get("fixed", {})), axes=axes, zipped=zipped,
+    return Study(artefacts=artefacts, fit=d.get("fit"), name=name, source=source, engine=engine, fixed=dict(d.get("fixed", {})), axes=axes, zipped=zipped,
                  points=points, run=run, keep=keep, continuation=cont, path=path, text=text)
 
 

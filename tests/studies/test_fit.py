@@ -1,0 +1,98 @@
+"""study fit (systems.studies.fit) recovers parameters it is not told from targets the library made
+itself at them, with the noise of a figure's reading: seed 004's clutch, its stage-2 stiffness k2
+and stage boundary theta12, from the mean clutch twist at three engine torques (the driveline at
+its operating point, so each run is the quasi-static twist of eq. 1).  The truth must lie inside
+the 95 % slice interval the fit reports; the same fit run again takes every evaluation it has and
+runs nothing; a run that fails costs the loss inf and is recorded with its error."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from systems.studies.fit import Loss, parse, run_fit
+from systems.studies.spec import load
+
+TRUTH = {"k2": 8.0, "theta12": 3.5}  # N.m/deg, deg: what the fit is not told
+SIGMA = 0.02  # deg: reading a twist off a figure
+TORQUES = (0.8, 1.6, 3.0)  # N.m: all in the clutch's second stage (k1 theta12 = 0.35 N.m)
+
+STUDY = """
+name = "recover_clutch"
+topology = "driveline"
+engine = "compiled"
+[fixed]
+start = "operating"
+T_amp = 0.0
+[run]
+stop = 0.004
+settle = 0.002
+[fit]
+metric = "clutch_dtheta_mean_deg"
+seed = 2
+polish = true
+maxiter = 2
+popsize = 3
+slice_points = 3
+[[fit.free]]
+name = "k2"
+range = [2.0, 20.0]
+unit = "N.m/deg"
+source = "test: a decade about seed 004's 10 N.m/deg"
+[[fit.free]]
+name = "theta12"
+range = [1.0, 4.2]
+unit = "deg"
+source = "seed 004 section 5.1: the stage boundary swept 1 to 4.2 deg"
+"""
+
+
+def _targets(tmp_path):
+    """The study file with its targets: the library at TRUTH, plus seeded reading noise."""
+    text = STUDY + "".join(f"[[fit.target]]\nat = {{T_mean = {T}}}\nvalue = 0.0\nsigma = {SIGMA}\n" for T in TORQUES)
+    (tmp_path / "probe.toml").write_text(text)
+    study = load(tmp_path / "probe.toml")
+    truth = [TRUTH["k2"] / math.radians(1.0), math.radians(TRUTH["theta12"])]
+    clean, error = Loss(study, parse(study, study.fit)).model(truth)
+    assert not error
+    # the twist of seed 004 eq. (1) under T, written here: the runs are the clutch's stage law
+    k1 = 0.1
+    assert np.allclose(clean, [TRUTH["theta12"] + (T - k1 * TRUTH["theta12"]) / TRUTH["k2"] for T in TORQUES], atol=1e-9)
+    noisy = clean + np.random.default_rng(11).normal(0.0, SIGMA, len(clean))
+    text = STUDY + "".join(f"[[fit.target]]\nat = {{T_mean = {T}}}\nvalue = {float(v)!r}\nsigma = {SIGMA}\n"
+                           for T, v in zip(TORQUES, noisy))
+    path = tmp_path / "fit.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.slow
+def test_the_fit_recovers_what_made_its_targets_within_its_own_intervals(tmp_path):
+    path = _targets(tmp_path)
+    out = tmp_path / "fit"
+    s = run_fit(load(path), out, workers=2)
+    truth_si = {"k2": TRUTH["k2"] / math.radians(1.0), "theta12": math.radians(TRUTH["theta12"])}
+    for f in s["free"]:
+        lo, hi = f["slice_ci95"]
+        assert lo is not None and hi is not None, f  # both identifiable from three torques
+        assert hi - lo < 0.5 * (f["range"][1] - f["range"][0])
+        lo, hi = f["ci95"]  # the profiles' tolerance (Gauss-Newton: k2 and theta12 are correlated)
+        assert lo <= truth_si[f["name"]] <= hi, (f["name"], truth_si[f["name"]], f)
+        assert f["slice_ci95"][0] >= lo and f["slice_ci95"][1] <= hi  # a slice is never wider than a profile
+    assert s["dof"] == 1 and s["chi2"] < 10.0
+    assert (out / "fit.png").stat().st_size > 0 and (out / "slices.png").stat().st_size > 0
+    saved = json.loads((out / "fit.json").read_text())
+    assert saved["best"] == s["best"] and saved["free"][0]["source"].startswith("test:")
+    # resumed: every evaluation is kept, none runs again, the same answer
+    again = run_fit(load(path), out, workers=1)
+    assert again["search"]["reused"] >= again["search"]["evaluations"] and again["best"] == s["best"]
+
+
+def test_a_failed_run_costs_inf_and_says_why(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(STUDY + "[[fit.target]]\nat = {T_mean = 1.0, gear = 9}\nvalue = 3.6\nsigma = 0.02\n")
+    study = load(path)
+    e = Loss(study, parse(study, study.fit))([400.0, 0.06])
+    assert e["loss"] == math.inf and "gear = 9 is not a gear pair" in e["error"]
