@@ -35,13 +35,15 @@ def local_order(e_coarse, e_fine, ratio=2.0):
     return math.log(e_coarse / e_fine) / math.log(ratio)
 
 
-def table(window, steps, fmu_dir, engine="fmu", **overrides):
+def table(window, steps, fmu_dir, engine="fmu", max_step=5e-6, **overrides):
     """(share of the reference's time with the teeth separated, [(step, rms error of the DTE,
     rms error of the gear speed, largest bond energy residual)]) for a driveline run of `window` s.
     engine: the co-simulation that runs the FMUs: "fmu" (our master's loop in C) by default, or
-    "fmpy" (the same master in Python, the same numbers bit for bit, a few times slower)."""
+    "fmpy" (the same master in Python, the same numbers bit for bit, a few times slower).
+    max_step: the reference's largest step (None: the solver's own; on the default 0.03 s case
+    the two references differ by 7e-16 m of DTE, and max_step = 5e-6 costs 16 times the time)."""
     system = driveline.build(stop=window, **overrides)
-    ref = run_monolithic(system, rtol=1e-12, max_step=5e-6)
+    ref = run_monolithic(system, rtol=1e-12, **({"max_step": max_step} if max_step else {}))
     b = system.param("mesh", "b")
     separated = float(((abs(ref["mesh.x"]) < b / 2)).mean())
     rows = []

@@ -85,15 +85,17 @@ class Case:
             edit(s)
         return s
 
-    def run(self, fmu_dir, stop=None, edit=None, **solver):
+    def run(self, fmu_dir, stop=None, edit=None, fmu_engine="fmpy", **solver):
         """The case's run; stop shortens it, edit(system) changes the system (tests only),
-        solver: run_monolithic's rtol, atol and max_step for an integrator case."""
+        solver: run_monolithic's rtol, atol and max_step for an integrator case.  fmu_engine: the
+        master of an 'fmu' case, fmpy (the readable reference, scripts/regression.py) or fmu (our
+        loop in C over the same FMUs, bit for bit fmpy: tests/engines/test_fmu_master.py)."""
         s = self.system(stop, edit)
         if self.engine == "monolithic":  # the references were recorded without event location
             return engines.run(s, "monolithic", events=False, rtol=solver.get("rtol", RTOL),
                                atol=solver.get("atol", ATOL), max_step=solver.get("max_step"))
         # a case's 'fmu' is the FMU co-simulation in Python (fmpy), the readable reference
-        return engines.run(s, {"fmu": "fmpy"}.get(self.engine, self.engine), fmu_dir=fmu_dir)
+        return engines.run(s, {"fmu": fmu_engine}.get(self.engine, self.engine), fmu_dir=fmu_dir)
 
     # --- recording -------------------------------------------------------------------------
     def record_reference(self, fmu_dir, progress=print) -> dict:

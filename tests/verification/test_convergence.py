@@ -9,7 +9,9 @@ from systems.verification.convergence import fitted_order, table
 @pytest.mark.slow
 def test_rattle_case_converges(fmu_dir):
     steps = [2.5e-5, 1.25e-5, 6.25e-6, 3.125e-6]
-    separated, rows = table(0.03, steps, fmu_dir)
+    # the reference at the solver's own steps: 7e-16 m of DTE from the max_step = 5e-6 s one, far
+    # below the finest co-simulation's error, in a sixteenth of the time
+    separated, rows = table(0.03, steps, fmu_dir, max_step=None)
     assert separated > 0.9  # the gear flies inside the backlash most of the time
     e_x = [r[1] for r in rows]
     e_w = [r[2] for r in rows]

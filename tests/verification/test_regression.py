@@ -25,7 +25,9 @@ CASES = cases()
 def test_unchanged(name, fmu_dir):
     case = CASES[name]
     ref = json.loads((REFERENCE / f"{case.reference}.json").read_text())
-    res = case.run(fmu_dir, stop=case.suite_stop)
+    # an FMU case through our C loop over the same FMUs: fmpy's numbers to the bit
+    # (tests/engines/test_fmu_master.py) in a fraction of its time; scripts/regression.py check takes fmpy
+    res = case.run(fmu_dir, stop=case.suite_stop, fmu_engine="fmu")
     c = case.check(ref, res, partial=case.suite_stop is not None)
     assert c["ok"], f"{name}: {c['text']}"
     previous = REFERENCE / "previous" / f"{case.reference}.json"
