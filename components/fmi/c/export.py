@@ -34,6 +34,7 @@ from xml.etree import ElementTree
 from xml.etree.ElementTree import Element, SubElement
 
 from ...catalog import SPECS
+from ..fmi3 import fmi3_description
 from .block import NotNative, block_source
 
 RUNTIME = Path(__file__).resolve().parent / "runtime"
@@ -75,63 +76,11 @@ def model_description(spec, guid: str) -> bytes:
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8") + b"\n"
 
 
-FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
-
-
 def model_description3(spec, guid: str) -> bytes:
-    """The FMI 3.0 modelDescription of the block: the FMI 2.0 one's variables, value references,
-    units, ranges and dependencies in FMI 3.0's form, with `time` (the independent variable FMI
-    3.0 requires) at the next free value reference; the binary (runtime/bk_fmi3.c) answers it."""
-    two = ElementTree.fromstring(model_description(spec, guid))
-    root = Element("fmiModelDescription", {"fmiVersion": "3.0", "modelName": two.get("modelName"),
-                                           "instantiationToken": guid, "description": two.get("description", ""),
-                                           "generationTool": two.get("generationTool"),
-                                           "variableNamingConvention": "flat"})
-    for key in ("author", "version", "license"):
-        if two.get(key):
-            root.set(key, two.get(key))
-    SubElement(root, "CoSimulation", {
-        "modelIdentifier": spec.name, "needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
-        "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
-        "canHandleVariableCommunicationStepSize": "true", "hasEventMode": "false",
-        "providesIntermediateUpdate": "false",
-        # a block with event outputs returns early at them when the host allows it (runtime/bk_fmi3.c)
-        "mightReturnEarlyFromDoStep": "true" if any(v.event for v in spec.outputs) else "false"})
-    units = two.find("UnitDefinitions")
-    if units is not None:
-        root.append(units)  # the same elements in both versions: Unit, BaseUnit, DisplayUnit
-    exp = two.find("DefaultExperiment")
-    if exp is not None:
-        root.append(exp)
-    variables = SubElement(root, "ModelVariables")
-    scalars = list(two.find("ModelVariables"))
-    vr_of = {i: sv.get("valueReference") for i, sv in enumerate(scalars, start=1)}
-    time_vr = str(len(spec.variables))
-    SubElement(variables, "Float64", {"name": "time", "valueReference": time_vr, "causality": "independent",
-                                      "variability": "continuous", "description": "Simulation time"})
-    for sv in scalars:
-        typed = sv[0]
-        attrs = {k: sv.get(k) for k in ("name", "valueReference", "description", "causality", "variability",
-                                        "initial") if sv.get(k) is not None}
-        for k in ("unit", "displayUnit", "min", "max"):
-            if typed.get(k) is not None:
-                attrs[k] = typed.get(k)
-        var = SubElement(variables, FMI3_TYPES[typed.tag], attrs)
-        if typed.get("start") is not None:
-            if typed.tag == "String":
-                SubElement(var, "Start", {"value": typed.get("start")})
-            else:
-                var.set("start", typed.get("start"))
-    structure = SubElement(root, "ModelStructure")
-    two_structure = two.find("ModelStructure")
-    for tag2, tag3 in (("Outputs", "Output"), ("InitialUnknowns", "InitialUnknown")):
-        for u in two_structure.find(tag2) if two_structure.find(tag2) is not None else []:
-            attrs = {"valueReference": vr_of[int(u.get("index"))]}
-            if u.get("dependencies") is not None:
-                attrs["dependencies"] = " ".join(vr_of[int(i)] for i in u.get("dependencies").split())
-            SubElement(structure, tag3, attrs)
-    ElementTree.indent(root, space="  ")
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8") + b"\n"
+    """The FMI 3.0 modelDescription of the block: the FMI 2.0 one in FMI 3.0's form (the converter both
+    FMI 3.0 builds share, components.fmi.fmi3), `time` at the next free value reference; the binary
+    (runtime/bk_fmi3.c) answers it and returns early at the block's event outputs."""
+    return fmi3_description(model_description(spec, guid), spec.name, any(v.event for v in spec.outputs))
 
 
 def build_description(spec) -> bytes:
