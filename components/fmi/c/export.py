@@ -38,6 +38,8 @@ from ..fmi3 import fmi3_description
 from .block import NotNative, block_source
 
 RUNTIME = Path(__file__).resolve().parent / "runtime"
+# the FMI 3.0 layer (and what it shares with the Python FMI 3.0 build: bk_fmi3_common.h)
+FMI3_RUNTIME = ("bk_fmi3.c", "bk_fmi3_common.h")
 RUNTIME_FILES = ("bk_fmi2.c", "bk_fmi2_common.h", "bk_glibc.h", "bk_prepare.h", "bk_python.h", "bk_support.h")
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
@@ -140,7 +142,7 @@ def compile_win64(main: Path, out: Path):
 def guid_of(spec, fmi=2) -> str:
     """A guid that changes with the block's C (reproducible: the same sources give the same one)."""
     text = block_source(spec, "{GUID}")
-    for name in RUNTIME_FILES + (("bk_fmi3.c",) if fmi == 3 else ()):
+    for name in RUNTIME_FILES + (FMI3_RUNTIME if fmi == 3 else ()):
         text += (RUNTIME / name).read_text()
     return "{" + str(uuid.UUID(hashlib.sha256(text.encode()).hexdigest()[:32])) + "}"
 
@@ -159,7 +161,7 @@ def native_names():
 
 def copy_runtime(folder: Path, extra=(), fmi=2):
     """The runtime files and the FMI headers into an FMU's sources/ folder."""
-    for name in RUNTIME_FILES + tuple(extra) + (("bk_fmi3.c",) if fmi == 3 else ()):
+    for name in RUNTIME_FILES + tuple(extra) + (FMI3_RUNTIME if fmi == 3 else ()):
         shutil.copy(RUNTIME / name, folder / name)
     for name in FMI2_HEADERS + (FMI3_HEADERS if fmi == 3 else ()):
         shutil.copy(fmi_headers() / name, folder / name)

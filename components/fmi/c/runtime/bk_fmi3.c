@@ -18,7 +18,7 @@
  * change that goes and comes back within one step is not seen: a master takes steps shorter than
  * the shortest contact.
  */
-#include "fmi3Functions.h"
+#include "bk_fmi3_common.h" /* fmi3Functions.h, the names in messages, the list of calls */
 
 #define BK3_LIVE 0x6b626633u
 #define BK_TIME_VR ((fmi3ValueReference)BK_N_VARS)
@@ -35,43 +35,6 @@ typedef struct {
 
 #define INSTANCE3() bk3_instance *w = (bk3_instance *)(instance); \
     if (w == NULL || w->live != BK3_LIVE) return fmi3Error;
-
-/* the FMI 2.0 layer's words with FMI 3.0's names: the same message for the same mistake */
-static const char *const BK3_NAMES[][2] = {
-    {"fmi2GetReal", "fmi3GetFloat64"}, {"fmi2SetReal", "fmi3SetFloat64"}, {"fmi2GetInteger", "fmi3GetInt32"},
-    {"fmi2SetInteger", "fmi3SetInt32"}, {"fmi2GetBoolean", "fmi3GetBoolean"}, {"fmi2SetBoolean", "fmi3SetBoolean"},
-    {"fmi2GetString", "fmi3GetString"}, {"fmi2SetString", "fmi3SetString"}, {"fmi2DoStep", "fmi3DoStep"},
-    {"fmi2SetupExperiment", "fmi3EnterInitializationMode"},
-    {"fmi2EnterInitializationMode", "fmi3EnterInitializationMode"},
-    {"fmi2ExitInitializationMode", "fmi3ExitInitializationMode"}, {"fmi2Terminate", "fmi3Terminate"},
-    {"fmi2Reset", "fmi3Reset"}, {"fmi2Instantiate", "fmi3InstantiateCoSimulation"},
-    {"fmi2FreeInstance", "fmi3FreeInstance"}, {"fmi2GetFMUstate", "fmi3GetFMUState"},
-    {"fmi2SetFMUstate", "fmi3SetFMUState"}, {"fmi2FreeFMUstate", "fmi3FreeFMUState"},
-    {"fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"}, {"fmi2SerializeFMUstate", "fmi3SerializeFMUState"},
-    {"fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"}, {"slave initialized", "step mode"},
-    {"FMI 2.0", "FMI 3.0"}, {"fmuGUID", "instantiationToken"},
-};
-
-static void bk3_translate(const char *in, char *out, size_t size)
-{
-    size_t n = 0;
-    while (*in && n + 1 < size) {
-        size_t k, done = 0;
-        for (k = 0; k < sizeof BK3_NAMES / sizeof BK3_NAMES[0] && !done; k++) {
-            size_t len = strlen(BK3_NAMES[k][0]);
-            if (strncmp(in, BK3_NAMES[k][0], len) == 0) {
-                size_t m = strlen(BK3_NAMES[k][1]);
-                if (n + m >= size) m = size - 1 - n;
-                memcpy(out + n, BK3_NAMES[k][1], m);
-                n += m;
-                in += len;
-                done = 1;
-            }
-        }
-        if (!done) out[n++] = *in++;
-    }
-    out[n] = 0;
-}
 
 static void bk3_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
                        fmi2String message, ...)
@@ -363,104 +326,5 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte seriali
                                    fmi3FMUState *s)
 { INSTANCE3() return (fmi3Status)fmi2DeSerializeFMUstate(w->inner, (const fmi2Byte *)serializedState, size, s); }
 
-/* -- what this FMU does not do ------------------------------------------------------------------ */
-fmi3Status fmi3EnterEventMode(fmi3Instance instance)
-{  return bk3_unsupported(instance, "fmi3EnterEventMode"); }
-fmi3Status fmi3GetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float32 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetFloat32"); }
-fmi3Status fmi3GetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int8 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetInt8"); }
-fmi3Status fmi3GetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt8 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt8"); }
-fmi3Status fmi3GetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int16 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetInt16"); }
-fmi3Status fmi3GetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt16 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt16"); }
-fmi3Status fmi3GetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt32 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt32"); }
-fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int64 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetInt64"); }
-fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetUInt64"); }
-fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, size_t valueSizes[], fmi3Binary values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)valueSizes; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetBinary"); }
-fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Clock values[])
-{ (void)valueReferences; (void)nValueReferences; (void)values; return bk3_unsupported(instance, "fmi3GetClock"); }
-fmi3Status fmi3SetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Float32 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetFloat32"); }
-fmi3Status fmi3SetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int8 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetInt8"); }
-fmi3Status fmi3SetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt8 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt8"); }
-fmi3Status fmi3SetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int16 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetInt16"); }
-fmi3Status fmi3SetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt16 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt16"); }
-fmi3Status fmi3SetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt32 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt32"); }
-fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int64 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetInt64"); }
-fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt64 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetUInt64"); }
-fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const size_t valueSizes[], const fmi3Binary values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)valueSizes; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3SetBinary"); }
-fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Clock values[])
-{ (void)valueReferences; (void)nValueReferences; (void)values; return bk3_unsupported(instance, "fmi3SetClock"); }
-fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference, size_t* nDependencies)
-{ (void)valueReference; (void)nDependencies; return bk3_unsupported(instance, "fmi3GetNumberOfVariableDependencies"); }
-fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t elementIndicesOfDependent[], fmi3ValueReference independents[], size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[], size_t nDependencies)
-{ (void)dependent; (void)elementIndicesOfDependent; (void)independents; (void)elementIndicesOfIndependents; (void)dependencyKinds; (void)nDependencies; return bk3_unsupported(instance, "fmi3GetVariableDependencies"); }
-fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
-{ (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity; return bk3_unsupported(instance, "fmi3GetDirectionalDerivative"); }
-fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
-{ (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity; return bk3_unsupported(instance, "fmi3GetAdjointDerivative"); }
-fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
-{  return bk3_unsupported(instance, "fmi3EnterConfigurationMode"); }
-fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
-{  return bk3_unsupported(instance, "fmi3ExitConfigurationMode"); }
-fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
-{ (void)valueReferences; (void)nValueReferences; (void)intervals; (void)qualifiers; return bk3_unsupported(instance, "fmi3GetIntervalDecimal"); }
-fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
-{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; (void)qualifiers; return bk3_unsupported(instance, "fmi3GetIntervalFraction"); }
-fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float64 shifts[])
-{ (void)valueReferences; (void)nValueReferences; (void)shifts; return bk3_unsupported(instance, "fmi3GetShiftDecimal"); }
-fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[])
-{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; return bk3_unsupported(instance, "fmi3GetShiftFraction"); }
-fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Float64 intervals[])
-{ (void)valueReferences; (void)nValueReferences; (void)intervals; return bk3_unsupported(instance, "fmi3SetIntervalDecimal"); }
-fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
-{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; return bk3_unsupported(instance, "fmi3SetIntervalFraction"); }
-fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Float64 shifts[])
-{ (void)valueReferences; (void)nValueReferences; (void)shifts; return bk3_unsupported(instance, "fmi3SetShiftDecimal"); }
-fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
-{ (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions; return bk3_unsupported(instance, "fmi3SetShiftFraction"); }
-fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
-{  return bk3_unsupported(instance, "fmi3EvaluateDiscreteStates"); }
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discreteStatesNeedUpdate, fmi3Boolean* terminateSimulation, fmi3Boolean* nominalsOfContinuousStatesChanged, fmi3Boolean* valuesOfContinuousStatesChanged, fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime)
-{ (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged; (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime; return bk3_unsupported(instance, "fmi3UpdateDiscreteStates"); }
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
-{  return bk3_unsupported(instance, "fmi3EnterContinuousTimeMode"); }
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean* enterEventMode, fmi3Boolean* terminateSimulation)
-{ (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation; return bk3_unsupported(instance, "fmi3CompletedIntegratorStep"); }
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
-{ (void)time; return bk3_unsupported(instance, "fmi3SetTime"); }
-fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates)
-{ (void)continuousStates; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3SetContinuousStates"); }
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates)
-{ (void)derivatives; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetContinuousStateDerivatives"); }
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
-{ (void)eventIndicators; (void)nEventIndicators; return bk3_unsupported(instance, "fmi3GetEventIndicators"); }
-fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
-{ (void)continuousStates; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetContinuousStates"); }
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates)
-{ (void)nominals; (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetNominalsOfContinuousStates"); }
-fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t* nEventIndicators)
-{ (void)nEventIndicators; return bk3_unsupported(instance, "fmi3GetNumberOfEventIndicators"); }
-fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t* nContinuousStates)
-{ (void)nContinuousStates; return bk3_unsupported(instance, "fmi3GetNumberOfContinuousStates"); }
-fmi3Status fmi3EnterStepMode(fmi3Instance instance)
-{  return bk3_unsupported(instance, "fmi3EnterStepMode"); }
-fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues)
-{ (void)valueReferences; (void)nValueReferences; (void)orders; (void)values; (void)nValues; return bk3_unsupported(instance, "fmi3GetOutputDerivatives"); }
-fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64 activationTime)
-{ (void)clockReference; (void)activationTime; return bk3_unsupported(instance, "fmi3ActivateModelPartition"); }
+/* -- what this FMU does not do: fmi3Error naming the function (bk_fmi3_common.h) ------------------- */
+BK3_UNSUPPORTED(BK3_STUB)
