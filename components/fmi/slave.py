@@ -152,6 +152,9 @@ class BlockSlave(Fmi2Slave):
         # then, so that the read needs no call into Python.
         real_out = [v for v in spec.outputs if v.type == "Real"]
         self._eager = bool(real_out) and (spec.node is not None or all(v.depends == () for v in real_out))
+        # the places in the outputs of those whose changes are the block's events (ports.Var.event),
+        # where an FMI 3.0 doStep allowed to return early stops (_pyfmu_step_to_event)
+        self._events = tuple(self._out_index[v.name] for v in spec.outputs if v.event)
 
     def _pyfmu_shared(self):
         """For the binary, once per instance: (the shared bytearray, offset of the inputs, offset
@@ -478,6 +481,55 @@ class BlockSlave(Fmi2Slave):
         self._flags[Y_ALL], self._flags[Y_STATE] = flags[Y_ALL], flags[Y_STATE]
         self._error = ""
         return True
+
+    # -- FMI 3.0 (the binary's FMI 3.0 layer, native/pyfmu3.c, over the calls above) ---------------
+    EVENT_TOL = 1e-9  # of the step: where a located event lies (runtime/bk_fmi3.c's EVENT_TOL)
+
+    def _pyfmu_fmi3(self):
+        """For the FMI 3.0 layer, once per instance: (the block's name, the value reference of `time`,
+        the next after the block's variables as components.fmi.fmi3 numbers it, how many event
+        outputs the block has)."""
+        return self.spec.name, len(self.spec.variables), len(self._events)
+
+    def _pyfmu_step_to_event(self, h):
+        """The step an FMI 3.0 doStep allowed to return early takes: h, or the first s in (0, h) at
+        which an event output differs from its value at the step's start, located by bisection to
+        EVENT_TOL h on the far side of the change (so the next step starts in the new state).  The
+        block's own kernel is asked, at t + s with the inputs carried there as do_step carries them
+        (phi + w s), from the memory the step starts with: no second copy of a contact condition.
+        The same search as the native build's (runtime/bk_fmi3.c bk3_step_to_event), number for
+        number.  The step's own evaluation at (t, u) stays the block's, so do_step does no second
+        one; a change that goes and comes back within one step is not seen.  Anything that cannot
+        be evaluated leaves the step whole: do_step then says what is wrong."""
+        block = self._block
+        if self._state is not STEPPING or block is None or not self._events:
+            return h
+        t, u = self._t, self._inputs(self._mem, SHARED_HEAD)
+        events, flanges = self._events, self._flanges
+        evaluate, P = block._evaluate, block.P
+        try:
+            y = block.outputs(t, u)  # the step's own evaluation (and the kernel's start)
+            first = [y[e] for e in events]
+            S = block.S
+
+            def changed(s):
+                v = list(u)
+                for i, j in flanges:
+                    v[i] += v[j] * s
+                y = evaluate(P, S, t + s, tuple(v))[0]
+                return [y[e] for e in events] != first
+
+            lo, hi = 0.0, h
+            if changed(h):
+                while hi - lo > self.EVENT_TOL * h:
+                    mid = 0.5 * (lo + hi)
+                    if changed(mid):
+                        hi = mid
+                    else:
+                        lo = mid
+            return hi
+        except Exception:
+            return h
 
     # -- modelDescription -----------------------------------------------------------
     def to_xml(self, model_options=dict()) -> Element:

@@ -17,10 +17,27 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
-
-
 #define HIDDEN __attribute__((visibility("hidden")))
+
+#ifdef PYFMU_FMI3
+/* pyfmu3_impl.so (pyfmu3.c): the fmi2 functions are the FMI 3.0 layer's inside, declared hidden
+   here (no fmi2Functions.h, whose declarations export them), so the library exports fmi3 alone */
+#include "fmi2FunctionTypes.h"
+#define fmi2Version "2.0"
+#define PYFMU_FMI2_CALLS(X)                                                                                  \
+    X(fmi2GetTypesPlatform) X(fmi2GetVersion) X(fmi2Instantiate) X(fmi2FreeInstance) X(fmi2SetDebugLogging)  \
+    X(fmi2SetupExperiment) X(fmi2EnterInitializationMode) X(fmi2ExitInitializationMode) X(fmi2Terminate)    \
+    X(fmi2Reset) X(fmi2GetReal) X(fmi2GetInteger) X(fmi2GetBoolean) X(fmi2GetString) X(fmi2SetReal)          \
+    X(fmi2SetInteger) X(fmi2SetBoolean) X(fmi2SetString) X(fmi2GetFMUstate) X(fmi2SetFMUstate)               \
+    X(fmi2FreeFMUstate) X(fmi2SerializedFMUstateSize) X(fmi2SerializeFMUstate) X(fmi2DeSerializeFMUstate)    \
+    X(fmi2GetDirectionalDerivative) X(fmi2SetRealInputDerivatives) X(fmi2GetRealOutputDerivatives)           \
+    X(fmi2DoStep) X(fmi2CancelStep) X(fmi2GetStatus) X(fmi2GetRealStatus) X(fmi2GetIntegerStatus)            \
+    X(fmi2GetBooleanStatus) X(fmi2GetStringStatus)
+#define PYFMU_HIDE(name) extern HIDDEN name##TYPE name;
+PYFMU_FMI2_CALLS(PYFMU_HIDE)
+#else
+#include "fmi2Functions.h"
+#endif
 
 /* Py_XSETREF is not in the limited API */
 #define SETREF(op, value) do { PyObject *old__ = (PyObject *)(op); (op) = (value); Py_XDECREF(old__); } while (0)

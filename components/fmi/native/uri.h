@@ -22,7 +22,7 @@ static int hex_digit(char ch)
     return -1;
 }
 
-static char *uri_to_path(const char *uri, const char **why)
+__attribute__((unused)) static char *uri_to_path(const char *uri, const char **why)
 {
     static const char *ignored;
     if (why == NULL) why = &ignored;
@@ -58,6 +58,32 @@ static char *uri_to_path(const char *uri, const char **why)
         return NULL;
     }
     while (n > 1 && out[n - 1] == '/') out[--n] = 0;
+    return out;
+}
+
+/* A local path (FMI 3.0's resourcePath) as the file:// URI uri_to_path reads back to the same path:
+ * every byte but letters, digits, '/', '-', '.', '_' and '~' percent-encoded, so a '%' or a space
+ * in a folder's name is itself again.  The caller frees the result; NULL without memory. */
+static inline char *path_to_uri(const char *path)
+{
+    static const char hex[] = "0123456789ABCDEF";
+    char *out = (char *)malloc(7 + 3 * strlen(path) + 1), *o = out;
+    if (out == NULL) return NULL;
+    const char *scheme = path[0] == '/' ? "file://" : "file:"; /* a relative path stays one */
+    memcpy(o, scheme, strlen(scheme));
+    o += strlen(scheme);
+    for (const unsigned char *p = (const unsigned char *)path; *p; p++) {
+        unsigned char ch = *p; /* not isalnum: a locale's letters are not the URI's */
+        if ((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '/' ||
+            ch == '-' || ch == '.' || ch == '_' || ch == '~') {
+            *o++ = (char)ch;
+        } else {
+            *o++ = '%';
+            *o++ = hex[ch >> 4];
+            *o++ = hex[ch & 15];
+        }
+    }
+    *o = 0;
     return out;
 }
 
