@@ -38,6 +38,7 @@ import sys
 import sysconfig
 import tempfile
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -101,11 +102,13 @@ def compile_binaries(tmp: Path, fmi=2):
         raise SystemExit("building the FMUs needs CPython 3.8 or newer")
     if fmi == 3:
         shared = (f"-I{RUNTIME}", "-fvisibility=hidden")  # bk_fmi3_common.h; export only what is declared so
-        loader = _cc([NATIVE / "loader3.c", NATIVE / "find_python.c"], tmp / "loader3.so", *shared, "-ldl")
-        impl = _cc([NATIVE / "pyfmu.c", NATIVE / "pyfmu_python.c", NATIVE / "pyfmu_shared.c", NATIVE / "pyfmu3.c"],
-                   tmp / "pyfmu3_impl.so", *shared, "-DPYFMU_FMI3", f"-I{sysconfig.get_paths()['include']}",
-                   "-ffp-contract=off", "-ldl")
-        return loader, impl
+        with ThreadPoolExecutor(max_workers=2) as pool:  # the two compilers side by side
+            loader = pool.submit(_cc, [NATIVE / "loader3.c", NATIVE / "find_python.c"], tmp / "loader3.so", *shared,
+                                 "-ldl")
+            impl = pool.submit(_cc, [NATIVE / "pyfmu.c", NATIVE / "pyfmu_python.c", NATIVE / "pyfmu_shared.c",
+                                     NATIVE / "pyfmu3.c"], tmp / "pyfmu3_impl.so", *shared, "-DPYFMU_FMI3",
+                               f"-I{sysconfig.get_paths()['include']}", "-ffp-contract=off", "-ldl")
+            return loader.result(), impl.result()
     # the loader: the FMI entry points (loader.c) and the search for a libpython (find_python.c)
     loader = _cc([NATIVE / "loader.c", NATIVE / "find_python.c"], tmp / "loader.so", "-ldl")
     # -ffp-contract=off: the doStep pyfmu.c does itself must round phi += w h as Python does
