@@ -87,12 +87,12 @@ FMI3_BLOCKS = ["Clutch", "GearMesh", "Inertia", "Load", "SpringDamper", "TorqueS
 @pytest.fixture(scope="session")
 def py3_dir(tmp_path_factory, worker_id):
     """The Python block FMUs as FMI 3.0 co-simulation FMUs (build --fmi3), of the blocks in
-    PY3_BLOCKS: both event blocks (early return), a node and a force element (the suite's time;
+    PY3_BLOCKS: the driveline's, both event blocks among them (early return; the suite's time;
     all 11 build and validate alike: docs/portability.md)."""
     return shared_build(tmp_path_factory, worker_id, "py3", lambda d: build(PY3_BLOCKS, dest=d, quiet=True, fmi=3))
 
 
-PY3_BLOCKS = ["Clutch", "GearMesh", "Inertia", "SpringDamper"]
+PY3_BLOCKS = ["Clutch", "GearMesh", "Inertia", "SpringDamper", "Load", "TorqueSource"]  # the driveline's blocks
 
 
 @pytest.fixture

@@ -58,6 +58,19 @@ def test_steps_land_on_the_contact_onsets(native3_dir):
     assert np.array_equal(res["mesh.x"], trace["mesh.x"][np.isin(trace["time"], res.time)])
 
 
+def test_over_the_python_fmi3_fmus_it_is_the_native_run_bit_for_bit(native3_dir, py3_dir):
+    """The early engine steps either FMI 3.0 build: the Python one probes its events through the
+    block's own kernel in Python as the native one does in C, so the steps land at the same times
+    and the runs are equal to the bit, contacts included."""
+    s = driveline.build(stop=0.03, step=2e-5, T_amp=1.5)
+    s.record = ["mesh.x", "gear.w", "shaft.w", "clutch.tau"]
+    a, b = (run_early(s, d, contact_step=1e-6) for d in (native3_dir, py3_dir))
+    assert a.meta["onsets"] == b.meta["onsets"] and a.meta["onsets"]["mesh"]
+    assert a.meta["steps"] == b.meta["steps"] and a.meta["events"] == b.meta["events"]
+    for n in s.record:
+        assert np.array_equal(a[n], b[n]), n
+
+
 def test_the_cli_runs_the_early_engine_and_says_where_its_steps_landed(native3_dir, tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "systems", "driveline", "--engine", "early", "--stop", "0.03",
