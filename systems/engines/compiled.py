@@ -27,6 +27,7 @@ through, keeping every row recorded so far.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import math
@@ -534,7 +535,8 @@ def _source(plan: Plan) -> str:
 
 
 def load(plan: Plan):
-    """The compiled chunk function of this plan (generated once per system structure)."""
+    """The compiled chunk function of this plan (generated once per system structure), and the
+    path of the lock its first call (the compile, or the load from numba's cache) is taken under."""
     from components.jit import cache_dir
 
     src = _source(plan)
@@ -553,7 +555,27 @@ def load(plan: Plan):
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
         spec.loader.exec_module(module)
-    return module.chunk
+    return module.chunk, path.with_suffix(".lock")
+
+
+@contextlib.contextmanager
+def first_call(lock_path):
+    """One process at a time makes a loop's machine code: the study's workers, the fit's, the
+    suite's start on the same systems together, and each compiled the same loop (5-15 s of CPU
+    apiece); under the lock the first compiles into numba's cache and the others load it."""
+    try:
+        f = open(lock_path, "a")
+    except OSError:  # a read-only cache folder: no lock, as before
+        yield
+        return
+    with f:
+        try:
+            import fcntl
+
+            fcntl.flock(f, fcntl.LOCK_EX)
+        except (ImportError, OSError):
+            pass
+        yield
 
 
 # -- the run -------------------------------------------------------------------------------------
@@ -563,13 +585,14 @@ def run_compiled(system, csv_path=None, progress=False, stop=None, chunk_steps=5
     plan = Plan(system)
     t0 = time.perf_counter()
     plan.check_memory_types()  # before the loop is compiled, so that no unchecked loop is cached
-    chunk = load(plan)
+    chunk, lock = load(plan)
     nrec, nbond = len(plan.record), len(plan.bond_taps)
     bonds = np.zeros((max(nbond, 1), 2))
     prev = np.zeros(max(3 * nbond, 1))  # [tau..., w..., phi...] of the step before, for the bonds
     nms = len(plan.every_step)
-    chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
-          plan.W0(), *plan.alone_args(plan.S0))  # compile/load
+    with first_call(lock):  # compile/load
+        chunk(0, 0, n_steps, h, every, np.empty((1, nrec)), np.empty((1, nms)), np.zeros(max(nms, 1)), bonds, prev,
+              plan.W0(), *plan.alone_args(plan.S0))
     compile_s = time.perf_counter() - t0
     sink = Sink(plan.observation.record, plan.observation.units, clock, csv_path, progress, system.name,
                 [plan.observation.record[c] for c in plan.every_step])
