@@ -105,7 +105,7 @@ SECOND = textwrap.dedent("""
                 "spring.tau_a -> J1.tau_a", "spring.tau_b -> J2.tau_a", "src.tau -> J1.tau_b"],
                record=["J2.phi"], step=1e-5, stop=1e-3)
     C.run_compiled(s)
-    chunk = C.load(C.Plan(s))
+    chunk, _ = C.load(C.Plan(s))
     print(json.dumps({"hits": sum(chunk.stats.cache_hits.values()), "misses": sum(chunk.stats.cache_misses.values()),
                       "kernels_compiled": sum(sum(d.stats.cache_misses.values()) for d in _TWINS.values())}))
 """)
