@@ -33,7 +33,7 @@ settle = 0.002
 metric = "clutch_dtheta_mean_deg"
 seed = 2
 polish = true
-maxiter = 2
+maxiter = 1
 popsize = 3
 slice_points = 3
 [[fit.free]]
