@@ -107,7 +107,9 @@ def _pair_reference(t):
         return [wa, wb, vxa, vya, vxb, vyb, (TA - RA * F) / JA, (-TA * RB / RA + RB * F) / JB,
                 (-F * cp - KB * xa - CB * vxa) / MA, (-F * sp - KB * ya - CB * vya) / MA,
                 (F * cp - 2 * KB * xb - CB * vxb) / MB, (F * sp - KB * yb - CB * vyb) / MB]
-    return solve_ivp(f, (0.0, t[-1]), [0.0] * 12, t_eval=t, rtol=1e-10, atol=1e-15, method="DOP853", max_step=2e-6).y
+    # max_step 1e-5 s: within 3e-9 of each state's maximum from the 2e-6 s steps (the contact onset is
+    # not stepped over), against the test's 1e-2, in a third of the time
+    return solve_ivp(f, (0.0, t[-1]), [0.0] * 12, t_eval=t, rtol=1e-10, atol=1e-15, method="DOP853", max_step=1e-5).y
 
 
 @pytest.mark.slow
