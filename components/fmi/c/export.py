@@ -39,7 +39,7 @@ from .block import NotNative, block_source
 
 RUNTIME = Path(__file__).resolve().parent / "runtime"
 # the FMI 3.0 layer (and what it shares with the Python FMI 3.0 build: bk_fmi3_common.h)
-FMI3_RUNTIME = ("bk_fmi3.c", "bk_fmi3_common.h")
+FMI3_RUNTIME = ("bk_fmi3.c", "bk_fmi3_common.h", "bk_fmi3_layer.h")
 RUNTIME_FILES = ("bk_fmi2.c", "bk_fmi2_common.h", "bk_glibc.h", "bk_prepare.h", "bk_python.h", "bk_support.h")
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")

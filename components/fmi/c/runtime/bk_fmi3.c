@@ -67,23 +67,7 @@ static fmi3Status bk3_unsupported(fmi3Instance instance, const char *what)
     return bk3_say(w, fmi3Error, what, "not supported by this FMU (FMI 3.0 co-simulation without event mode)");
 }
 
-static fmi3Status bk3_scalars(bk3_instance *w, const char *call, size_t nvr, size_t nValues)
-{
-    char msg[256];
-    if (nvr == nValues) return fmi3OK;
-    snprintf(msg, sizeof msg, "nValues = %zu for %zu value references; this FMU's variables are scalars", nValues,
-             nvr);
-    return bk3_say(w, fmi3Error, call, msg);
-}
-
 const char *fmi3GetVersion(void) { return fmi3Version; }
-
-fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
-                               const fmi3String categories[])
-{
-    INSTANCE3()
-    return (fmi3Status)fmi2SetDebugLogging(w->inner, loggingOn ? fmi2True : fmi2False, nCategories, categories);
-}
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
@@ -152,103 +136,6 @@ void fmi3FreeInstance(fmi3Instance instance)
     free(w);
 }
 
-fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
-                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
-{
-    INSTANCE3()
-    if (fmi2SetupExperiment(w->inner, toleranceDefined ? fmi2True : fmi2False, tolerance, startTime,
-                            stopTimeDefined ? fmi2True : fmi2False, stopTime) != fmi2OK) return fmi3Error;
-    return (fmi3Status)fmi2EnterInitializationMode(w->inner);
-}
-
-fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { INSTANCE3() return (fmi3Status)fmi2ExitInitializationMode(w->inner); }
-fmi3Status fmi3Terminate(fmi3Instance instance) { INSTANCE3() return (fmi3Status)fmi2Terminate(w->inner); }
-fmi3Status fmi3Reset(fmi3Instance instance) { INSTANCE3() return (fmi3Status)fmi2Reset(w->inner); }
-
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
-                          size_t nValues)
-{
-    INSTANCE3()
-    size_t i, start = 0;
-    if (bk3_scalars(w, "fmi3GetFloat64", nvr, nValues)) return fmi3Error;
-    for (i = 0; i < nvr; i++) { /* runs between the clock's value references, one call each */
-        if (vr[i] != BK_TIME_VR) continue;
-        if (i > start && fmi2GetReal(w->inner, vr + start, i - start, values + start) != fmi2OK) return fmi3Error;
-        values[i] = ((bk_instance *)w->inner)->t;
-        start = i + 1;
-    }
-    if (nvr > start && fmi2GetReal(w->inner, vr + start, nvr - start, values + start) != fmi2OK) return fmi3Error;
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                          const fmi3Float64 values[], size_t nValues)
-{
-    INSTANCE3()
-    for (size_t i = 0; i < nvr; i++)
-        if (vr[i] == BK_TIME_VR)
-            return bk3_say(w, fmi3Error, "fmi3SetFloat64", "time is the independent variable; it cannot be set");
-    if (bk3_scalars(w, "fmi3SetFloat64", nvr, nValues)) return fmi3Error;
-    return (fmi3Status)fmi2SetReal(w->inner, vr, nvr, values);
-}
-
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[],
-                        size_t nValues)
-{
-    INSTANCE3()
-    if (bk3_scalars(w, "fmi3GetInt32", nvr, nValues)) return fmi3Error;
-    return (fmi3Status)fmi2GetInteger(w->inner, vr, nvr, (fmi2Integer *)values);
-}
-
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 values[],
-                        size_t nValues)
-{
-    INSTANCE3()
-    if (bk3_scalars(w, "fmi3SetInt32", nvr, nValues)) return fmi3Error;
-    return (fmi3Status)fmi2SetInteger(w->inner, vr, nvr, (const fmi2Integer *)values);
-}
-
-fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
-                          size_t nValues)
-{
-    INSTANCE3()
-    if (bk3_scalars(w, "fmi3GetBoolean", nvr, nValues)) return fmi3Error;
-    for (size_t i = 0; i < nvr; i++) { /* fmi2Boolean is an int, fmi3Boolean a bool: one at a time */
-        fmi2Boolean b = fmi2False;
-        if (fmi2GetBoolean(w->inner, vr + i, 1, &b) != fmi2OK) return fmi3Error;
-        values[i] = b != fmi2False;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                          const fmi3Boolean values[], size_t nValues)
-{
-    INSTANCE3()
-    if (bk3_scalars(w, "fmi3SetBoolean", nvr, nValues)) return fmi3Error;
-    for (size_t i = 0; i < nvr; i++) {
-        fmi2Boolean b = values[i] ? fmi2True : fmi2False;
-        if (fmi2SetBoolean(w->inner, vr + i, 1, &b) != fmi2OK) return fmi3Error;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3String values[],
-                         size_t nValues)
-{
-    INSTANCE3()
-    if (bk3_scalars(w, "fmi3GetString", nvr, nValues)) return fmi3Error;
-    return (fmi3Status)fmi2GetString(w->inner, vr, nvr, values);
-}
-
-fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3String values[],
-                         size_t nValues)
-{
-    INSTANCE3()
-    if (bk3_scalars(w, "fmi3SetString", nvr, nValues)) return fmi3Error;
-    return (fmi3Status)fmi2SetString(w->inner, vr, nvr, values);
-}
-
 /* the event outputs of the kernel at t + s, the inputs carried there as doStep carries them */
 static void bk3_events_at(bk_instance *c, double s, double *ev)
 {
@@ -296,28 +183,14 @@ static double bk3_step_to_event(bk_instance *c, double h)
     return hi;
 }
 
-fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
-                      fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
-                      fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
-{
-    INSTANCE3()
-    double h = communicationStepSize;
-    bk_instance *c = (bk_instance *)w->inner;
-    if (w->early && h > 0.0 && isfinite(h) && isfinite(currentCommunicationPoint)) h = bk3_step_to_event(c, h);
-    fmi2Status s = fmi2DoStep(w->inner, currentCommunicationPoint, h,
-                              noSetFMUStatePriorToCurrentPoint ? fmi2True : fmi2False);
-    if (eventHandlingNeeded != NULL) *eventHandlingNeeded = fmi3False;
-    if (terminateSimulation != NULL) *terminateSimulation = fmi3False;
-    if (earlyReturn != NULL) *earlyReturn = s == fmi2OK && h < communicationStepSize;
-    if (lastSuccessfulTime != NULL)
-        *lastSuccessfulTime = s == fmi2OK ? currentCommunicationPoint + h : currentCommunicationPoint;
-    return (fmi3Status)s;
-}
-
 /* -- FMU state: the FMI 2.0 layer's, the same buffer ------------------------------------------ */
-fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *s) { INSTANCE3() return (fmi3Status)fmi2GetFMUstate(w->inner, s); }
-fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState s) { INSTANCE3() return (fmi3Status)fmi2SetFMUstate(w->inner, s); }
-fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *s) { INSTANCE3() return (fmi3Status)fmi2FreeFMUstate(w->inner, s); }
+#define BK3_INSTANCE_T bk3_instance
+#define BK3_SAY bk3_say
+#define BK3_TIME_VR(w) BK_TIME_VR
+#define BK3_CLOCK(w, tp) (*(tp) = ((bk_instance *)(w)->inner)->t, fmi3OK)
+#define BK3_PROBE(w, h) bk3_step_to_event((bk_instance *)(w)->inner, (h))
+#include "bk_fmi3_layer.h" /* the calls both FMI 3.0 builds map one to one onto their FMI 2.0 layer */
+
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState s, size_t *size)
 { INSTANCE3() return (fmi3Status)fmi2SerializedFMUstateSize(w->inner, s, size); }
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState s, fmi3Byte serializedState[], size_t size)
