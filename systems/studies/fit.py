@@ -61,6 +61,7 @@ class Target:
     at: dict
     value: float
     sigma: float
+    metric: str | None = None  # its own metric, where the figure shows another one (default: fit.metric)
 
 
 @dataclass
@@ -108,7 +109,10 @@ def parse(study: Study, d) -> FitSpec:
     names = {f.name for f in free}
     targets = []
     for i, t in enumerate(d.get("target", [])):
-        at, value, sigma = t.get("at", {}), t.get("value"), t.get("sigma")
+        at, value, sigma, tm = t.get("at", {}), t.get("value"), t.get("sigma"), t.get("metric")
+        if tm is not None and (not isinstance(tm, str) or not tm):
+            problems.append(f"fit.target[{i}]: metric = a metric's name (or leave it out: fit.metric), got {tm!r}")
+            tm = None
         if not isinstance(at, dict):
             problems.append(f"fit.target[{i}]: at = {{NAME = value, ...}}")
             at = {}
@@ -120,7 +124,7 @@ def parse(study: Study, d) -> FitSpec:
         if not isinstance(sigma, (int, float)) or not sigma > 0:
             problems.append(f"fit.target[{i}]: sigma = the reading uncertainty (> 0), got {sigma!r}")
             continue
-        targets.append(Target(dict(at), float(value), float(sigma)))
+        targets.append(Target(dict(at), float(value), float(sigma), tm))
     if not targets:
         problems.append("fit: at least one [[fit.target]] point")
     clash = names & set(study.fixed)
@@ -156,10 +160,11 @@ class Loss:
             try:
                 system = build_system(self.study, point)
                 res = engines.run(system, engine_for(self.study, system), fmu_dir=self.fmu_dir)
-                v = metrics(res, system).get(self.spec.metric)
+                name = t.metric or self.spec.metric
+                v = metrics(res, system).get(name)
                 values.append(float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else float("nan"))
                 if not math.isfinite(values[-1]) and not error:
-                    error = f"metric {self.spec.metric!r} is {v!r} at {point}"
+                    error = f"metric {name!r} is {v!r} at {point}"
             except Exception as e:  # noqa: BLE001 - a failed run is a result: loss inf, recorded
                 values.append(float("nan"))
                 error = error or f"{type(e).__name__}: {e} at {point}"
@@ -250,7 +255,7 @@ def run_fit(study: Study, out: Path, workers=None, fmu_dir=None, progress=True) 
         "best": {f.name: v for f, v in zip(spec.free, best_x)},
         "best_given": {f.name: v / UNITS[f.unit] for f, v in zip(spec.free, best_x) if f.unit},
         "chi2": best["loss"], "dof": dof, "chi2_per_dof": best["loss"] / dof if dof > 0 else None,
-        "targets": [{"at": t.at, "value": t.value, "sigma": t.sigma, "model": m}
+        "targets": [{"at": t.at, "metric": t.metric or spec.metric, "value": t.value, "sigma": t.sigma, "model": m}
                     for t, m in zip(spec.targets, best["model"])],
         "free": [{"name": f.name, "range": [f.lo, f.hi], "unit": f.unit, "source": f.source,
                   "slice_ci95": crossings[f.name],
@@ -398,7 +403,8 @@ def _plots(out, spec, summary, slices):
     ax.errorbar(xs, [t.value for t in spec.targets], yerr=[1.96 * t.sigma for t in spec.targets], fmt="o",
                 label="target (95 % of its reading)")
     ax.plot(xs, [t["model"] for t in summary["targets"]], "s", mfc="none", label="model at the best set")
-    ax.set_xticks(xs, [", ".join(f"{k}={v:g}" for k, v in t.at.items()) or "-" for t in spec.targets],
+    ax.set_xticks(xs, [", ".join([f"{k}={v:g}" for k, v in t.at.items()] + ([t.metric] if t.metric else [])) or "-"
+                       for t in spec.targets],
                   rotation=30, ha="right", fontsize=8)
     ax.set_ylabel(spec.metric)
     ax.set_title(f"{summary['study']}: chi2 {summary['chi2']:.3g}, " + ", ".join(

@@ -149,21 +149,24 @@ def build_system(study: Study, values: dict, blocks=True) -> System:
         over = {k: v for k, v in over.items() if "." not in k}
     top = {k: v for k, v in over.items() if "." not in k}
     run = dict(study.run)
+    blocks_given = any("." in k for k in over)
     if "topology" in study.source:
         mod = topologies.get(study.source["topology"])
         top = {k: (float(v) if isinstance(mod.DEFAULTS[k][0], float) and isinstance(v, int) else v)
                for k, v in top.items()}
-        system = mod.build(**top)
+        start = top.get("start", mod.DEFAULTS["start"][0]) if "start" in mod.DEFAULTS else None
+        # with block values to come, the operating point is found once, after them (not also before)
+        system = mod.build(**(dict(top, start="rest") if blocks_given and start is not None else top))
+        if blocks_given and start is not None:
+            system.info["start"] = start
     else:
         system = System.from_toml(study.source["system"])
         run.update(top)  # a system file's top-level names are run settings (stop, step, ...)
-    blocks_set = False
     for k, v in over.items():
         if "." in k:
             b, p = k.split(".", 1)
             system.blocks[b].params[p] = _typed(system, k, v)
-            blocks_set = True
-    if blocks_set and "topology" in study.source:  # the operating point of the point's own parameters
+    if blocks_given and "topology" in study.source:  # the operating point of the point's own parameters
         topologies.with_start(system)
     if "stop" in run:
         system.stop = float(run["stop"])

@@ -96,3 +96,51 @@ def test_a_failed_run_costs_inf_and_says_why(tmp_path):
     study = load(path)
     e = Loss(study, parse(study, study.fit))([400.0, 0.06])
     assert e["loss"] == math.inf and "gear = 9 is not a gear pair" in e["error"]
+
+
+POWERSPLIT = """
+name = "recover_branch_stiffness"
+topology = "powersplit"
+engine = "compiled"
+[fixed]
+start = "operating"
+[run]
+stop = 0.005
+settle = 0.0025
+[fit]
+metric = "load_sharing_coefficient_I_stage_HP"
+seed = 4
+maxiter = 1
+popsize = 5
+slice_points = 3
+polish = true
+[[fit.free]]
+name = "shaft24H.c"
+range = [C_LO, C_HI]
+source = "test: the default branch shaft's stiffness -50 % to +50 %"
+"""
+
+
+def test_the_fit_recovers_a_power_split_branch_stiffness_from_its_load_sharing(tmp_path):
+    """Seed 003's power split: the stiffness of one HP branch shaft (shaft24H.c) from the load sharing
+    coefficients it causes (the HP first stage's and the second stage's, one target each, each with
+    its own metric), made by the library at 0.8 of the default with 0.005 of reading noise."""
+    from systems.topologies import powersplit
+
+    c0 = powersplit.build().param("shaft24H", "c")
+    base = POWERSPLIT.replace("C_LO", repr(0.5 * c0)).replace("C_HI", repr(1.5 * c0))
+    metrics = ("load_sharing_coefficient_I_stage_HP", "load_sharing_coefficient_II_stage")
+    probe = tmp_path / "probe.toml"
+    probe.write_text(base + "".join(f'[[fit.target]]\nmetric = "{m}"\nvalue = 1.0\nsigma = 0.005\n' for m in metrics))
+    study = load(probe)
+    clean, error = Loss(study, parse(study, study.fit)).model([0.8 * c0])
+    assert not error and clean[0] > 1.1 and clean[1] > 1.02  # the softer branch shaft unbalances both stages
+    noisy = clean + np.random.default_rng(3).normal(0.0, 0.005, 2)
+    path = tmp_path / "fit.toml"
+    path.write_text(base + "".join(f'[[fit.target]]\nmetric = "{m}"\nvalue = {float(v)!r}\nsigma = 0.005\n'
+                                   for m, v in zip(metrics, noisy)))
+    s = run_fit(load(path), tmp_path / "fit", workers=1)
+    (f,) = s["free"]
+    lo, hi = f["ci95"]
+    assert lo <= 0.8 * c0 <= hi and hi - lo < 0.2 * c0, (0.8 * c0, f)
+    assert s["dof"] == 1 and [t["metric"] for t in s["targets"]] == list(metrics)
