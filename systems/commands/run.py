@@ -275,6 +275,8 @@ def _main(args):
         n = len(kept.time) if kept is not None else 0
         _keep(kept, system, out, f"interrupted at t = {kept.time[-1]:.6g} s" if n else "interrupted before the first step")
         print(f"interrupted; the results up to the interruption ({n} rows) are in {out}", file=sys.stderr)
+        if getattr(e, "writing_error", None) is not None:  # a full disk under the interruption
+            print(f"error: writing the rows failed too: {e.writing_error}", file=sys.stderr)
         return guard.EXIT_INTERRUPTED
     except Exception as e:  # noqa: BLE001 - e.g. an initialization failure: named, error.txt in the run folder
         if args.debug:

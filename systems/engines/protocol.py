@@ -148,9 +148,29 @@ class Sink:
         self.close()
         return self.rows.results(meta or {})
 
+    def _results_of_a_stop(self, meta):
+        """(the rows of a run that stopped, the writer's error or None): when writing the rows failed
+        too (a full disk), the run's own stop stays the news and the writer's error is said beside
+        it, instead of raised in its place from close()."""
+        try:
+            return self.results(meta), None
+        except Exception as e:  # noqa: BLE001 - the files are closed (Rows.close); the table is read back
+            try:
+                return self.rows.results(meta or {}), e
+            except Exception:  # noqa: BLE001 - not even the table: no rows to give
+                return None, e
+
     def failed(self, system, error, meta=None) -> RunFailed:
         """The RunFailed of a run that stopped on `error`, with the rows recorded before it."""
-        return stopped(system, error, self.results(meta), self.csv_path)
+        results, writing = self._results_of_a_stop(meta)
+        if writing is None:
+            return stopped(system, error, results, self.csv_path)
+        cause = error if isinstance(error, BaseException) else None
+        return RunFailed(f"run of {system.name!r} stopped: {error}; writing its rows ({self.csv_path} and the files "
+                         f"beside it) failed too: {writing}", results, None, cause)
 
     def interrupted(self, meta=None) -> RunInterrupted:
-        return RunInterrupted(self.results(meta), self.csv_path)
+        results, writing = self._results_of_a_stop(meta)
+        out = RunInterrupted(results, self.csv_path if writing is None else None)
+        out.writing_error = writing  # a full disk under the interruption: said by whoever reports it
+        return out

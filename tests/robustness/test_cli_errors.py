@@ -196,3 +196,19 @@ def test_run_applies_set_to_a_system_file(tmp_path, run_cases, pair_toml):
     assert topo["rc"] == 2 and "--set J: a system file takes BLOCK.PARAM=VALUE only" in topo["err"], topo
     assert ok["rc"] == 0, ok
     assert "c = 20000.0" in (tmp_path / "ok" / "system.toml").read_text()
+
+
+@pytest.mark.parametrize("engine", ["compiled", "fmpy"])
+def test_a_full_disk_under_a_failed_run_keeps_the_run_s_own_error(engine, fmu_dir, tmp_path, overflow_system):
+    """The rows' table on a full disk (results.npy is /dev/full: its writes fail when it is closed,
+    after the run has already stopped on its own error): the RunFailed still says what stopped the
+    run, where and when, and the writer's error beside it; it was an OSError that took its place."""
+    from systems.engines.protocol import RunFailed
+    from systems.engines.run import run
+
+    (tmp_path / "results.npy").symlink_to("/dev/full")
+    with pytest.raises(RunFailed) as e:
+        run(overflow_system, engine, fmu_dir=fmu_dir, csv_path=tmp_path / "results.csv")
+    text = str(e.value)
+    assert "block 'src'" in text and "t = 1.798 s" in text and "inf" in text, text
+    assert "failed too" in text and "No space left on device" in text, text
