@@ -71,12 +71,18 @@ def ms_ratio_interval(ms_gear, ms_flywheel, batches=10, level=0.95):
     return ratio_interval(sums, "g", "f", level)
 
 
+def batch_ratios(sums: Sums, num, den):
+    """The squared ratio of each batch: its mean of num over the window's mean of den (the ratio's
+    scatter is the numerator's: a window's batches share one denominator)."""
+    return sums.batch_means(num) / sums.head_mean(den)
+
+
 def ratio_interval(sums: Sums, gear, flywheel, level=0.95):
     """ms_ratio_interval from the Sums of the two mean squares (named gear and flywheel) over a
     window, however it was read."""
     if sums.batches < 2 or sums.per < 2:
         return float("nan"), float("nan"), []
-    ri2 = sums.batch_means(gear) / sums.head_mean(flywheel)
+    ri2 = batch_ratios(sums, gear, flywheel)
     half = t_quantile(sums.batches, level) * ri2.std(ddof=1) / np.sqrt(sums.batches)
     return (float(np.sqrt(max(ri2.mean() - half, 0.0))), float(np.sqrt(ri2.mean() + half)),
             [float(x) for x in np.sqrt(ri2)])
@@ -94,7 +100,7 @@ def settling(sums: Sums, num, den, level=0.95):
     if sums.batches < 4 or sums.per < 2 or not sums.head_mean(den) > 0.0:
         return None
     k = sums.batches // 2
-    ri2 = sums.batch_means(num) / sums.head_mean(den)
+    ri2 = batch_ratios(sums, num, den)
     a, b = ri2[:k], ri2[-k:]
     va, vb = a.var(ddof=1) / k, b.var(ddof=1) / k
     d = float(b.mean() - a.mean())

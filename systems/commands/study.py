@@ -37,24 +37,36 @@ def main(argv=None):
         return plot_main(argv[1:])
     if argv[:1] == ["fit"]:
         return fit_main(argv[1:])
-    ap = argparse.ArgumentParser(prog="study", description=__doc__.split("\n\n")[0])
-    ap.add_argument("file", type=Path, help="the study file (TOML; docs/studies.md)")
-    ap.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    ap = _parser("study", __doc__.split("\n\n")[0], "the study file (TOML; docs/studies.md)",
+                 "study folder (default runs/studies/<study name>)")
     ap.add_argument("--scheduler", metavar="ADDRESS", help="run on this dask.distributed scheduler instead")
-    ap.add_argument("--out", type=Path, help="study folder (default runs/studies/<study name>)")
-    ap.add_argument("--fmus", type=Path, help="folder of the built FMUs (engines fmu, fmpy, libcosim)")
     ap.add_argument("--retry-failed", action="store_true", help="run failed and timed-out points again")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--list", action="store_true", help="list the points and their keys and exit")
-    ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
     args = ap.parse_args(argv)
     return guard.run(lambda: _main(args), debug=args.debug)
 
 
-def _main(args):
+def _parser(prog, description, file_help, out_help):
+    """The options `study` and `study fit` share: the file, --workers, --out, --fmus, --debug."""
+    ap = argparse.ArgumentParser(prog=prog, description=description)
+    ap.add_argument("file", type=Path, help=file_help)
+    ap.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    ap.add_argument("--out", type=Path, help=out_help)
+    ap.add_argument("--fmus", type=Path, help="folder of the built FMUs (engines fmu, fmpy, libcosim)")
+    ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    return ap
+
+
+def _loaded(args):
+    """The study file, once --workers is known to be usable."""
     if args.workers is not None and args.workers < 1:
         raise BadInput(f"--workers {args.workers}: at least 1 (the default is one per core)")
-    study = load(args.file)
+    return load(args.file)
+
+
+def _main(args):
+    study = _loaded(args)
     if args.list:
         for p in iter_points(study):  # made as printed: a 10^6-point grid starts listing at once
             where = f" line {p.line} {p.branch}" if p.line is not None else ""
@@ -79,12 +91,9 @@ def _main(args):
 
 
 def fit_main(argv):
-    ap = argparse.ArgumentParser(prog="study fit", description="fit a study's [fit] free parameters to its targets")
-    ap.add_argument("file", type=Path, help="the study file with a [fit] table (docs/studies.md, 'Calibration')")
-    ap.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
-    ap.add_argument("--out", type=Path, help="fit folder (default runs/fits/<study name>)")
-    ap.add_argument("--fmus", type=Path, help="folder of the built FMUs (engines fmu, fmpy, libcosim)")
-    ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    ap = _parser("study fit", "fit a study's [fit] free parameters to its targets",
+                 "the study file with a [fit] table (docs/studies.md, 'Calibration')",
+                 "fit folder (default runs/fits/<study name>)")
     args = ap.parse_args(argv)
     return guard.run(lambda: _fit(args), debug=args.debug)
 
@@ -92,9 +101,7 @@ def fit_main(argv):
 def _fit(args):
     from systems.studies.fit import run_fit
 
-    if args.workers is not None and args.workers < 1:
-        raise BadInput(f"--workers {args.workers}: at least 1 (the default is one per core)")
-    study = load(args.file)
+    study = _loaded(args)
     if study.fit is None:
         raise BadInput(f"{args.file}: no [fit] table (docs/studies.md, 'Calibration')")
     out = writable(args.out or default_out(study).parent.parent / "fits" / study.name, "--out", "the fit folder")

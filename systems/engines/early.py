@@ -84,6 +84,8 @@ class EarlyReturn:
         # blocks declare, the meshes' side among them
         self.watched = [(n, b.variable(o.name)) for n, b in system.blocks.items() if b.fmu is None
                         for o in SPECS[b.type].outputs if o.event]
+        # where the meshes' side sits among them: read every step (in_contact)
+        self.sides = [i for i, (b, p) in enumerate(self.watched) if p == "side" and b in self.meshes]
         self.last, self.last_step, self.n = None, None, 0
         self.onsets = {m: [] for m in self.meshes}
         self.events, self.steps, self.returns = [], 0, 0
@@ -113,7 +115,7 @@ class EarlyReturn:
                 self.traced[r].append(self.master.fmus[b].get(p))
 
     def in_contact(self):
-        return any(v != 0 for (b, p), v in zip(self.watched, self.last) if p == "side" and b in self.meshes)
+        return any(self.last[i] != 0 for i in self.sides)
 
     def before(self, master, n, t):
         master.propagate(t)

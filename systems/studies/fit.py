@@ -245,7 +245,7 @@ def run_fit(study: Study, out: Path, workers=None, fmu_dir=None, progress=True) 
             grid = np.linspace(f.lo, f.hi, spec.slice_points)
             xs = [best_x[:i] + [float(g)] + best_x[i + 1:] for g in grid]
             slices[f.name] = (grid, np.array(evaluate(xs)))
-        covariance = _covariance(spec, best_x, pool, loss, book) if spec.polish else None
+        covariance = _covariance(spec, best_x, evaluate, book) if spec.polish else None
         crossings = _crossings(spec, best_x, best_loss, slices, evaluate,
                                covariance["slice_sd"] if covariance else None)
     best = book.known[Evaluations.key(best_x)]
@@ -317,7 +317,7 @@ def _polish(spec, x0, evaluate, rel_step=1e-6, maxiter=50):
                "message": str(res.message)}
 
 
-def _covariance(spec, x, pool, loss, book, rel_step=1e-6):
+def _covariance(spec, x, evaluate, book, rel_step=1e-6):
     """Gauss-Newton at the best set (a smooth loss: fit.polish): the Jacobian J of the weighted
     residuals (model - value) / sigma by forward differences, the n + 1 runs one batch, and the
     parameters' covariance (J^T J)^-1, which is what the profiles of a chi-square give where the
@@ -325,9 +325,7 @@ def _covariance(spec, x, pool, loss, book, rel_step=1e-6):
     steps = [rel_step * (f.hi - f.lo) for f in spec.free]
     xs = [list(x)] + [[v + (steps[i] if j == i else 0.0) for j, v in enumerate(x)] for i in range(len(x))]
     xs = [[min(max(v, f.lo), f.hi) for v, f in zip(y, spec.free)] for y in xs]
-    todo = [y for y in xs if Evaluations.key(y) not in book.known]
-    for e in pool.map(loss, todo):
-        book.add(e)
+    evaluate(xs)  # the runs, one batch, into the book: their models are read from it
     sig = np.array([t.sigma for t in spec.targets])
     r = [np.array(book.known[Evaluations.key(y)]["model"]) / sig for y in xs]
     J = np.column_stack([(r[i + 1] - r[0]) / (xs[i + 1][i] - xs[0][i]) for i in range(len(x))])

@@ -74,7 +74,7 @@ def _open_meshes_as_started(lin, q, w):
             continue
         ix = el.out_idx["x"]
         others = [e.name for e in lin.elements if e is not el]
-        K_others = sum((tangents[n][0] for n in others), np.zeros_like(q[:, None] * q))
+        K_others = sum((tangents[n][0] for n in others), np.zeros((len(q), len(q))))
         # held by nothing else, and the mesh carries no more than the equilibrium's residual
         js = {lin.index[n] for _, n, what in el.feeds if what == "phi" and n in lin.index}
         js = {j for j in js if not np.any(K_others[j]) and all(forces[n][j] == 0.0 for n in others)

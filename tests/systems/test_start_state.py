@@ -82,15 +82,28 @@ def test_a_start_other_than_rest_or_operating_is_refused():
         driveline.build(start="moving")
 
 
+def _flange_speed(system, mesh, flange):
+    """The start speed of what turns a mesh's flange: an inertia's w_start, a speed source's w0."""
+    (c,) = [c for c in system.connections if c.dst == mesh and c.input == f"w_{flange}"]
+    node = system.blocks[c.src]
+    return node.params["w_start"] if node.type == "Inertia" else system.param(c.src, "w0")
+
+
 @pytest.mark.parametrize("mod", [antibacklash, powersplit])
 def test_every_topology_starts_at_its_operating_point_on_request(mod):
-    """The other topologies: their inertias set to the operating point, the first accelerations no
-    larger than from rest (the antibacklash gear's fall 280-fold, 5e6 to 1.8e4 rad/s^2; the power
-    split's are its sources' harmonics either way, equal to 2e-13)."""
+    """The other topologies, held to their gear geometry (not to the equilibrium solver): at the
+    operating point every mesh turns without slip along its line of action, rb_a |w_a| = rb_b |w_b|
+    from the base radii, and the train turns; the first accelerations are no larger than from
+    rest (the antibacklash gear's fall 280-fold, 5e6 to 1.8e4 rad/s^2; the power split's are its
+    sources' harmonics either way, equal to 2e-13)."""
     s = mod.build(start="operating")
     assert s.info["start"] == "operating"
-    starts = {n: (b.params["phi_start"], b.params["w_start"]) for n, b in s.blocks.items() if b.type == "Inertia"}
-    assert starts and any(w != 0.0 for _, w in starts.values())
+    meshes = [n for n, b in s.blocks.items() if b.type == "GearMesh"]
+    assert meshes
+    for m in meshes:
+        rb_a, rb_b = base_radii(s, m)
+        va, vb = rb_a * abs(_flange_speed(s, m, "a")), rb_b * abs(_flange_speed(s, m, "b"))
+        assert va > 1.0 and va == pytest.approx(vb, rel=1e-9), (m, va, vb)  # m/s on the line of action
     first = {}
     for state in ("rest", "operating"):
         r = run(mod.build(start=state, stop=0.002), "compiled")
