@@ -35,6 +35,26 @@ from pathlib import Path
 
 from .kernel import INLINED, KERNELS
 
+def numba_module():
+    """numba, imported without its BLAS probe: numba.np.arraymath (imported by numba's first
+    compile or cache load) imports scipy.linalg at import time (about 0.2 s of CPU, a sixth of a
+    run's start-up) only to learn whether np.dot may be compiled.  The kernels are scalar code and call no BLAS; so scipy.linalg is hidden while numba
+    imports (numba then compiles no np.dot, np.linalg: a typing error that names BLAS), and is
+    importable again at once for whoever needs it (modes, the studies' statistics)."""
+    if "numba" in sys.modules:
+        return sys.modules["numba"]
+    hidden = "scipy.linalg" not in sys.modules
+    if hidden:
+        sys.modules["scipy.linalg"] = None  # an ImportError for numba's probe, which it expects
+    try:
+        import numba
+        import numba.np.arraymath  # noqa: F401 - the probe runs here, not at the first compile
+    finally:
+        if hidden and sys.modules.get("scipy.linalg", False) is None:
+            del sys.modules["scipy.linalg"]
+    return numba
+
+
 _SHADOWS: dict = {}
 _TWINS: dict = {}
 _PY_TWINS: dict = {}
@@ -58,7 +78,7 @@ def cache_dir() -> Path:
 
 
 def _build(cache):
-    import numba
+    numba = numba_module()
 
     if cache:
         numba.config.CACHE_DIR = str(cache_dir())
@@ -109,7 +129,7 @@ def compiled(f, cache=True):
     """The numba twin of kernel function f, callable from Python (compiled on its first call)."""
     _twin(f, cache)
     if id(f) not in _PY_TWINS:
-        import numba
+        numba = numba_module()
 
         copy = types.FunctionType(f.__code__, _SHADOWS[f.__module__].__dict__, f.__name__, f.__defaults__,
                                   f.__closure__)

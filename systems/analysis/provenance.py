@@ -9,13 +9,16 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 
 
-def package_version() -> str:
+def package_version(name="backlash-fmu") -> str | None:
+    """The installed version of a distribution, read from its metadata (not by importing it:
+    numba's import is a fifth of a run's start-up); "unknown" for this project run from a
+    checkout that is not installed, None for another package that is not installed."""
     try:
         from importlib.metadata import version
 
-        return version("backlash-fmu")
-    except Exception:  # run from a checkout that is not installed
-        return "unknown"
+        return version(name)
+    except Exception:
+        return "unknown" if name == "backlash-fmu" else None
 
 
 def git_revision() -> str | None:
@@ -38,12 +41,7 @@ def git_revision() -> str | None:
 
 def provenance(results, system, window) -> dict:
     """window: (t_start, t_end) of the samples the metrics use."""
-    try:
-        import numba
-
-        numba_version = numba.__version__
-    except ImportError:
-        numba_version = None
+    numba_version = package_version("numba")
     interval = system.output_interval or system.step
     return {
         "engine": results.meta.get("engine"),

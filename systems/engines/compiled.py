@@ -323,9 +323,9 @@ def memory_type_error(name, kernel, has_start, has_update, P, S, u):
     int that turned float inside the loop, and the next chunk would truncate it).  The kernels are
     compiled for the loop's own argument types here (from the disk cache: loaded), so a check
     before the loop's compile means that no loop reaches the cache unchecked."""
-    import numba
+    from components.jit import inner, numba_module
 
-    from components.jit import inner
+    numba = numba_module()
 
     f64 = numba.float64
     tP, tS, tu = numba.typeof(P), numba.typeof(S), numba.typeof(u)

@@ -24,10 +24,8 @@ from systems.studies import carry
 def software() -> dict:
     from systems.analysis.provenance import git_revision, package_version
 
-    import numba
-
     return {"version": package_version(), "git": git_revision(), "python": platform.python_version(),
-            "numba": numba.__version__, "host": socket.gethostname()}
+            "numba": package_version("numba"), "host": socket.gethostname()}
 
 
 def signal_metrics(results, system) -> dict:

@@ -94,3 +94,23 @@ def test_compiled_equals_interpreted(block, params):
     assert all(math.isfinite(v) for v in y if not isinstance(v, bool))
     if block == "GearMesh" and not params.get("internal"):
         assert {-1, 0, 1} <= seen, seen  # the walk reached both flanks and the gap
+
+
+def test_numba_is_imported_without_scipy_linalg_which_stays_importable():
+    """components.jit imports numba with its BLAS probe answered "no" (scipy.linalg is a sixth of a
+    run's start-up): a fresh interpreter shows scipy.linalg not loaded by it, and still importable
+    and working afterwards (the kernels' own compiles are the test above)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from components.jit import numba_module\n"
+        "numba_module()\n"
+        "assert 'numba' in sys.modules and 'scipy.linalg' not in sys.modules, sorted(sys.modules)\n"
+        "import numba.np.arraymath as am\n"
+        "assert am._HAVE_BLAS is False\n"
+        "import scipy.linalg, numpy as np\n"
+        "assert abs(scipy.linalg.det(np.eye(3) * 2.0) - 8.0) < 1e-12\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
