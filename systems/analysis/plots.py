@@ -47,6 +47,25 @@ def envelope(t, y, columns=None):
     return tt, yy
 
 
+def thin_curve(x, y, columns=None, log=False):
+    """A curve over increasing x (a spectrum) thinned for drawing: each pixel column's minimum
+    and maximum of y kept, the columns equal in x or, log=True, in log x (where a log axis puts
+    them; there the sparse low frequencies keep every point).  Curves of at most 2 columns'
+    worth of points are drawn as they are.  For the eye only: a spectrum's 32 768 points cost a
+    figure 0.3 s of Agg's time and look the same as their 4 800 extremes."""
+    x, y = np.asarray(x), np.asarray(y)
+    columns = columns or COLUMNS
+    if x.size <= 2 * columns:
+        return x, y
+    u = np.log(x) if log else x
+    col = np.minimum(((u - u[0]) * (columns / (u[-1] - u[0]))).astype(np.int64), columns - 1)
+    by = np.lexsort((y, col))  # by column, then by y within a column (nan last)
+    first = np.flatnonzero(np.r_[True, col[by][1:] != col[by][:-1]])
+    last = np.r_[first[1:] - 1, by.size - 1]
+    keep = np.unique(np.concatenate([by[first], by[last]]))
+    return x[keep], y[keep]
+
+
 PHASE_COLUMNS = 20000  # a phase plot's loops overlap: its samples are thinned by time, keeping both coordinates' extremes
 
 
@@ -256,15 +275,20 @@ def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power
         if f.size > 1:
             resolution = f"   (resolution {f[1] - f[0]:.3g} Hz, segments of {nperseg} samples)"
         keep = (f <= fmax if fmax else np.ones(f.size, bool)) & ((f > 0.0) if log else True)
-        ax.plot(f[keep], level[keep], lw=0.7)
+        fk, lk = thin_curve(f[keep], level[keep], log=log)
+        ax.plot(fk, lk, lw=0.7)
         if log:
             ax.set_xscale("log")
+            # minor ticks (and grid lines) at 2 and 5 of each decade, not 2...9: Agg spent half a
+            # second of every run on the 200 tick objects of 2...9, for lines the eye cannot count
+            ax.xaxis.set_minor_locator(matplotlib.ticker.LogLocator(subs=(2.0, 5.0)))
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_ylabel(f"{n}\n[dB re {ref_text}]", fontsize=8)
         ax.grid(alpha=0.3, which="both" if log else "major")
         if f_ref and i == 0:
             top = ax.secondary_xaxis("top", functions=(lambda x: x / f_ref, lambda o: o * f_ref))
             top.set_xlabel(f"order of the reference shaft ({f_ref:.4g} Hz = {60 * f_ref:.4g} rpm)", fontsize=8)
-        data[n] = (f[keep], level[keep])
+        data[n] = (fk, lk)
     axes[-1, 0].set_xlabel("frequency [Hz]" + resolution)
     fig.suptitle(title, fontsize=10)
     return _save(fig, path, data)

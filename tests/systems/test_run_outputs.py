@@ -169,6 +169,36 @@ def test_long_runs_are_drawn_through_their_envelope_with_every_peak():
     assert a is not None and np.array_equal(a, short_t) and np.array_equal(b, short_y)
 
 
+@pytest.mark.parametrize("log", [False, True])
+def test_a_long_spectrum_is_drawn_through_each_pixel_columns_extremes(log):
+    """thin_curve() against the points it thins, columns cut here in f or in log f: every column
+    keeps its own minimum and maximum (a one-bin tone survives), nothing else, in order; a short
+    spectrum is drawn whole."""
+    from systems.analysis.plots import thin_curve
+
+    rng = np.random.default_rng(5)
+    f = np.arange(1, 32_769) * 0.763  # a Welch grid without its zero
+    level = -60 + 3 * rng.normal(size=f.size)
+    level[20_000] = 40.0  # a tone in one bin
+    columns = 500
+    ff, ll = thin_curve(f, level, columns, log)
+    u = np.log(f) if log else f
+    edges = np.linspace(u[0], u[-1], columns + 1)
+    col = np.clip(np.searchsorted(edges, u, side="right") - 1, 0, columns - 1)
+    want = set()
+    for c in np.unique(col):
+        idx = np.flatnonzero(col == c)
+        want |= {int(idx[np.argmin(level[idx])]), int(idx[np.argmax(level[idx])])}
+    got = np.searchsorted(f, ff)
+    assert np.array_equal(f[got], ff) and np.array_equal(level[got], ll) and np.all(np.diff(ff) > 0)
+    # equal values tie-break differently; the values kept per column are what counts
+    assert {(int(col[i]), level[i]) for i in got} == {(int(col[i]), level[i]) for i in want}
+    assert ll.max() == 40.0 and len(ff) <= 2 * columns
+    if log:  # the first decades are sparser than a column: every point kept
+        assert np.array_equal(ff[:10], f[:10])
+    assert np.array_equal(thin_curve(f[:2 * columns], level[:2 * columns], columns, log)[1], level[:2 * columns])
+
+
 def test_a_long_phase_plot_keeps_real_samples_and_both_coordinates_extremes(tmp_path):
     from systems.analysis.plots import PHASE_COLUMNS, phase
 
