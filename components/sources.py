@@ -175,6 +175,33 @@ def table_integral(T, x):
     return whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
 
 
+@inlined
+@kernel
+def table_lookup(T, x):
+    """(table_value, table_slope, table_integral) at x, the same three numbers to the bit, from
+    one search of the table where the three would search it two or three times: a measured speed
+    needs all three every step (w, its derivative a, its integral phi).  At a non-periodic
+    table's ends, where each has its own rule, it is the three calls."""
+    xs, vs, cum, periodic, x0, period = T
+    n = len(xs)
+    whole = 0.0
+    if periodic:
+        k = math.floor((x - x0) / period)
+        i, xw = table_segment(T, x)  # xw = x - k period, as table_integral wraps it
+        if not 0.0 <= xw - x0 < period:  # rounding left xw outside the period: table_integral's own
+            #                               wrap (floor((xw - x0) / period) != 0 exactly then) and search
+            return table_value(T, x), table_slope(T, x), table_integral(T, x)
+        whole = k * cum[n - 1]
+    else:
+        if x <= xs[0] or x >= xs[n - 1]:
+            return table_value(T, x), table_slope(T, x), table_integral(T, x)
+        i, xw = table_segment(T, x)
+    d = xw - xs[i]
+    slope = (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+    value = vs[i] + d * (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+    return value, slope, whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
+
+
 def parse_orders(text):
     """'n A p; n A p; ...' (order, amplitude N.m, phase rad) -> flat tuple (n1, A1, p1, ...)."""
     out = []
@@ -249,10 +276,12 @@ def speed_evaluate(P, S, t, u):
         return (phi, w0 + dwdt * t, dwdt, tau), ()
     w0, phi0, T, I0 = P[0][0], P[0][2], P[3], P[4]
     if P[2] == 0:  # w(t) measured against time; phi its integral
-        return (phi0 + table_integral(T, t) - I0, table_value(T, t), table_slope(T, t), tau), ()
+        w, a, integral = table_lookup(T, t)
+        return (phi0 + integral - I0, w, a, tau), ()
     theta = w0 * t  # a fluctuation dw(theta) about the mean angle (dwdt = 0: a cross-check)
-    phi = phi0 + theta + (table_integral(T, theta) - I0) / w0
-    return (phi, w0 + table_value(T, theta), table_slope(T, theta) * w0, tau), ()
+    dw, slope, integral = table_lookup(T, theta)
+    phi = phi0 + theta + (integral - I0) / w0
+    return (phi, w0 + dw, slope * w0, tau), ()
 
 
 # -- Load -------------------------------------------------------------------------------------
