@@ -174,12 +174,25 @@ def envelope_of(results, name, columns=None):
     return t, y
 
 
+LEFT_IN, RIGHT_IN = 1.0, 0.2  # figure margins [in]: the left one holds tick labels and the y label
 PATH_CHUNK = 2000  # vertices per piece Agg rasterizes: a path drawn whole holds a cell per pixel it crosses
 #                    until the end, 300 MB for a long run's phase plot, 10 MB in pieces
 
 
-def _save(fig, path, data):
-    fig.tight_layout()
+def _save(fig, path, data, margins=None):
+    """margins: (top, bottom, gap between rows) in inches, for a figure whose labels are known
+    (the left margin holds tick labels and a y label at any length matplotlib's formatters give);
+    None: matplotlib's tight layout.  Fixed margins cost nothing, where the tight layout is an
+    extra pass of every tick and label, a tenth to a fifth of a second per figure."""
+    if margins is None:
+        fig.tight_layout()
+    else:
+        top, bottom, gap = margins
+        w, h = fig.get_size_inches()
+        rows = max((ax.get_subplotspec().get_gridspec().nrows for ax in fig.axes if ax.get_subplotspec()), default=1)
+        height = (h - top - bottom - (rows - 1) * gap) / rows
+        fig.subplots_adjust(left=LEFT_IN / w, right=1.0 - RIGHT_IN / w, bottom=bottom / h, top=1.0 - top / h,
+                            hspace=gap / height)
     with matplotlib.rc_context({"agg.path.chunksize": PATH_CHUNK}):
         fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -209,7 +222,7 @@ def time_histories(results, names, path, title="", shade=None):
         data[n] = (tt, y)
     axes[-1, 0].set_xlabel("time [s]" + ("  (shaded: the metrics' window)" if shade else ""))
     fig.suptitle(title)
-    return _save(fig, path, data)
+    return _save(fig, path, data, (0.5, 0.55, 0.22))
 
 
 def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmission error from the drive flank"):
@@ -242,7 +255,7 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
         data[n] = (tt, y)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title + "\n(red: drive flank, blue: back flank at -b, grey: the gap)", fontsize=10)
-    return _save(fig, path, data)
+    return _save(fig, path, data, (0.62, 0.55, 0.22))
 
 
 def phase(results, x, v, path, b=None, title="Phase plot"):
@@ -259,7 +272,7 @@ def phase(results, x, v, path, b=None, title="Phase plot"):
     ax.set_ylabel(_label(results, v))
     ax.grid(alpha=0.3)
     ax.set_title(title + ("  (red: drive flank, blue: back flank)" if b is not None else ""), fontsize=10)
-    return _save(fig, path, {x: (xs, vs)})
+    return _save(fig, path, {x: (xs, vs)}, (0.4, 0.6, 0.0))
 
 
 def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power spectrum (Welch, Hann, half overlap)"):
@@ -291,7 +304,7 @@ def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power
         data[n] = (fk, lk)
     axes[-1, 0].set_xlabel("frequency [Hz]" + resolution)
     fig.suptitle(title, fontsize=10)
-    return _save(fig, path, data)
+    return _save(fig, path, data, (1.0 if f_ref else 0.45, 0.6, 0.45))
 
 
 def spectrogram(results, name, path, speed=None, orders=(), fmax=None, title="Spectrogram"):
@@ -344,7 +357,7 @@ def impact_plot(results, meshes, path, title="Impacts: when, how hard, on which 
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     ax.set_title(title, fontsize=10)
-    return _save(fig, path, data)
+    return _save(fig, path, data, (0.4, 0.6, 0.0))
 
 
 def load_sharing(results, groups, path, title="Load sharing between the branches"):
@@ -365,7 +378,7 @@ def load_sharing(results, groups, path, title="Load sharing between the branches
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]   (dashed: equal sharing)")
     fig.suptitle(title, fontsize=10)
-    return _save(fig, path, data)
+    return _save(fig, path, data, (0.45, 0.55, 0.25))
 
 
 # -- what a run folder gets ------------------------------------------------------------------------
