@@ -22,7 +22,11 @@ ratios between them.  Yardsticks measured in the same run, because the machines 
 * a measured engine torque against time of 10^3 to 10^6 points (10 kHz) in the compiled loop,
   per step against the harmonic engine torque's, and its compile (one loop for every length);
 * the command line end to end (scripts/bench_cli.py, one run each, --no-cli to leave it out):
-  CPU after start-up over the loop's own CPU, and peak RSS against the run's length.
+  CPU after start-up over the loop's own CPU, and peak RSS against the run's length;
+* a study end to end (--no-study to leave it out): seed 004's Fig. 6a study (50 points of 2 s)
+  on 2 workers through the `study` command, its wall time against the points' own loop time
+  divided by the workers plus one compile (or cache load), and the cost of a point around its
+  loop (each point file's wall_s less its loop_cpu_s).
 """
 from __future__ import annotations
 
@@ -167,6 +171,26 @@ def child(script, *args, env=None):
     return json.loads(out.splitlines()[-1])
 
 
+def study_overhead(path=REPO / "studies" / "seed004" / "fig6a_k1_undamped.toml", workers=2):
+    """The `study` command on a study of many short points, in a child process: its wall time
+    against what its points' loops alone would take on `workers` cores."""
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "systems.commands.study", str(path), "--workers", str(workers),
+                        "--out", str(Path(tmp) / "out"), "--no-progress"], cwd=REPO, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wall = time.perf_counter() - t0
+        points = [json.loads(f.read_text()) for f in (Path(tmp) / "out" / "points").glob("*.json")]
+    loop = sum(p["timing"]["loop_cpu_s"] for p in points)
+    compile_s = max(p["timing"]["compile_s"] for p in points)
+    around = sum(p["wall_s"] - p["timing"]["loop_cpu_s"] for p in points) / len(points)
+    bound = loop / workers + compile_s
+    print(f"\nstudy {path.relative_to(REPO)}: {len(points)} points on {workers} workers in {wall:.2f} s wall; "
+          f"their loops {loop:.2f} s CPU, / {workers} workers + one compile or cache load ({compile_s:.2f} s) = "
+          f"{bound:.2f} s: {wall / bound:.2f}x; per point around its loop {1e3 * around:.0f} ms "
+          f"(system, start state, metrics, point file)")
+
+
 def fmu_only(args):
     """The FMU co-simulation figures alone: per FMU-step, our fmpy master and the C master.  With
     --against B, each master on both builds, alternately in one process, best of --repeat runs each
@@ -213,6 +237,7 @@ def main(argv=None):
     ap.add_argument("--no-memory", action="store_true")
     ap.add_argument("--no-tables", action="store_true")
     ap.add_argument("--no-cli", action="store_true")
+    ap.add_argument("--no-study", action="store_true")
     ap.add_argument("--fmu-only", action="store_true", help="only the FMU masters' figures (per FMU-step)")
     ap.add_argument("--against", type=Path, help="with --fmu-only: a second build of the FMUs to compare with")
     ap.add_argument("--repeat", type=int, default=5, help="with --against: runs of each, best taken")
@@ -291,6 +316,8 @@ def main(argv=None):
             cells = [f"{n:,} pts {m[f'{family} {n}']['ns_step']:.1f} ns ({m[f'{family} {n}']['ns_step'] / h['ns_step']:.2f}x, "
                      f"load {m[f'{family} {n}']['compile_s']:.2f} s)" for n in lengths]
             print(f"  {what}: formula {h['ns_step']:.1f} ns; " + "; ".join(cells))
+    if not args.no_study:
+        study_overhead()
     if not args.no_cli:
         import bench_cli
 

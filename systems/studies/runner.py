@@ -163,6 +163,8 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
         if want_state:
             system.record = list(system.record) + carry.record_for(system)
         results = engines.run(system, point["engine"], fmu_dir=fmu_dir)
+        # the loop's own time beside the point's wall time: what a point costs around its loop
+        outcome["timing"] = {k: results.meta[k] for k in ("compile_s", "loop_cpu_s") if k in results.meta}
         m = metrics(results, system)
         outcome["metrics"] = m
         from systems.analysis.metrics import unsettled

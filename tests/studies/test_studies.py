@@ -67,7 +67,7 @@ settle = 0.005
 keep = ["mesh.x.amp", "mesh.x.min"]
 """
 
-VOLATILE = ("wall_s", "finished_at", "host", "git")
+VOLATILE = ("wall_s", "timing", "finished_at", "host", "git")
 
 
 @pytest.mark.slow
@@ -75,6 +75,10 @@ def test_local_workers_and_dask_give_the_same_table(tmp_path, warm, monkeypatch)
     path = write_study(tmp_path, SMALL)
     local = run_study(load(path), out=tmp_path / "local", workers=2, progress=False)
     assert local.counts == {"ok": 4, "failed": 0, "timeout": 0}
+    # each point file says what its loop cost inside its wall time (scripts/benchmark.py's study figure)
+    for f in (tmp_path / "local" / "points").glob("*.json"):
+        rec = json.loads(f.read_text())
+        assert 0.0 < rec["timing"]["loop_cpu_s"] < rec["wall_s"] and rec["timing"]["compile_s"] >= 0.0
     # physics: outside the band where an impacting motion coexists, the only motion is the linear one
     for row in local.rows:
         assert row["mesh.x.amp"] == pytest.approx(linear_amplitude(row["src.f1"]), rel=1e-2)
