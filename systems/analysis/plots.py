@@ -194,7 +194,8 @@ def _save(fig, path, data, margins=None):
         fig.subplots_adjust(left=LEFT_IN / w, right=1.0 - RIGHT_IN / w, bottom=bottom / h, top=1.0 - top / h,
                             hspace=gap / height)
     with matplotlib.rc_context({"agg.path.chunksize": PATH_CHUNK}):
-        fig.savefig(path, dpi=90)
+        # zlib level 3, not 6: a fifth less of savefig's CPU for PNGs about 12 % larger
+        fig.savefig(path, dpi=90, pil_kwargs={"compress_level": 3})
     plt.close(fig)
     return {"path": Path(path), "data": data}
 
