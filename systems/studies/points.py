@@ -44,7 +44,7 @@ def _split(study, names):
 def check_names(study: Study):
     """Unknown topology parameters, blocks or block parameters named by the study, all at once,
     before any point is built."""
-    names = list(study.fixed) + study.swept()
+    names = list(study.fixed) + study.swept() + ([study.replicates["parameter"]] if study.replicates else [])
     top, block = _split(study, names)
     problems = []
     if "topology" in study.source:
@@ -207,7 +207,10 @@ class Maker:
 
     def independent(self, i, values=None) -> Point:
         p = self(i, self.study.values_at(i) if values is None else values)
-        p.key = digest({"system": p.system, "engine": p.engine})
+        what = {"system": p.system, "engine": p.engine}
+        if self.study.replicates:  # an ensemble is other numbers than its first run
+            what["replicates"] = self.study.replicates
+        p.key = digest(what)
         return p
 
 

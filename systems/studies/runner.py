@@ -134,6 +134,75 @@ def poincare(r, system, spec) -> dict:
     return {"period_s": float(T), "t0_s": t0, "n": int(tk.size), "section": sec, "orbit": orbit}
 
 
+def ensemble(system, engine, rep, fmu_dir) -> tuple:
+    """One point as an ensemble over start phases (the study's [replicates]): replicate k of n
+    runs with rep["parameter"] (BLOCK.PARAM, a phase in rad) at its own value + 2 pi k / n.  With
+    a precision {metric, rel}, n is doubled (each new phase between two run ones, none run twice)
+    until the ensemble's 95 % half-width of the metric's mean is at most rel of |mean|, or the
+    next n would pass rep["max"].  Returns (the first replicate's Results, for artefacts; the
+    metrics; the warnings; the timing).
+
+    The metrics: each number the ensemble's mean, its NAME_ci95 the ensemble's 95 % interval
+    [lo, hi] of that mean (Student's t over the replicates, which are independent runs: not the
+    batch means of one window, which docs/convergence.md calls a lower bound); a flag
+    (NAME_settled) true only if every replicate's is, with one `unsettled:` warning per metric
+    that says in how many replicates; anything else the first replicate's; `replicates` the count."""
+    from systems.analysis.metrics import mean_interval, unsettled
+
+    block, par = rep["parameter"].split(".", 1)
+    base = float(system.param(block, par))
+    done, first, timing = {}, None, {"compile_s": 0.0, "loop_cpu_s": 0.0}
+    notes: dict = {}
+    n = rep["n"]
+    while True:
+        for k in range(n):
+            at = math.gcd(k, n)
+            key = (k // at, n // at)  # the phase k/n reduced: run once whatever n reaches it
+            if key in done:
+                continue
+            s = system.copy()
+            s.blocks[block].params[par] = base + 2.0 * math.pi * k / n
+            r = engines.run(s, engine, fmu_dir=fmu_dir)
+            timing["compile_s"] = max(timing["compile_s"], r.meta.get("compile_s", 0.0))
+            timing["loop_cpu_s"] += r.meta.get("loop_cpu_s", 0.0)
+            m = metrics(r, s)
+            for w in _warnings(r, s):
+                notes[w] = notes.get(w, 0) + 1
+            done[key] = m
+            first = r if first is None else first
+        runs = list(done.values())
+        precision = rep.get("precision")
+        if precision is None or 2 * n > rep["max"]:
+            break
+        mean, half = mean_interval([x[precision["metric"]] for x in runs])
+        if half <= precision["rel"] * abs(mean):
+            break
+        n *= 2
+    out, halves = {}, {}
+    for name, v in runs[0].items():
+        if isinstance(v, bool):
+            out[name] = all(x.get(name) is True for x in runs)
+        elif isinstance(v, (int, float)) and not name.endswith("_ci95"):
+            mean, halves[name] = mean_interval([float(x[name]) for x in runs])
+            out[name], out[f"{name}_ci95"] = mean, [mean - halves[name], mean + halves[name]]
+        elif name not in out:
+            out[name] = v
+    out["replicates"] = len(runs)
+    warnings = [w if c == len(runs) else f"{w} (in {c} of {len(runs)} replicates)" for w, c in notes.items()]
+    for key in [k for k, v in runs[0].items() if k.endswith("_settled") and isinstance(v, bool)]:
+        name, bad = key[: -len("_settled")], [x for x in runs if x.get(key) is False]
+        if bad:  # one warning per metric, however many replicates (each replicate's own is unsettled())
+            warnings.append(f"{unsettled(bad[0])[0]} (in {len(bad)} of {len(runs)} replicates; the first shown)")
+    if precision is not None:
+        mean, half = out.get(precision["metric"]), halves.get(precision["metric"], math.nan)
+        if mean is None or not half <= precision["rel"] * abs(mean):
+            warnings.append(f"imprecise: {precision['metric']} = {mean:.4g} +- {half:.3g} (95 %, {len(runs)} start "
+                            f"phases of {rep['parameter']}), {half / abs(mean):.1%} of its mean where "
+                            f"{precision['rel']:.1%} was asked; replicates.max = {rep['max']} reached: raise it or "
+                            f"run longer windows")
+    return first, out, warnings, timing
+
+
 def failure_kind(e: BaseException) -> str:
     """What a failed point's error is, by its base in components.errors: 'bad input' (the point's
     parameters or system are refused: no run happened), 'run failed' (the run started and stopped),
@@ -162,14 +231,18 @@ def run_point(point: dict, state: dict | None, fmu_dir, want_state=False) -> tup
         system.record = list(system.record) + list(dict.fromkeys(extra))
         if want_state:
             system.record = list(system.record) + carry.record_for(system)
-        results = engines.run(system, point["engine"], fmu_dir=fmu_dir)
-        # the loop's own time beside the point's wall time: what a point costs around its loop
-        outcome["timing"] = {k: results.meta[k] for k in ("compile_s", "loop_cpu_s") if k in results.meta}
-        m = metrics(results, system)
-        outcome["metrics"] = m
-        from systems.analysis.metrics import unsettled
+        if point.get("replicates"):
+            results, m, outcome["warnings"], outcome["timing"] = ensemble(system, point["engine"],
+                                                                          point["replicates"], fmu_dir)
+        else:
+            results = engines.run(system, point["engine"], fmu_dir=fmu_dir)
+            # the loop's own time beside the point's wall time: what a point costs around its loop
+            outcome["timing"] = {k: results.meta[k] for k in ("compile_s", "loop_cpu_s") if k in results.meta}
+            m = metrics(results, system)
+            from systems.analysis.metrics import unsettled
 
-        outcome["warnings"] = _warnings(results, system) + unsettled(m)
+            outcome["warnings"] = _warnings(results, system) + unsettled(m)
+        outcome["metrics"] = m
         if wanted:
             outcome["artefacts"] = artefacts(results, system, wanted)
         bad = [k for k, v in m.items() if isinstance(v, float) and not math.isfinite(v)]

@@ -28,6 +28,12 @@
     [metrics]
     keep = ["RI", "clutch_dtheta_mean_deg"]   # default: every scalar metric of the topology
 
+    [replicates]                        # optional: each point run over start phases, its metrics the
+    parameter = "engine.p1"             # ensemble's: replicate k of n has BLOCK.PARAM + 2 pi k / n [rad]
+    n = 4                               # replicates to begin with (at least 2)
+    precision = {metric = "RI", rel = 0.05}  # optional: n doubled (the new phases between the old)
+    max = 32                            # until the ensemble's 95 % half-width is <= rel of its mean, or n = max
+
     [continuation]                      # optional: follow one axis in order from the previous end state
     parameter = "src.f1"
     branches = ["up", "down"]           # default: up, then down from where up ended
@@ -60,7 +66,8 @@ from components.units import DEG, NMM
 ENGINES = ("auto", "compiled", "fmu", "fmpy", "libcosim")
 RUN_KEYS = ("stop", "settle", "step", "output_interval", "timeout")
 TOP_KEYS = {"name", "topology", "system", "engine", "fixed", "sweep", "points", "run", "metrics", "continuation", "fit",
-            "description", "artefacts"}
+            "description", "artefacts", "replicates"}
+REPLICATE_KEYS = ("parameter", "n", "max", "precision")
 ARTEFACT_KEYS = ("spectra", "fmax", "bins", "states", "poincare", "period", "orbit_periods")
 BRANCHES = ("up", "down")
 
@@ -104,6 +111,7 @@ class Study:
     continuation: dict | None = None               # {"parameter": name, "branches": [...]}
     artefacts: dict | None = None                  # {"spectra": [...], "fmax", "bins", "states": [...]}
     fit: dict | None = None                        # the [fit] table as given (systems.studies.fit parses it)
+    replicates: dict | None = None                 # {"parameter", "n", "max", "precision": {metric, rel} | None}
     path: Path | None = None
     text: str = ""                                  # the file as read, kept beside the table
 
@@ -301,10 +309,49 @@ def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
     artefacts = d.get("artefacts")
     if artefacts is not None:
         artefacts = _artefacts(artefacts, problems)
+    replicates = d.get("replicates")
+    if replicates is not None:
+        replicates = _replicates(replicates, problems, cont is not None, names, points)
     if problems:
         raise StudyError(name, problems)
-    return Study(artefacts=artefacts, fit=d.get("fit"), name=name, source=source, engine=engine, fixed=dict(d.get("fixed", {})), axes=axes, zipped=zipped,
+    return Study(artefacts=artefacts, fit=d.get("fit"), replicates=replicates, name=name, source=source, engine=engine, fixed=dict(d.get("fixed", {})), axes=axes, zipped=zipped,
                  points=points, run=run, keep=keep, continuation=cont, path=path, text=text)
+
+
+def _replicates(r, problems, continuation, swept, points):
+    """The [replicates] table checked: every problem named, with the allowed values."""
+    if not isinstance(r, dict):
+        problems.append("replicates: a table (parameter, n, max, precision)")
+        return None
+    extra = set(r) - set(REPLICATE_KEYS)
+    if extra:
+        problems.append(f"replicates: unknown key(s) {', '.join(sorted(extra))}; known: {', '.join(REPLICATE_KEYS)}")
+    par = r.get("parameter")
+    if not isinstance(par, str) or "." not in par:
+        problems.append(f"replicates.parameter {par!r}: a block's phase as BLOCK.PARAM [rad] (e.g. 'engine.p1')")
+    elif par in swept or any(par in p for p in points):
+        problems.append(f"replicates.parameter {par!r} is also swept: the replicates shift the point's own value")
+    n = r.get("n", 4)
+    if not isinstance(n, int) or isinstance(n, bool) or n < 2:
+        problems.append(f"replicates.n {n!r}: an integer >= 2 (an ensemble of one has no spread)")
+        n = 4
+    most = r.get("max", n)
+    if not isinstance(most, int) or isinstance(most, bool) or most < n:
+        problems.append(f"replicates.max {most!r}: an integer >= replicates.n ({n})")
+        most = n
+    precision = r.get("precision")
+    if precision is not None:
+        if not isinstance(precision, dict) or set(precision) != {"metric", "rel"}:
+            problems.append("replicates.precision: {metric = NAME, rel = FRACTION}")
+            precision = None
+        elif not isinstance(precision["rel"], (int, float)) or not 0.0 < precision["rel"] < 1.0:
+            problems.append(f"replicates.precision.rel {precision['rel']!r}: a fraction of the mean in (0, 1)")
+            precision = None
+        else:
+            precision = {"metric": str(precision["metric"]), "rel": float(precision["rel"])}
+    if continuation:
+        problems.append("replicates: not with [continuation] (a line carries one end state from point to point)")
+    return {"parameter": par, "n": n, "max": most, "precision": precision}
 
 
 def _artefacts(a, problems):

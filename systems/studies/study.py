@@ -52,10 +52,12 @@ def default_out(study: Study) -> Path:
     return REPO / "runs" / "studies" / study.name
 
 
-def _payload(p: Point, artefacts=None) -> dict:
+def _payload(p: Point, artefacts=None, replicates=None) -> dict:
     out = {"key": p.key, "system": p.system, "base_dir": p.base_dir, "engine": p.engine}
     if artefacts:
         out["artefacts"] = artefacts
+    if replicates:
+        out["replicates"] = replicates
     return out
 
 
@@ -283,7 +285,7 @@ def _drive(study, pool, tasks, book, fmu_dir, store, bar, caught, result) -> boo
             points, state = pending
             t, next_id = next_id, next_id + 1
             inflight[t], reported[t] = points, 0
-            pool.submit({"id": t, "points": [_payload(p, study.artefacts) for p in points], "state": state,
+            pool.submit({"id": t, "points": [_payload(p, study.artefacts, study.replicates) for p in points], "state": state,
                          "carry": study.continuation is not None, "fmu_dir": str(fmu_dir)})
             pending = next(tasks, None)
         if caught["n"] and not pool.busy():
