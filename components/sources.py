@@ -267,8 +267,6 @@ def speed_prepare(p):
     return ((p["w0"], p["dwdt"], p["phi0"]), mode, int(p["against"]), table, table_integral(table, 0.0))
 
 
-@inlined
-@inlined  # in the loop, not called: a call takes and drops a reference to each of P's table arrays
 @kernel
 def speed_evaluate(P, S, t, u):
     tau = -(u[0] + u[1] + u[2] + u[3] + u[4] + u[5])
