@@ -320,12 +320,8 @@ def parse(d: dict, path: Path | None = None, text: str = "") -> Study:
 
 def _replicates(r, problems, continuation, swept, points):
     """The [replicates] table checked: every problem named, with the allowed values."""
-    if not isinstance(r, dict):
-        problems.append("replicates: a table (parameter, n, max, precision)")
+    if not _table("replicates", r, REPLICATE_KEYS, problems):
         return None
-    extra = set(r) - set(REPLICATE_KEYS)
-    if extra:
-        problems.append(f"replicates: unknown key(s) {', '.join(sorted(extra))}; known: {', '.join(REPLICATE_KEYS)}")
     par = r.get("parameter")
     if not isinstance(par, str) or "." not in par:
         problems.append(f"replicates.parameter {par!r}: a block's phase as BLOCK.PARAM [rad] (e.g. 'engine.p1')")
@@ -354,13 +350,20 @@ def _replicates(r, problems, continuation, swept, points):
     return {"parameter": par, "n": n, "max": most, "precision": precision}
 
 
-def _artefacts(a, problems):
-    if not isinstance(a, dict):
-        problems.append("artefacts: a table (spectra, fmax, bins, states, poincare, period, orbit_periods)")
-        return None
-    extra = set(a) - set(ARTEFACT_KEYS)
+def _table(name, value, keys, problems) -> bool:
+    """Whether a section is a table; its keys outside `keys` named as a problem."""
+    if not isinstance(value, dict):
+        problems.append(f"{name}: a table ({', '.join(keys)})")
+        return False
+    extra = set(value) - set(keys)
     if extra:
-        problems.append(f"artefacts: unknown key(s) {', '.join(sorted(extra))}; known: {', '.join(ARTEFACT_KEYS)}")
+        problems.append(f"{name}: unknown key(s) {', '.join(sorted(extra))}; known: {', '.join(keys)}")
+    return True
+
+
+def _artefacts(a, problems):
+    if not _table("artefacts", a, ARTEFACT_KEYS, problems):
+        return None
     out = {"spectra": a.get("spectra", []), "states": a.get("states", []), "fmax": a.get("fmax"),
            "bins": a.get("bins", 256), "poincare": a.get("poincare", []), "period": a.get("period"),
            "orbit_periods": a.get("orbit_periods", 0)}
