@@ -175,31 +175,41 @@ def table_integral(T, x):
     return whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
 
 
+@kernel
+def table_integral_apart(T, x):
+    """table_integral, compiled as a function of its own and called (not @inlined): the lookup
+    below needs it only where rounding moved a periodic x, and an inlined copy of its search
+    there made the speed source's compile five times as long."""
+    return table_integral(T, x)
+
+
 @inlined
 @kernel
 def table_lookup(T, x):
     """(table_value, table_slope, table_integral) at x, the same three numbers to the bit, from
     one search of the table where the three would search it two or three times: a measured speed
-    needs all three every step (w, its derivative a, its integral phi).  At a non-periodic
-    table's ends, where each has its own rule, it is the three calls."""
+    needs all three every step (w, its derivative a, its integral phi).  Each one's own rule at a
+    non-periodic table's ends is written out; where rounding leaves a periodic x outside its
+    period after the wrap, the integral is table_integral's own.  One copy of the search only:
+    every inlined copy costs the compile of each block that looks up (seconds apiece)."""
     xs, vs, cum, periodic, x0, period = T
     n = len(xs)
+    if not periodic:
+        if x <= xs[0]:
+            return vs[0], (vs[1] - vs[0]) / (xs[1] - xs[0]) if x == xs[0] else 0.0, vs[0] * (x - x0)
+        if x >= xs[n - 1]:
+            last = (vs[n - 1] - vs[n - 2]) / (xs[n - 1] - xs[n - 2]) if x == xs[n - 1] else 0.0
+            return vs[n - 1], last, cum[n - 1] + vs[n - 1] * (x - xs[n - 1])
+    i, xw = table_segment(T, x)  # periodic: xw = x - k period, as table_integral wraps it
+    d = xw - xs[i]
+    dv, dx = vs[i + 1] - vs[i], xs[i + 1] - xs[i]
+    slope = dv / dx
     whole = 0.0
     if periodic:
-        k = math.floor((x - x0) / period)
-        i, xw = table_segment(T, x)  # xw = x - k period, as table_integral wraps it
-        if not 0.0 <= xw - x0 < period:  # rounding left xw outside the period: table_integral's own
-            #                               wrap (floor((xw - x0) / period) != 0 exactly then) and search
-            return table_value(T, x), table_slope(T, x), table_integral(T, x)
-        whole = k * cum[n - 1]
-    else:
-        if x <= xs[0] or x >= xs[n - 1]:
-            return table_value(T, x), table_slope(T, x), table_integral(T, x)
-        i, xw = table_segment(T, x)
-    d = xw - xs[i]
-    slope = (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
-    value = vs[i] + d * (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
-    return value, slope, whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
+        if not 0.0 <= xw - x0 < period:  # floor((xw - x0) / period) != 0 exactly then: its own wrap
+            return vs[i] + d * dv / dx, slope, table_integral_apart(T, x)
+        whole = math.floor((x - x0) / period) * cum[n - 1]
+    return vs[i] + d * dv / dx, slope, whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
 
 
 def parse_orders(text):
