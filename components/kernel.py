@@ -53,7 +53,11 @@ def inlined(f):
     """A kernel (under @kernel) that numba compiles into each caller instead of calling it: a
     small helper handed a tuple of arrays, whose every call otherwise takes and drops a
     reference to each array (the measured table lookup: 45 ns a call, 26 ns inlined).  The
-    interpreted function is unchanged."""
+    interpreted function is unchanged.  Each inlined copy is compiled again in every caller: a
+    kernel that inlines a helper three times compiles three copies, for every block and loop that
+    calls it (a lookup that did so took the speed source's first compile from 4 to 23 s; the
+    whole speed source inlined into its loops took a cold power-split compile to 437 s).
+    Measure a cold compile (an empty XDG_CACHE_HOME) before inlining more."""
     INLINED.add(id(f))
     return f
 
