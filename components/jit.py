@@ -38,9 +38,10 @@ from .kernel import INLINED, KERNELS
 def numba_module():
     """numba, imported without its BLAS probe: numba.np.arraymath (imported by numba's first
     compile or cache load) imports scipy.linalg at import time (about 0.2 s of CPU, a sixth of a
-    run's start-up) only to learn whether np.dot may be compiled.  The kernels are scalar code and call no BLAS; so scipy.linalg is hidden while numba
-    imports (numba then compiles no np.dot, np.linalg: a typing error that names BLAS), and is
-    importable again at once for whoever needs it (modes, the studies' statistics)."""
+    run's start-up) only to learn whether np.dot may be compiled.  The kernels are scalar code
+    and call no BLAS; so scipy.linalg is hidden while numba imports (numba then compiles no
+    np.dot, np.linalg: a typing error that names BLAS), and is importable again at once for
+    whoever needs it (modes, the studies' statistics)."""
     if "numba" in sys.modules:
         return sys.modules["numba"]
     hidden = "scipy.linalg" not in sys.modules

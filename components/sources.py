@@ -129,27 +129,49 @@ def table_segment(T, x):
 
 @inlined
 @kernel
+def segment_interpolant(T, i, x):
+    """On segment i at x (xs[i] <= x <= xs[i+1]): the linear interpolant's value, its slope, and
+    its integral from xs[i] to x.  The table's equations, once: every lookup below takes them
+    from here."""
+    xs, vs = T[0], T[1]
+    d = x - xs[i]
+    slope = (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+    return vs[i] + d * (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i]), slope, d * (vs[i] + 0.5 * slope * d)
+
+
+@inlined
+@kernel
+def held_ends(T, x):
+    """(value, slope, integral from x0) of a non-periodic table at or beyond its ends: the end
+    values held, so the slope is 0 beyond an end and the end segment's own on it."""
+    xs, vs, cum, x0 = T[0], T[1], T[2], T[4]
+    n = len(xs)
+    if x <= xs[0]:
+        return vs[0], segment_interpolant(T, 0, x)[1] if x == xs[0] else 0.0, vs[0] * (x - x0)
+    return vs[n - 1], segment_interpolant(T, n - 2, x)[1] if x == xs[n - 1] else 0.0, \
+        cum[n - 1] + vs[n - 1] * (x - xs[n - 1])
+
+
+@inlined
+@kernel
 def table_value(T, x):
     """The linear interpolant at x; held at the end values outside a non-periodic table."""
-    xs, vs = T[0], T[1]
-    if not T[3]:
-        if x <= xs[0]:
-            return vs[0]
-        if x >= xs[len(xs) - 1]:
-            return vs[len(vs) - 1]
+    xs = T[0]
+    if not T[3] and (x <= xs[0] or x >= xs[len(xs) - 1]):
+        return held_ends(T, x)[0]
     i, x = table_segment(T, x)
-    return vs[i] + (x - xs[i]) * (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+    return segment_interpolant(T, i, x)[0]
 
 
 @inlined
 @kernel
 def table_slope(T, x):
     """d value / dx of the interpolant (0 beyond a non-periodic table's ends)."""
-    xs, vs = T[0], T[1]
-    if not T[3] and (x < xs[0] or x > xs[len(xs) - 1]):
-        return 0.0
+    xs = T[0]
+    if not T[3] and (x <= xs[0] or x >= xs[len(xs) - 1]):
+        return held_ends(T, x)[1]
     i, x = table_segment(T, x)
-    return (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
+    return segment_interpolant(T, i, x)[1]
 
 
 @inlined
@@ -157,22 +179,17 @@ def table_slope(T, x):
 def table_integral(T, x):
     """int_{x0}^{x} of the interpolant (whole periods of a periodic table, the held end values of
     another), exact for the piecewise-linear function."""
-    xs, vs, cum, periodic, x0, period = T
+    xs, cum, periodic, x0, period = T[0], T[2], T[3], T[4], T[5]
     n = len(xs)
     whole = 0.0
     if periodic:
         k = math.floor((x - x0) / period)
         whole = k * cum[n - 1]
         x = x - k * period
-    else:
-        if x <= x0:
-            return vs[0] * (x - x0)
-        if x >= xs[n - 1]:
-            return cum[n - 1] + vs[n - 1] * (x - xs[n - 1])
+    elif x <= x0 or x >= xs[n - 1]:
+        return held_ends(T, x)[2]
     i, x = table_segment(T, x)
-    d = x - xs[i]
-    slope = (vs[i + 1] - vs[i]) / (xs[i + 1] - xs[i])
-    return whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
+    return whole + cum[i] + segment_interpolant(T, i, x)[2]
 
 
 @kernel
@@ -188,28 +205,22 @@ def table_integral_apart(T, x):
 def table_lookup(T, x):
     """(table_value, table_slope, table_integral) at x, the same three numbers to the bit, from
     one search of the table where the three would search it two or three times: a measured speed
-    needs all three every step (w, its derivative a, its integral phi).  Each one's own rule at a
-    non-periodic table's ends is written out; where rounding leaves a periodic x outside its
-    period after the wrap, the integral is table_integral's own.  One copy of the search only:
-    every inlined copy costs the compile of each block that looks up (seconds apiece)."""
-    xs, vs, cum, periodic, x0, period = T
+    needs all three every step (w, its derivative a, its integral phi).  Where rounding leaves a
+    periodic x outside its period after the wrap, the integral is table_integral's own.  One copy
+    of the search only: every inlined copy costs the compile of each block that looks up
+    (seconds apiece)."""
+    xs, cum, periodic, x0, period = T[0], T[2], T[3], T[4], T[5]
     n = len(xs)
-    if not periodic:
-        if x <= xs[0]:
-            return vs[0], (vs[1] - vs[0]) / (xs[1] - xs[0]) if x == xs[0] else 0.0, vs[0] * (x - x0)
-        if x >= xs[n - 1]:
-            last = (vs[n - 1] - vs[n - 2]) / (xs[n - 1] - xs[n - 2]) if x == xs[n - 1] else 0.0
-            return vs[n - 1], last, cum[n - 1] + vs[n - 1] * (x - xs[n - 1])
+    if not periodic and (x <= xs[0] or x >= xs[n - 1]):
+        return held_ends(T, x)
     i, xw = table_segment(T, x)  # periodic: xw = x - k period, as table_integral wraps it
-    d = xw - xs[i]
-    dv, dx = vs[i + 1] - vs[i], xs[i + 1] - xs[i]
-    slope = dv / dx
+    value, slope, part = segment_interpolant(T, i, xw)
     whole = 0.0
     if periodic:
         if not 0.0 <= xw - x0 < period:  # floor((xw - x0) / period) != 0 exactly then: its own wrap
-            return vs[i] + d * dv / dx, slope, table_integral_apart(T, x)
+            return value, slope, table_integral_apart(T, x)
         whole = math.floor((x - x0) / period) * cum[n - 1]
-    return vs[i] + d * dv / dx, slope, whole + cum[i] + d * (vs[i] + 0.5 * slope * d)
+    return value, slope, whole + cum[i] + part
 
 
 def parse_orders(text):
