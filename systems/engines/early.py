@@ -24,14 +24,13 @@ early=False and contact_step=None: the fixed-step master, bit for bit run_cosim.
 """
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
 from components.catalog import SPECS
 from components.errors import BadInput
 from systems.engines.cosim import run_with
-from systems.engines.fmu import FmuError
+from systems.engines.fmu import FmuError, instantiate
 from systems.engines.fmu3 import Fmu3
 from systems.engines.master import StepFailed
 
@@ -47,20 +46,14 @@ def run_early(system, fmu_dir, csv_path=None, progress=False, stop=None, early=T
 
 def instantiate3(system, fmu_dir, early=True) -> dict:
     """An Fmu3 per block (fmu_dir holds the FMI 3.0 build), or none (those made are freed)."""
-    fmus = {}
-    try:
-        for name, b in system.blocks.items():
-            path = Path(b.fmu) if b.fmu is not None else Path(fmu_dir) / f"{b.type}.fmu"
-            try:
-                fmus[name] = Fmu3(path, name, early=early)
-            except ValueError as e:
-                raise BadInput(f"engine early: block {name!r}: {e} (the engine steps FMI 3.0 FMUs: "
-                               "python -m components.fmi.build --native --fmi3)") from None
-    except Exception:
-        for f in fmus.values():
-            f.free()
-        raise
-    return fmus
+    def make(path, name):
+        try:
+            return Fmu3(path, name, early=early)
+        except ValueError as e:
+            raise BadInput(f"engine early: block {name!r}: {e} (the engine steps FMI 3.0 FMUs: "
+                           "python -m components.fmi.build --native --fmi3)") from None
+
+    return instantiate(system, fmu_dir, make)
 
 
 class EarlyReturn:

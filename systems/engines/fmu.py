@@ -52,12 +52,15 @@ class FmuError(RunError):
         super().__init__(f"{instance}: {function} returned {status}: {text}")
 
 
-def instantiate(system, fmu_dir) -> dict:
-    """An Fmu per block of the system, or none (the ones made are freed) if one fails."""
+def instantiate(system, fmu_dir, make=None) -> dict:
+    """An Fmu per block of the system (make(path, name): another host, e.g. FMI 3.0's), or none
+    (the ones made are freed) if one fails.  Each block's FMU is system.fmu_path's: a system
+    file's relative fmu path beside the file."""
+    make = make or Fmu
     fmus = {}
     try:
         for name in system.blocks:
-            fmus[name] = Fmu(system.fmu_path(name, fmu_dir), name)
+            fmus[name] = make(system.fmu_path(name, fmu_dir), name)
     except Exception:
         for f in fmus.values():
             f.free()
