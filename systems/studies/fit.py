@@ -229,7 +229,7 @@ def run_fit(study: Study, out: Path, workers=None, fmu_dir=None, progress=True) 
         def batch_map(f, xs):  # differential evolution's `workers`: a map over one generation
             return evaluate(list(xs))
 
-        def objective(x):  # the polish's calls, one at a time
+        def objective(x):  # differential evolution's own function (its map above makes the calls)
             return evaluate([x])[0]
 
         result = differential_evolution(objective, bounds, seed=spec.seed, maxiter=spec.maxiter,
@@ -301,8 +301,7 @@ def _polish(spec, x0, evaluate, rel_step=1e-6, maxiter=50):
 
     def fun_and_grad(u):
         u = np.asarray(u, float)
-        us = [u] + [u + np.where(np.arange(len(u)) == i, rel_step if u[i] + rel_step <= 1.0 else -rel_step, 0.0)
-                    for i in range(len(u))]
+        us = [np.array(v) for v in _difference_points(list(u), [rel_step] * len(u), [1.0] * len(u))]
         losses = evaluate([real(v) for v in us])
         grad = [(losses[i + 1] - losses[0]) / (us[i + 1][i] - u[i]) for i in range(len(u))]
         return losses[0], np.array(grad)
@@ -317,14 +316,20 @@ def _polish(spec, x0, evaluate, rel_step=1e-6, maxiter=50):
                "message": str(res.message)}
 
 
+def _difference_points(x, steps, hi):
+    """x and, per coordinate i, x with steps[i] added to it (subtracted where that passes hi[i]):
+    the points of a one-sided difference quotient that stays inside the range, so that a best
+    set on its upper bound still has a derivative; divide by the signed step xs[i+1][i] - x[i]."""
+    return [list(x)] + [[v + ((steps[i] if v + steps[i] <= hi[i] else -steps[i]) if j == i else 0.0)
+                         for j, v in enumerate(x)] for i in range(len(x))]
+
+
 def _covariance(spec, x, evaluate, book, rel_step=1e-6):
     """Gauss-Newton at the best set (a smooth loss: fit.polish): the Jacobian J of the weighted
     residuals (model - value) / sigma by forward differences, the n + 1 runs one batch, and the
     parameters' covariance (J^T J)^-1, which is what the profiles of a chi-square give where the
     model is linear over the interval: {"sd": [...], "correlation": [[...]]}, None if singular."""
-    steps = [rel_step * (f.hi - f.lo) for f in spec.free]
-    xs = [list(x)] + [[v + (steps[i] if j == i else 0.0) for j, v in enumerate(x)] for i in range(len(x))]
-    xs = [[min(max(v, f.lo), f.hi) for v, f in zip(y, spec.free)] for y in xs]
+    xs = _difference_points(list(x), [rel_step * (f.hi - f.lo) for f in spec.free], [f.hi for f in spec.free])
     evaluate(xs)  # the runs, one batch, into the book: their models are read from it
     sig = np.array([t.sigma for t in spec.targets])
     r = [np.array(book.known[Evaluations.key(y)]["model"]) / sig for y in xs]

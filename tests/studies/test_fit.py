@@ -85,9 +85,11 @@ def test_the_fit_recovers_what_made_its_targets_within_its_own_intervals(tmp_pat
     assert (out / "fit.png").stat().st_size > 0 and (out / "slices.png").stat().st_size > 0
     saved = json.loads((out / "fit.json").read_text())
     assert saved["best"] == s["best"] and saved["free"][0]["source"].startswith("test:")
-    # resumed: every evaluation is kept, none runs again, the same answer
+    # resumed: every evaluation is kept, none runs again (the file that records each run as it
+    # finishes gains no line), the same answer
+    lines = (out / "evals.jsonl").read_text().splitlines()
     again = run_fit(load(path), out, workers=1)
-    assert again["search"]["reused"] >= again["search"]["evaluations"] and again["best"] == s["best"]
+    assert (out / "evals.jsonl").read_text().splitlines() == lines and again["best"] == s["best"]
 
 
 def test_a_failed_run_costs_inf_and_says_why(tmp_path):
@@ -144,3 +146,21 @@ def test_the_fit_recovers_a_power_split_branch_stiffness_from_its_load_sharing(t
     lo, hi = f["ci95"]
     assert lo <= 0.8 * c0 <= hi and hi - lo < 0.2 * c0, (0.8 * c0, f)
     assert s["dof"] == 1 and [t["metric"] for t in s["targets"]] == list(metrics)
+
+
+def test_difference_points_stay_in_the_range_and_give_the_derivative_on_a_bound():
+    """A best set on its upper bound (where the covariance's points used to be clipped onto the
+    best itself: a zero step, no interval): the points step back inside, and the quotient of a
+    plane through them is its gradient."""
+    from systems.studies.fit import _difference_points
+
+    x, steps, hi = [2.0, 0.5], [1e-6, 1e-6], [2.0, 1.0]  # x0 on its upper bound, x1 inside
+    xs = _difference_points(x, steps, hi)
+    assert all(p[i] <= hi[i] for p in xs for i in range(2))
+
+    def plane(p):
+        return 3.0 * p[0] - 2.0 * p[1]
+
+    grad = [(plane(xs[i + 1]) - plane(xs[0])) / (xs[i + 1][i] - xs[0][i]) for i in range(2)]
+    assert grad == pytest.approx([3.0, -2.0], rel=1e-8)
+    assert xs[1][0] < x[0] and xs[2][1] > x[1]

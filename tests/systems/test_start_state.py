@@ -128,7 +128,7 @@ def test_the_settling_check_is_welch_s_interval_on_the_window_s_halves():
         sums = Sums(n)
         sums.add(0, g2=g * g, f2=f * f)
         got = settling(sums, "g2", "f2")
-        ri2 = sums.batch_means("g2") / sums.head_mean("f2")
+        ri2 = (g * g).reshape(10, -1).mean(axis=1) / (f * f).mean()  # from the arrays: 10 batches, n % 10 == 0
         ref = stats.ttest_ind(ri2[5:], ri2[:5], equal_var=False).confidence_interval(0.95)
         lo, hi = got["drift_ci95"]
         assert lo <= ref.low and hi >= ref.high and (hi - lo) <= 1.15 * (ref.high - ref.low)
