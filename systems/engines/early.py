@@ -33,6 +33,7 @@ from systems.engines.cosim import run_with
 from systems.engines.fmu import FmuError, instantiate
 from systems.engines.fmu3 import Fmu3
 from systems.engines.master import StepFailed
+from systems.engines.observers import Reader
 
 
 def run_early(system, fmu_dir, csv_path=None, progress=False, stop=None, early=True, contact_step=None,
@@ -79,6 +80,9 @@ class EarlyReturn:
                         for o in SPECS[b.type].outputs if o.event]
         # where the meshes' side sits among them: read every step (in_contact)
         self.sides = [i for i, (b, p) in enumerate(self.watched) if p == "side" and b in self.meshes]
+        # read once per communication point, one call per block and kind (not one per output)
+        self.watch = Reader(system, fmus, [f"{b}.{p}" for b, p in self.watched])
+        self.tracer = Reader(system, fmus, self.trace) if self.trace else None
         self.last, self.last_step, self.n = None, None, 0
         self.onsets = {m: [] for m in self.meshes}
         self.events, self.steps, self.returns = [], 0, 0
@@ -93,7 +97,7 @@ class EarlyReturn:
 
     def _point(self, t):
         """A communication point reached and its inputs set: its events and trace."""
-        now = [self.master.fmus[b].get(p) for b, p in self.watched]
+        now = self.watch.read(t)
         if self.last is not None:
             for (b, p), old, new in zip(self.watched, self.last, now):
                 if new != old:
@@ -101,11 +105,10 @@ class EarlyReturn:
                     if p == "side" and old == 0 and b in self.onsets:
                         self.onsets[b].append(t)
         self.last = now
-        if self.trace:
+        if self.tracer is not None:
             self.traced["time"].append(t)
-            for r in self.trace:
-                b, p = r.split(".", 1)
-                self.traced[r].append(self.master.fmus[b].get(p))
+            for r, v in zip(self.trace, self.tracer.read(t)):
+                self.traced[r].append(v)
 
     def in_contact(self):
         return any(self.last[i] != 0 for i in self.sides)

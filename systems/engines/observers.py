@@ -24,12 +24,12 @@ class Observer:
         pass
 
 
-class Samples:
-    """The observation's recorded signals (systems.engines.observation) read from the FMUs every
-    `every`-th point, one getReal, getInteger or getBoolean call per block and kind."""
+class Reader:
+    """Named outputs ("block.port") read from the FMUs: one getReal, getInteger or getBoolean
+    call per block and kind, the values in the names' order."""
 
-    def __init__(self, obs, system, fmus):
-        self.names, self.units, self.every = list(obs.record), list(obs.units), obs.every
+    def __init__(self, system, fmus, names):
+        self.names = list(names)
         groups = {}  # (block, kind) -> ([vr], [column])
         for i, ref in enumerate(self.names):
             block, port = ref.split(".", 1)
@@ -42,17 +42,8 @@ class Samples:
             columns.append(i)
         self.groups = [(fmus[block], kind, vrs, columns) for (block, kind), (vrs, columns) in groups.items()]
         self.read_order = [i for *_, columns in self.groups for i in columns]
-        self._n, self._row = None, None
 
-    def at(self, n, t):
-        """The recorded values at point n, or None if n is no output time."""
-        if n % self.every:
-            return None
-        if n != self._n:
-            self._row, self._n = self._read(t), n
-        return self._row
-
-    def _read(self, t):
+    def read(self, t):
         row = [0.0] * len(self.names)
         for fmu, kind, vrs, columns in self.groups:
             try:
@@ -63,6 +54,25 @@ class Samples:
             for i, v in zip(columns, values):
                 row[i] = v
         return row
+
+
+class Samples:
+    """The observation's recorded signals (systems.engines.observation) read from the FMUs every
+    `every`-th point (a Reader of them)."""
+
+    def __init__(self, obs, system, fmus):
+        self.names, self.units, self.every = list(obs.record), list(obs.units), obs.every
+        self.reader = Reader(system, fmus, self.names)
+        self.groups, self.read_order = self.reader.groups, self.reader.read_order
+        self._n, self._row = None, None
+
+    def at(self, n, t):
+        """The recorded values at point n, or None if n is no output time."""
+        if n % self.every:
+            return None
+        if n != self._n:
+            self._row, self._n = self.reader.read(t), n
+        return self._row
 
 
 class FiniteCheck(Observer):
