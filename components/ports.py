@@ -153,6 +153,28 @@ def out(name, unit, description, type="Real", depends=None, event=False) -> Var:
     return Var(name, OUTPUT, unit, description, type=type, depends=depends, event=event)
 
 
+_CHECKED: dict = {}
+_CHECKED_MAX = 4096
+
+
+def _cache_key(block: str, params: dict):
+    """A key that tells apart what a check tells apart: the type of each value, and a float by
+    its bits (-0.0 and 0.0 are equal and hash alike, yet a start angle of either is kept as
+    given); None (no caching) for a value that cannot be a key."""
+    items = []
+    for name, value in params.items():
+        kind = type(value)
+        if isinstance(value, float):
+            value = value.hex()  # NaN too: a check raises on it, so it is never stored
+        items.append((name, kind, value))
+    try:
+        key = (block, frozenset(items))
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
 @dataclass(frozen=True)
 class BlockSpec:
     """Everything the outside world needs to know about a block.
@@ -228,7 +250,21 @@ class BlockSpec:
         return {v.name: v.start for v in self.parameters}
 
     def checked(self, params: dict) -> dict:
-        """Parameters merged over the defaults, each checked against its range."""
+        """Parameters merged over the defaults, each checked against its range.  A set checked
+        before is answered from a cache (a copy): a study, a fit or the operating-point search
+        checks the same blocks again and again, and a rule such as the Fourier stiffness's
+        positivity samples k(s) 720 times (2.7 ms for each of a power split's eight meshes)."""
+        key = _cache_key(self.name, params)
+        hit = _CHECKED.get(key) if key is not None else None
+        if hit is None:
+            hit = self._checked(params)
+            if key is not None:
+                if len(_CHECKED) >= _CHECKED_MAX:
+                    _CHECKED.clear()
+                _CHECKED[key] = hit
+        return dict(hit)
+
+    def _checked(self, params: dict) -> dict:
         unknown = set(params) - {v.name for v in self.parameters}
         if unknown:
             raise ParameterError(self.name, sorted(unknown)[0], params[sorted(unknown)[0]],

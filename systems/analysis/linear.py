@@ -288,7 +288,13 @@ class Linearizer:
         self.start(q, w)
         scale = max([np.abs(self.force(el, q, w)).max() for el in self.elements] + [np.abs(g).max()])
         scale = scale if scale > 0 else 1.0
-        for it in range(max_iter):
+        for it in range(max_iter + 1):
+            if np.abs(g).max() <= tol * scale:  # an equilibrium, whatever step reached it (or the start)
+                break
+            if it == max_iter:
+                raise LinearizationError(f"no static equilibrium found in {max_iter} iterations (largest torque "
+                                         f"residual {np.abs(g).max():.3g} N.m of {scale:.3g}); give the operating "
+                                         f"point instead")
             ww = w + R @ v if steady else w
             Kt = sum(K for K, _ in self.tangents(q, ww, closed=False)[0].values())
             A = np.zeros((n + r, n + r))
@@ -298,13 +304,12 @@ class Linearizer:
             rhs = -np.concatenate([g, MR.T @ (q - q_start)])
             step = np.linalg.lstsq(A, rhs, rcond=None)[0]
             q, v = q + step[:n], v + step[n:]
-            g = rigid(q, v)
-            if inv_tau2 == 0.0 and np.abs(g).max() <= tol * scale:
-                break
-            inv_tau2 = 0.0 if inv_tau2 < 1e-14 * lam_max else inv_tau2 / 4.0
-        else:
-            raise LinearizationError(f"no static equilibrium found in {max_iter} iterations (largest torque residual "
-                                     f"{np.abs(g).max():.3g} N.m of {scale:.3g}); give the operating point instead")
+            g_old, g = g, rigid(q, v)
+            # the pseudo time step grows at least fourfold an iteration, and as fast as the residual
+            # falls where it falls faster (switched evolution relaxation): a system near its linear
+            # regime reaches Newton's step in a few iterations instead of the schedule's 24
+            fall = np.abs(g).max() / max(np.abs(g_old).max(), 1e-300)
+            inv_tau2 = 0.0 if inv_tau2 < 1e-14 * lam_max else inv_tau2 * min(0.25, fall)
         notes = []
         if r and steady:
             w = w + R @ v

@@ -66,3 +66,23 @@ def test_a_law_by_name_reaches_the_fmu(load, fmu_dir):
     a, b = run_cosim(named, fmu_dir), run_cosim(by_code, fmu_dir)
     for name in a.names:
         assert (a[name] == b[name]).all(), name
+
+
+def test_a_set_checked_again_is_answered_as_the_first_time():
+    """checked() answers a set it has seen from a cache: the answer is a copy (a caller's edit does
+    not reach the next one), a value keeps its sign and type (-0.0 is equal to 0.0 and hashes
+    alike), and a set that fails fails every time, the cache notwithstanding."""
+    spec = SPECS["Inertia"]
+    first = spec.checked({"phi_start": 0.0})
+    first["phi_start"] = 99.0
+    assert spec.checked({"phi_start": 0.0})["phi_start"] == 0.0
+    neg = spec.checked({"phi_start": -0.0})["phi_start"]
+    assert neg == 0.0 and str(neg) == "-0.0"
+    for _ in range(2):
+        with pytest.raises(CrossCheckError):
+            SPECS["Clutch"].checked({"H1": 2.0})
+    fourier = {"k_model": "fourier", "k": 1e8, "kc1": 2e8}  # k(s) < 0 over part of the period
+    for _ in range(2):
+        with pytest.raises(CrossCheckError) as e:
+            SPECS["GearMesh"].checked(fourier)
+        assert "kc1" in str(e.value)
