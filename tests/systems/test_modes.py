@@ -153,8 +153,9 @@ def test_powersplit_modes(fmu_dir):
                          (k2, {i4: rb4, idx["out"]: -rb6})]
     K = stiffness(len(dofs), elements)
     start = {d: s.blocks[d].params.get("phi_start", 0.0) for d in dofs}
-    # 12000 steps (60 ms): more than a period of the slowest mode (the heavy I-stage gears on their
-    # shafts, 19 Hz), so that every mode moves through the record
-    f = check(fmu_dir, s, dofs, M, K, scale=1e-6, start=start, n_steps=12000, skip_rigid=False,
+    # 4000 steps (20 ms, 0.4 of a period of the slowest mode, the heavy I-stage gears on their
+    # shafts at 19 Hz): the leapfrog's recurrence is exact, so the fit needs every mode to move,
+    # not a whole period of it (3000 steps passed at 1e-6 for seeds 3, 7 and 15; 12000 cost 4x)
+    f = check(fmu_dir, s, dofs, M, K, scale=1e-6, start=start, n_steps=4000, skip_rigid=False,
               n_runs=3)  # a triple mode needs two responses; with two the fit was singular for most draws
     assert f == pytest.approx([19.23, 470.6, 470.6, 499.5, 499.5, 1353.7, 1353.7, 1353.7, 1384.6], rel=1e-3)
