@@ -18,6 +18,9 @@ def run_report(seed: str, tiny: dict, tmp_path):
         (studies / f"{stem}.toml").write_text(text)
     data, out = tmp_path / "data", tmp_path / "doc" / f"{seed}.md"
     subprocess.run([sys.executable, str(REPO / "scripts" / f"report_{seed}.py"), "--run", "--studies", str(studies),
-                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs")], cwd=tmp_path,
+                    "--data", str(data), "--out", str(out), "--runs", str(tmp_path / "runs"),
+                    # one worker: two would double the worker start-ups (about 1.5 s of CPU each) for
+                    # points of 10 ms; the study layer's pools are tested in tests/studies
+                    "--workers", "1"], cwd=tmp_path,
                    env=dict(os.environ, PYTHONPATH=str(REPO)), check=True, capture_output=True, text=True, timeout=300)
     return out.read_text(), data
