@@ -36,6 +36,9 @@ RUN_UP = 0.10  # a reference speed whose range over the window exceeds this frac
 COLUMNS = 2400  # a plot is 810 px wide at 90 dpi: a minimum and a maximum per column is all the eye sees
 
 
+PLAIN = matplotlib.ticker.FuncFormatter(lambda x, _: f"{x:g}")
+
+
 def envelope(t, y, columns=None):
     """(t, y) thinned for drawing a long run: each pixel column's minimum and maximum kept, in
     their time order, so that no peak (an impact's spike) and no trough is lost, and the line drawn
@@ -297,10 +300,16 @@ def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power
             # second of every run on the 200 tick objects of 2...9, for lines the eye cannot count
             ax.xaxis.set_minor_locator(matplotlib.ticker.LogLocator(subs=(2.0, 5.0)))
             ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+            # decades as plain numbers (10, 100, 1000 Hz): the default 10^n labels are mathtext,
+            # whose parser costs a quarter second of CPU to build in every run that plots
+            ax.xaxis.set_major_formatter(PLAIN)
         ax.set_ylabel(f"{n}\n[dB re {ref_text}]", fontsize=8)
         ax.grid(alpha=0.3, which="both" if log else "major")
         if f_ref and i == 0:
             top = ax.secondary_xaxis("top", functions=(lambda x: x / f_ref, lambda o: o * f_ref))
+            if log:
+                top.xaxis.set_major_formatter(PLAIN)
+                top.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             top.set_xlabel(f"order of the reference shaft ({f_ref:.4g} Hz = {60 * f_ref:.4g} rpm)", fontsize=8)
         data[n] = (fk, lk)
     axes[-1, 0].set_xlabel("frequency [Hz]" + resolution)
