@@ -24,7 +24,9 @@ import matplotlib
 import numpy as np
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+# figures made as Figure objects, not through pyplot: nothing here needs pyplot's figure
+# manager, and importing it costs every run that plots a tenth of a second or more
+from matplotlib.figure import Figure  # noqa: E402
 
 from systems.analysis.meshes import mesh_impacts  # noqa: E402
 from systems.analysis.metrics import db_reference, welch_db_of  # noqa: E402
@@ -182,6 +184,12 @@ PATH_CHUNK = 2000  # vertices per piece Agg rasterizes: a path drawn whole holds
 #                    until the end, 300 MB for a long run's phase plot, 10 MB in pieces
 
 
+def _subplots(nrows=1, ncols=1, figsize=None, **kw):
+    """(figure, axes) as pyplot.subplots gives them."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kw)
+
+
 def _save(fig, path, data, margins=None):
     """margins: (top, bottom, gap between rows) in inches, for a figure whose labels are known
     (the left margin holds tick labels and a y label at any length matplotlib's formatters give);
@@ -199,7 +207,6 @@ def _save(fig, path, data, margins=None):
     with matplotlib.rc_context({"agg.path.chunksize": PATH_CHUNK}):
         # zlib level 3, not 6: a fifth less of savefig's CPU for PNGs about 12 % larger
         fig.savefig(path, dpi=90, pil_kwargs={"compress_level": 3})
-    plt.close(fig)
     return {"path": Path(path), "data": data}
 
 
@@ -215,7 +222,7 @@ def _shade(ax, shade):
 
 
 def time_histories(results, names, path, title="", shade=None):
-    fig, axes = plt.subplots(len(names), 1, figsize=(9, 1.6 * len(names) + 0.6), sharex=True, squeeze=False)
+    fig, axes = _subplots(len(names), 1, figsize=(9, 1.6 * len(names) + 0.6), sharex=True, squeeze=False)
     data = {}
     for ax, n in zip(axes[:, 0], names):
         tt, y = envelope_of(results, n)
@@ -234,7 +241,7 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
     loaded (tooth deflection), < -b the back flank, between them the teeth apart.  others: further
     outputs in m drawn as they are (e.g. the scissor spring's x_tor)."""
     rows = list(meshes) + [(n, None) for n in others]
-    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 1.9 * len(rows) + 0.8), sharex=True, squeeze=False)
+    fig, axes = _subplots(len(rows), 1, figsize=(9, 1.9 * len(rows) + 0.8), sharex=True, squeeze=False)
     data = {}
     for ax, (n, b) in zip(axes[:, 0], rows):
         tt, x = envelope_of(results, n)  # x - b/2 is increasing in x: the same samples are its extremes
@@ -264,7 +271,7 @@ def dte(results, meshes, path, others=(), shade=None, title="Dynamic transmissio
 
 def phase(results, x, v, path, b=None, title="Phase plot"):
     """x_dot against the DTE from the drive flank, x - b/2 (b None: x as it is)."""
-    fig, ax = plt.subplots(figsize=(6, 5))
+    fig, ax = _subplots(figsize=(6, 5))
     _, (xs, vs) = extremes_of(results, [x, v], PHASE_COLUMNS)  # real samples, each column's extremes of both
     xs = 1e6 * (xs - (0.5 * b if b is not None else 0.0))
     ax.plot(xs, vs, lw=0.4)
@@ -284,7 +291,7 @@ def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power
     f_ref [Hz]: the reference shaft's rotation frequency, for a top axis in orders; log: a
     logarithmic frequency axis (impacts spread over every frequency; the engine orders and the
     modes sit low)."""
-    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.1 * len(names) + 0.9), squeeze=False)
+    fig, axes = _subplots(len(names), 1, figsize=(9, 2.1 * len(names) + 0.9), squeeze=False)
     data, resolution = {}, ""
     for i, (ax, n) in enumerate(zip(axes[:, 0], names)):
         ref, ref_text = db_reference(results.units.get(n, ""))
@@ -331,7 +338,7 @@ def spectrogram(results, name, path, speed=None, orders=(), fmax=None, title="Sp
     level = 10.0 * np.log10(np.maximum(S, 1e-300) / ref ** 2)
     keep = f <= fmax if fmax else np.ones(f.size, bool)
     tt = tt + t[0]
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = _subplots(figsize=(9, 4.5))
     mesh = ax.pcolormesh(tt, f[keep], level[keep], shading="auto", cmap="magma")
     fig.colorbar(mesh, ax=ax, label=f"{name} [dB re {ref_text}]")
     data = {name: (tt, f[keep], level[keep])}
@@ -351,7 +358,7 @@ def spectrogram(results, name, path, speed=None, orders=(), fmax=None, title="Sp
 def impact_plot(results, meshes, path, title="Impacts: when, how hard, on which flank"):
     """meshes: [(mesh name, total backlash b)] with its x and x_dot recorded; one marker per impact
     the samples show (metrics.impacts), at its time and impact velocity."""
-    fig, ax = plt.subplots(figsize=(9, 3.8))
+    fig, ax = _subplots(figsize=(9, 3.8))
     data = {}
     markers = iter("o^sDv<>p*h" * 4)
     for name, b in meshes:
@@ -373,7 +380,7 @@ def impact_plot(results, meshes, path, title="Impacts: when, how hard, on which 
 def load_sharing(results, groups, path, title="Load sharing between the branches"):
     """groups: {stage label: [mesh force outputs sharing one load]}; each force over the group's
     sum, so equal sharing reads 1 / n."""
-    fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.4 * len(groups) + 0.6), sharex=True, squeeze=False)
+    fig, axes = _subplots(len(groups), 1, figsize=(9, 2.4 * len(groups) + 0.6), sharex=True, squeeze=False)
     data = {}
     for ax, (label, names) in zip(axes[:, 0], groups.items()):
         total = sum(results[n] for n in names)
