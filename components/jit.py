@@ -60,8 +60,24 @@ _SHADOWS: dict = {}
 _TWINS: dict = {}
 _PY_TWINS: dict = {}
 _CACHE = [True]
-# the options of every function only compiled code calls (inner(), the loop's helpers)
-INNER = dict(no_cpython_wrapper=True, no_cfunc_wrapper=True)
+# the options of every function only compiled code calls (inner(), the loop's helpers).  numba's
+# reference counting is off in them (_nrt=False): a block's parameters may hold arrays (its
+# tables), and every call took and dropped a reference to each, atomically (a speed source's
+# table lookup 43 ns with the counting, 17.5 ns without).  The rule that makes it safe: these
+# functions allocate nothing and hand back no array or string (the kernels' contract,
+# components.kernel: numbers and tuples of numbers), so no reference crosses out of them; the
+# loop and compiled() keep the counting and hold every array across the calls.  A kernel that
+# allocated would not compile; one that returned an array is refused by
+# systems.engines.compiled.memory_type_error (returns_counted below).
+INNER = dict(no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+
+
+def returns_counted(numba_type) -> bool:
+    """Whether a value of this numba type holds reference-counted memory (an array, a string,
+    a list; in a tuple too): what a function compiled with INNER must never return."""
+    from numba.core.datamodel import default_manager
+
+    return default_manager.lookup(numba_type).has_nrt_meminfo()
 
 
 def source_hash() -> str:

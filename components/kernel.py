@@ -51,8 +51,8 @@ def kernel(f):
 
 def inlined(f):
     """A kernel (under @kernel) that numba compiles into each caller instead of calling it: a
-    small helper handed a tuple of arrays, whose every call otherwise takes and drops a
-    reference to each array (the measured table lookup: 45 ns a call, 26 ns inlined).  The
+    small helper handed a tuple of arrays (the table lookups), where a call is dearer than its
+    arithmetic (the reference counting such calls paid is off since: components.jit.INNER).  The
     interpreted function is unchanged.  Each inlined copy is compiled again in every caller: a
     kernel that inlines a helper three times compiles three copies, for every block and loop that
     calls it (a lookup that did so took the speed source's first compile from 4 to 23 s; the

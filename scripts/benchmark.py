@@ -149,18 +149,24 @@ CHILD_TABLES = textwrap.dedent("""
         s.blocks["pinion"].params.update(mode="table", table=table(t, np.full(n, w0)))
 
     out = {}
+    lengths = [0] + [int(x) for x in sys.argv[1:]]  # 0: the block's own harmonic torque or ramp speed
     for family, topology, edit in (("torque", "driveline", torque), ("speed", "internal_pair", speed)):
-        for n in [0] + [int(x) for x in sys.argv[1:]]:  # 0: the block's own harmonic torque or ramp speed
+        systems, loops, compile_s = {}, {n: [] for n in lengths}, {}
+        for n in lengths:
             s = get(topology).build()
             s.stop = 2.0
             if n:
                 edit(s, n)
-            best, compile_s = float("inf"), None
-            for _ in range(3):  # the best of three loops; the first one's compile or cache load
-                r = run_compiled(s.copy())
-                compile_s = r.meta["compile_s"] if compile_s is None else compile_s
-                best = min(best, r.meta["loop_cpu_s"])
-            out[f"{family} {n}"] = {"ns_step": best / round(s.stop / s.step) * 1e9, "compile_s": compile_s}
+            systems[n] = s
+            compile_s[n] = run_compiled(s.copy()).meta["compile_s"]  # the first run's compile or cache load
+        for _ in range(5):  # rounds of every length in turn: a ratio within a round sees one speed of the host
+            for n in lengths:
+                loops[n].append(run_compiled(systems[n].copy()).meta["loop_cpu_s"])
+        for n in lengths:
+            steps = round(systems[n].stop / systems[n].step)
+            ratios = sorted(a / b for a, b in zip(loops[n], loops[0]))
+            out[f"{family} {n}"] = {"ns_step": min(loops[n]) / steps * 1e9, "compile_s": compile_s[n],
+                                    "ratio": ratios[len(ratios) // 2], "spread": (ratios[0], ratios[-1])}
     print(json.dumps(out))
 """)
 
@@ -309,12 +315,12 @@ def main(argv=None):
     if not args.no_tables:
         lengths = (1_001, 100_001, 1_000_001)
         m = child(CHILD_TABLES, *map(str, lengths))
-        print("\nmeasured tables against time (10 kHz), compiled loop CPU per step, best of 3, against the same "
-              "block's own formula (0 points):")
+        print("\nmeasured tables against time (10 kHz), compiled loop CPU per step (best of 5), and its ratio to the "
+              "same block's own formula (0 points): the median of 5 rounds that run every length in turn [its spread]:")
         for family, what in (("torque", "driveline, TorqueSource"), ("speed", "internal pair, SpeedSource")):
             h = m[f"{family} 0"]
-            cells = [f"{n:,} pts {m[f'{family} {n}']['ns_step']:.1f} ns ({m[f'{family} {n}']['ns_step'] / h['ns_step']:.2f}x, "
-                     f"load {m[f'{family} {n}']['compile_s']:.2f} s)" for n in lengths]
+            cells = [f"{n:,} pts {c['ns_step']:.1f} ns ({c['ratio']:.2f}x [{c['spread'][0]:.2f}, {c['spread'][1]:.2f}], "
+                     f"load {c['compile_s']:.2f} s)" for n in lengths for c in [m[f"{family} {n}"]]]
             print(f"  {what}: formula {h['ns_step']:.1f} ns; " + "; ".join(cells))
     if not args.no_study:
         study_overhead()

@@ -323,15 +323,19 @@ def memory_type_error(name, kernel, has_start, has_update, P, S, u):
     int that turned float inside the loop, and the next chunk would truncate it).  The kernels are
     compiled for the loop's own argument types here (from the disk cache: loaded), so a check
     before the loop's compile means that no loop reaches the cache unchecked."""
-    from components.jit import inner, numba_module
+    from components.jit import inner, numba_module, returns_counted
 
     numba = numba_module()
 
     f64 = numba.float64
     tP, tS, tu = numba.typeof(P), numba.typeof(S), numba.typeof(u)
     calls = [(kernel.start, (tP, tS, f64, tu))] if has_start else []
+    returned = _returns(inner(kernel.evaluate), (tP, tS, f64, tu))
+    if returns_counted(returned):  # the kernels run without reference counting (components.jit.INNER)
+        return (f"block {name!r}: {kernel.evaluate.__module__}.evaluate returns {returned}, which holds an array "
+                f"or a string; a kernel returns numbers and tuples of numbers (components.kernel)")
     if has_update:
-        ty, tz = _returns(inner(kernel.evaluate), (tP, tS, f64, tu))
+        ty, tz = returned
         calls.append((kernel.update, (tP, tS, f64, f64, tu, ty, tz)))
     for f, args in calls:
         got = _returns(inner(f), args)
