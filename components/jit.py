@@ -75,9 +75,11 @@ INNER = dict(no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def returns_counted(numba_type) -> bool:
     """Whether a value of this numba type holds reference-counted memory (an array, a string,
     a list; in a tuple too): what a function compiled with INNER must never return."""
-    from numba.core.datamodel import default_manager
+    from numba.core.registry import cpu_target
 
-    return default_manager.lookup(numba_type).has_nrt_meminfo()
+    context = cpu_target.target_context
+    context.refresh()  # the data models of every type numba knows (strings' among them), loaded
+    return context.data_model_manager[numba_type].contains_nrt_meminfo()
 
 
 def source_hash() -> str:

@@ -114,3 +114,27 @@ def test_numba_is_imported_without_scipy_linalg_which_stays_importable():
         "assert abs(scipy.linalg.det(np.eye(3) * 2.0) - 8.0) < 1e-12\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
+def test_what_an_inner_function_may_not_return_is_told_apart():
+    """The kernels' twins run without reference counting (components.jit.INNER), so the compiled
+    engine refuses a kernel that returns reference-counted memory (an array or a string, in a
+    tuple too); numbers and tuples of numbers pass, and so does every block's evaluate as
+    declared (compiled for its default parameters)."""
+    import numpy as np
+
+    from components.jit import inner, numba_module, returns_counted
+
+    numba = numba_module()
+    assert returns_counted(numba.typeof(np.zeros(3)))
+    assert returns_counted(numba.typeof((1.0, (2.0, np.zeros(2)))))
+    assert returns_counted(numba.typeof("text"))
+    assert not returns_counted(numba.typeof((1.0, (2, 3.0), True)))
+    for name, spec in SPECS.items():
+        k = spec.kernel
+        P = k.prepare(spec.checked({}))
+        S, u = k.initial(P), tuple(v.start for v in spec.inputs)
+        args = tuple(numba.typeof(x) for x in (P, S, 0.0, u))
+        ev = inner(k.evaluate)
+        ev.compile(args)
+        assert not returns_counted(ev.overloads[args].signature.return_type), name
