@@ -283,15 +283,35 @@ class Plan:
             yield ("evaluate", b)
 
     def check_memory_types(self):
-        """Before the loop is compiled (and cached): every block's memory keeps its types (see
-        memory_type_error), once per layout."""
+        """Before the loop is compiled (and cached): every block's memory keeps its types, and no
+        kernel returns an array (see memory_type_error), once per layout.  A loop checked once for
+        these argument types leaves a mark beside the cache (its folder is named by the kernels'
+        sources), and is not checked again: the check loads every kernel from numba's cache for
+        its types, a third of a run's start-up, where the loop itself carries their code."""
+        from components.jit import cache_dir, numba_module
+
+        numba = numba_module()
+        blocks = [(name, k, lay, P, S, u) for name, k, lay, P, S, u
+                  in zip(self.names, self.kernels, self.layout, self.P_loop, self.S0, self.u0)]
+        types = repr([(lay.key, numba.typeof(P), numba.typeof(S), numba.typeof(u)) for _, _, lay, P, S, u in blocks])
+        mark = cache_dir() / "systems" / "checked" / hashlib.sha256((self.source() + types).encode()).hexdigest()[:24]
+        if mark.exists():
+            return
         done = set()
-        for name, k, lay, P, S, u in zip(self.names, self.kernels, self.layout, self.P_loop, self.S0, self.u0):
+        for name, k, lay, P, S, u in blocks:
             if lay.key not in done:
                 done.add(lay.key)
                 why = memory_type_error(name, k, lay.has_start, lay.has_update, P, S, u)
                 if why:
                     raise NotCompilable(why)
+        mark.parent.mkdir(parents=True, exist_ok=True)
+        mark.write_text("checked\n")
+
+    def source(self) -> str:
+        """The loop's Python source (generated once per plan)."""
+        if getattr(self, "_source", None) is None:
+            self._source = _source(self)
+        return self._source
 
     def alone_args(self, S):
         return [x for b in self.alone for x in (self.P_loop[b], S[b])]
@@ -543,7 +563,7 @@ def load(plan: Plan):
     path of the lock its first call (the compile, or the load from numba's cache) is taken under."""
     from components.jit import cache_dir
 
-    src = _source(plan)
+    src = plan.source()
     key = hashlib.sha256(src.encode()).hexdigest()[:16]
     folder = cache_dir() / "systems"
     folder.mkdir(parents=True, exist_ok=True)
