@@ -71,6 +71,17 @@ class Assembly:
         self._y = None
         self._t = 0.0
         self._cache = {}
+        # the program as evaluate() runs it: (source's kind, source, output, y index, input list
+        # of the destination, input index, destination); kind 0: a state's position or speed,
+        # read from y; 1: another output of a state block; 2: a block's output
+        self._steps = []
+        for src, j, dst, i in self.program:
+            if src in self.sidx:
+                yi, what = self.sidx[src].get(j, (None, 2))
+                kind, at = (0, yi + what) if what < 2 else (1, None)
+            else:
+                kind, at = 2, None
+            self._steps.append((kind, src, j, at, self.u[dst], i, dst))
 
     def y0(self):
         y = np.zeros(self.n_states)
@@ -108,11 +119,23 @@ class Assembly:
         return y
 
     def evaluate(self, t, y):
+        """Every connection's value at (t, y), in dependency order: output() written out for the
+        program (the ODE's right-hand side is most of the reference's time, and this loop most
+        of the glue around the kernels)."""
         self._t, self._y = t, y
-        self._cache.clear()
-        cache, u = self._cache, self.u
-        for src, j, dst, i in self.program:
-            u[dst][i] = self.output(src, j)
+        cache, u, objs = self._cache, self.u, self.objs
+        cache.clear()
+        for kind, src, j, at, u_dst, i, dst in self._steps:
+            if kind == 0:
+                value = y[at]
+            elif kind == 1:
+                value = self._state_outputs(src)[j]
+            else:
+                out = cache.get(src)
+                if out is None:
+                    out = cache[src] = objs[src].outputs(t, tuple(u[src]))
+                value = out[j]
+            u_dst[i] = value
             cache.pop(dst, None)
 
     def rhs(self, t, y):
