@@ -18,8 +18,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi1 import calloc, free
 
-from components.errors import RunError
 
+from systems.engines.master import FmuError  # noqa: F401 - defined there, raised here
 from systems.model.modeldescription import read
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
@@ -43,13 +43,6 @@ def _dispatch(env, instance, status, category, message):
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
-
-
-class FmuError(RunError):
-    def __init__(self, instance, function, status, messages):
-        self.instance, self.function, self.status, self.messages = instance, function, status, messages
-        text = "; ".join(m for _, m in messages[-5:]) or "no log message"
-        super().__init__(f"{instance}: {function} returned {status}: {text}")
 
 
 def instantiate(system, fmu_dir, make=None) -> dict:

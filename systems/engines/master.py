@@ -24,8 +24,19 @@ from collections import defaultdict
 
 from components.errors import RunError
 
-from systems.engines.fmu import FmuError
 from systems.model import Connection, order
+
+
+class FmuError(RunError):
+    """A failed FMI call: the instance, the function, its status and the FMU's last log messages.
+    Defined here, not beside the host (systems.engines.fmu) that raises it, so that what handles
+    it imports no fmpy: the compiled engine's runs import the masters' failure rules, and fmpy
+    is 40 ms of their start-up."""
+
+    def __init__(self, instance, function, status, messages):
+        self.instance, self.function, self.status, self.messages = instance, function, status, messages
+        text = "; ".join(m for _, m in messages[-5:]) or "no log message"
+        super().__init__(f"{instance}: {function} returned {status}: {text}")
 
 
 class StepFailed(RunError):

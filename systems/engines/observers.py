@@ -12,8 +12,7 @@ import math
 
 import numpy as np
 
-from systems.engines.fmu import FmuError
-from systems.engines.master import StepFailed
+from systems.engines.master import FmuError, StepFailed
 
 
 class Observer:
