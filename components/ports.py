@@ -160,9 +160,11 @@ _CHECKED_MAX = 4096
 def _cache_key(block: str, params: dict):
     """A key that tells apart what a check tells apart: the type of each value, and a float by
     its bits (-0.0 and 0.0 are equal and hash alike, yet a start angle of either is kept as
-    given); None (no caching) for a value that cannot be a key."""
+    given); None (no caching) for a value that cannot be a key or a long string."""
     items = []
     for name, value in params.items():
+        if isinstance(value, str) and len(value) > 4096:
+            return None  # a measured table: kept as a key it would hold megabytes per entry
         kind = type(value)
         if isinstance(value, float):
             value = value.hex()  # NaN too: a check raises on it, so it is never stored

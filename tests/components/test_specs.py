@@ -86,3 +86,14 @@ def test_a_set_checked_again_is_answered_as_the_first_time():
         with pytest.raises(CrossCheckError) as e:
             SPECS["GearMesh"].checked(fourier)
         assert "kc1" in str(e.value)
+
+
+def test_a_long_table_is_checked_every_time_and_not_kept():
+    """A measured table (megabytes of text) is not kept as a cache key: checked() still answers
+    it, and the cache holds no entry for it."""
+    from components import ports
+
+    table = "; ".join(f"{k * 1e-4!r} {1.0 + 0.1 * k!r}" for k in range(2000))
+    before = len(ports._CHECKED)
+    got = SPECS["TorqueSource"].checked({"mode": "table", "table": table})
+    assert got["table"] == table and len(ports._CHECKED) == before
