@@ -51,8 +51,9 @@ def kernel(f):
 
 def inlined(f):
     """A kernel (under @kernel) that numba compiles into each caller instead of calling it: a
-    small helper handed a tuple of arrays (the table lookups), where a call is dearer than its
-    arithmetic (the reference counting such calls paid is off since: components.jit.INNER).  The
+    small helper handed a tuple of arrays (the table lookups), where a call costs more than its
+    arithmetic: the speed source's evaluate with a table, 23 ns a call with its lookups inlined,
+    39 ns with them called (with numba's reference counting off, components.jit.INNER).  The
     interpreted function is unchanged.  Each inlined copy is compiled again in every caller: a
     kernel that inlines a helper three times compiles three copies, for every block and loop that
     calls it (a lookup that did so took the speed source's first compile from 4 to 23 s; the
