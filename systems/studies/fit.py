@@ -36,7 +36,6 @@ from __future__ import annotations
 import json
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -170,6 +169,32 @@ class Loss:
                 error = error or f"{type(e).__name__}: {e} at {point}"
         return values, error
 
+    def payloads(self, x) -> list:
+        """The worker tasks' points of a free set, one per target (systems.studies.runner.run_point
+        runs each as a study's point: the same system, engine and metrics as model())."""
+        from systems.studies.points import Maker, build_system, engine_for
+
+        base = Maker(self.study).base_dir
+        out = []
+        for t in self.spec.targets:
+            point = {**{f.name: float(v) for f, v in zip(self.spec.free, x)}, **t.at}
+            system = build_system(self.study, point)
+            out.append({"system": system.to_dict(), "base_dir": base, "engine": engine_for(self.study, system)})
+        return out
+
+    def from_outcomes(self, x, outcomes) -> dict:
+        """The evaluation of x from its points' outcomes (None: a point that did not finish, with
+        its reason), as __call__ gives it."""
+        values, error = [], ""
+        for t, (outcome, why) in zip(self.spec.targets, outcomes):
+            point = {**{f.name: float(v) for f, v in zip(self.spec.free, x)}, **t.at}
+            name = t.metric or self.spec.metric
+            v = outcome["metrics"].get(name) if outcome and outcome["status"] == "ok" else None
+            values.append(float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else float("nan"))
+            if not math.isfinite(values[-1]) and not error:
+                error = (why or (outcome or {}).get("error") or f"metric {name!r} is {v!r}") + f" at {point}"
+        return {"x": [float(v) for v in x], "loss": self.chi2(values), "model": values, "error": error}
+
     def chi2(self, values) -> float:
         terms = [((v - t.value) / t.sigma) ** 2 for v, t in zip(values, self.spec.targets)]
         return float(sum(terms)) if all(math.isfinite(x) for x in terms) else math.inf
@@ -217,7 +242,7 @@ def run_fit(study: Study, out: Path, workers=None, fmu_dir=None, progress=True) 
     workers = workers or len(os.sched_getaffinity(0))
     bounds = [(f.lo, f.hi) for f in spec.free]
 
-    with ProcessPoolExecutor(max_workers=workers) if workers > 1 else _Serial() as pool:
+    with _Workers(workers, study.run.get("timeout"), fmu_dir) if workers > 1 else _Serial() as pool:
         def evaluate(xs):
             xs = [list(map(float, x)) for x in xs]
             todo = [x for x in xs if Evaluations.key(x) not in book.known]
@@ -272,6 +297,55 @@ def run_fit(study: Study, out: Path, workers=None, fmu_dir=None, progress=True) 
     (out / "fit.json").write_text(json.dumps(summary, indent=2))
     _plots(out, spec, summary, slices)
     return summary
+
+
+class _Workers:
+    """The study layer's worker processes (systems.studies.pool.LocalPool) as the search's map:
+    each evaluation one task of its targets' points.  A point past the study's [run] timeout, or
+    whose worker died, is that evaluation's failure (loss inf, the reason kept), and a new
+    worker takes the dead one's place; the other evaluations finish.  Each worker keeps its
+    compiled loop across evaluations."""
+
+    def __init__(self, n, timeout, fmu_dir):
+        self.n, self.timeout, self.fmu_dir = n, timeout, fmu_dir
+        self.pool = None
+
+    def __enter__(self):
+        from systems.studies.pool import LocalPool
+
+        self.pool = LocalPool(self.n, self.timeout)
+        return self
+
+    def __exit__(self, *exc):
+        self.pool.close(kill=exc[0] is not None)
+        return False
+
+    def map(self, loss, xs):
+        xs = list(xs)
+        waiting = list(range(len(xs)))
+        got = [[(None, None)] * len(loss.spec.targets) for _ in xs]
+        done = 0
+        while done < len(xs):
+            while waiting and self.pool.idle():
+                k = waiting.pop(0)
+                try:
+                    points = loss.payloads(xs[k])
+                except Exception as e:  # noqa: BLE001 - a set whose system cannot be made fails alone
+                    got[k] = [(None, f"{type(e).__name__}: {e}")] * len(loss.spec.targets)
+                    done += 1
+                    continue
+                self.pool.submit({"id": k, "points": points, "state": None, "carry": False,
+                                  "fmu_dir": None if self.fmu_dir is None else str(self.fmu_dir)})
+            for event in self.pool.poll():
+                kind, task = event[0], event[1]
+                if kind == "point":
+                    got[task["id"]][event[2]] = (event[3], None)
+                elif kind == "lost":  # this point and the task's later ones did not finish
+                    for i in range(event[2], len(loss.spec.targets)):
+                        got[task["id"]][i] = (None, event[4])
+                elif kind == "done":
+                    done += 1
+        return [loss.from_outcomes(x, outcomes) for x, outcomes in zip(xs, got)]
 
 
 class _Serial:

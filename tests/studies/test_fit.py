@@ -164,3 +164,22 @@ def test_difference_points_stay_in_the_range_and_give_the_derivative_on_a_bound(
     grad = [(plane(xs[i + 1]) - plane(xs[0])) / (xs[i + 1][i] - xs[0][i]) for i in range(2)]
     assert grad == pytest.approx([3.0, -2.0], rel=1e-8)
     assert xs[1][0] < x[0] and xs[2][1] > x[1]
+
+
+def test_the_workers_give_the_in_process_losses_and_a_failed_point_fails_only_its_set(tmp_path):
+    """The fit's map over the study layer's worker processes (fit._Workers, two of them): each
+    set's loss and model equal the in-process evaluation's to the bit (the same system, engine
+    and metric, through the worker protocol), and a set whose run fails (a clutch stiffness below
+    its range, refused by validation) costs inf with the parameter named, while the others finish."""
+    from systems.studies.fit import _Workers
+
+    study = load(_targets(tmp_path))
+    loss = Loss(study, parse(study, study.fit))
+    rad = math.radians(1.0)
+    xs = [[8.0 / rad, math.radians(3.5)], [-1.0, math.radians(3.0)], [12.0 / rad, math.radians(2.0)]]
+    with _Workers(2, 60, None) as pool:
+        got = pool.map(loss, xs)
+    good = [loss(x) for x in (xs[0], xs[2])]
+    assert [got[0]["loss"], got[2]["loss"]] == [g["loss"] for g in good]
+    assert [got[0]["model"], got[2]["model"]] == [g["model"] for g in good]
+    assert got[1]["loss"] == math.inf and "k2" in got[1]["error"]
