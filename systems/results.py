@@ -218,6 +218,11 @@ class Results:
                 w.write_table(pa.Table.from_arrays([pa.array(np.asarray(t, np.float64))]
                                                    + [pa.array(np.asarray(c, np.float64)) for c in cols],
                                                    schema=schema))
+        # pyarrow's allocator keeps what the writer freed; what follows a long run's Parquet (the
+        # metrics, the plots) then peaks that much higher: the 600 s run 274 -> 263 MB
+        release = getattr(pa.default_memory_pool(), "release_unused", None)
+        if release is not None:
+            release()
         return Path(path)
 
     @classmethod
