@@ -18,7 +18,6 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi1 import calloc, free
 
-
 from systems.engines.master import FmuError  # noqa: F401 - defined there, raised here
 from systems.model.modeldescription import read
 

@@ -142,57 +142,46 @@ def parse(study: Study, d) -> FitSpec:
 
 
 class Loss:
-    """The chi-square of a free set: one run per target (picklable: the worker processes call it)."""
+    """The chi-square of a free set: one study point per target, run by the study layer's
+    run_point (here, or in its worker processes: fit._Workers), so that both read the same
+    system, engine and metric."""
 
     def __init__(self, study: Study, spec: FitSpec, fmu_dir=None):
         self.study, self.spec, self.fmu_dir = study, spec, fmu_dir
+        self._base_dir = ()  # not yet known (None is a topology's)
+
+    def point(self, x, target) -> dict:
+        """The study point's values of the free set x at one target."""
+        return {**{f.name: float(v) for f, v in zip(self.spec.free, x)}, **target.at}
+
+    def payload(self, x, target) -> tuple:
+        """(the point as run_point takes it, None), or (None, why its system cannot be made)."""
+        from systems.studies.points import Maker, build_system, engine_for
+
+        if self._base_dir == ():
+            self._base_dir = Maker(self.study).base_dir
+        try:
+            system = build_system(self.study, self.point(x, target))
+            return {"system": system.to_dict(), "base_dir": self._base_dir,
+                    "engine": engine_for(self.study, system)}, None
+        except Exception as e:  # noqa: BLE001 - a set that cannot be made is a result: loss inf, recorded
+            return None, f"{type(e).__name__}: {e}"
 
     def model(self, x) -> tuple:
         """(the metric at each target, the first error or '')."""
-        from systems.engines import run as engines
-        from systems.studies.points import build_system, engine_for
-        from systems.studies.runner import metrics
-
-        values, error = [], ""
-        for t in self.spec.targets:
-            point = {**{f.name: float(v) for f, v in zip(self.spec.free, x)}, **t.at}
-            try:
-                system = build_system(self.study, point)
-                res = engines.run(system, engine_for(self.study, system), fmu_dir=self.fmu_dir)
-                name = t.metric or self.spec.metric
-                v = metrics(res, system).get(name)
-                values.append(float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else float("nan"))
-                if not math.isfinite(values[-1]) and not error:
-                    error = f"metric {name!r} is {v!r} at {point}"
-            except Exception as e:  # noqa: BLE001 - a failed run is a result: loss inf, recorded
-                values.append(float("nan"))
-                error = error or f"{type(e).__name__}: {e} at {point}"
-        return values, error
-
-    def payloads(self, x) -> list:
-        """The worker tasks' points of a free set, one per target (systems.studies.runner.run_point
-        runs each as a study's point: the same system, engine and metrics as model())."""
-        from systems.studies.points import Maker, build_system, engine_for
-
-        base = Maker(self.study).base_dir
-        out = []
-        for t in self.spec.targets:
-            point = {**{f.name: float(v) for f, v in zip(self.spec.free, x)}, **t.at}
-            system = build_system(self.study, point)
-            out.append({"system": system.to_dict(), "base_dir": base, "engine": engine_for(self.study, system)})
-        return out
+        e = self(x)
+        return e["model"], e["error"]
 
     def from_outcomes(self, x, outcomes) -> dict:
-        """The evaluation of x from its points' outcomes (None: a point that did not finish, with
-        its reason), as __call__ gives it."""
+        """The evaluation of x from its points' (outcome, why): the outcome run_point gave, or
+        None and why the point did not run or finish."""
         values, error = [], ""
         for t, (outcome, why) in zip(self.spec.targets, outcomes):
-            point = {**{f.name: float(v) for f, v in zip(self.spec.free, x)}, **t.at}
             name = t.metric or self.spec.metric
             v = outcome["metrics"].get(name) if outcome and outcome["status"] == "ok" else None
             values.append(float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else float("nan"))
             if not math.isfinite(values[-1]) and not error:
-                error = (why or (outcome or {}).get("error") or f"metric {name!r} is {v!r}") + f" at {point}"
+                error = (why or (outcome or {}).get("error") or f"metric {name!r} is {v!r}") + f" at {self.point(x, t)}"
         return {"x": [float(v) for v in x], "loss": self.chi2(values), "model": values, "error": error}
 
     def chi2(self, values) -> float:
@@ -200,8 +189,14 @@ class Loss:
         return float(sum(terms)) if all(math.isfinite(x) for x in terms) else math.inf
 
     def __call__(self, x) -> dict:
-        values, error = self.model(x)
-        return {"x": [float(v) for v in x], "loss": self.chi2(values), "model": values, "error": error}
+        """The evaluation of x, its points run in this process."""
+        from systems.studies.runner import run_point
+
+        outcomes = []
+        for t in self.spec.targets:
+            p, why = self.payload(x, t)
+            outcomes.append((run_point(p, None, self.fmu_dir)[0] if p is not None else None, why))
+        return self.from_outcomes(x, outcomes)
 
 
 class Evaluations:
@@ -323,26 +318,27 @@ class _Workers:
     def map(self, loss, xs):
         xs = list(xs)
         waiting = list(range(len(xs)))
-        got = [[(None, None)] * len(loss.spec.targets) for _ in xs]
+        got = [None] * len(xs)  # per set: [(outcome, why)] per target
+        sent = {}  # set -> the targets its task runs, in the task's order
         done = 0
         while done < len(xs):
             while waiting and self.pool.idle():
                 k = waiting.pop(0)
-                try:
-                    points = loss.payloads(xs[k])
-                except Exception as e:  # noqa: BLE001 - a set whose system cannot be made fails alone
-                    got[k] = [(None, f"{type(e).__name__}: {e}")] * len(loss.spec.targets)
+                made = [loss.payload(xs[k], t) for t in loss.spec.targets]
+                got[k] = [(None, why) for _, why in made]  # a point that cannot be made keeps its reason
+                sent[k] = [i for i, (p, _) in enumerate(made) if p is not None]
+                if not sent[k]:
                     done += 1
                     continue
-                self.pool.submit({"id": k, "points": points, "state": None, "carry": False,
+                self.pool.submit({"id": k, "points": [made[i][0] for i in sent[k]], "state": None, "carry": False,
                                   "fmu_dir": None if self.fmu_dir is None else str(self.fmu_dir)})
             for event in self.pool.poll():
-                kind, task = event[0], event[1]
+                kind, k = event[0], event[1]["id"]
                 if kind == "point":
-                    got[task["id"]][event[2]] = (event[3], None)
+                    got[k][sent[k][event[2]]] = (event[3], None)
                 elif kind == "lost":  # this point and the task's later ones did not finish
-                    for i in range(event[2], len(loss.spec.targets)):
-                        got[task["id"]][i] = (None, event[4])
+                    for i in sent[k][event[2]:]:
+                        got[k][i] = (None, event[4])
                 elif kind == "done":
                     done += 1
         return [loss.from_outcomes(x, outcomes) for x, outcomes in zip(xs, got)]

@@ -183,3 +183,25 @@ def test_the_workers_give_the_in_process_losses_and_a_failed_point_fails_only_it
     assert [got[0]["loss"], got[2]["loss"]] == [g["loss"] for g in good]
     assert [got[0]["model"], got[2]["model"]] == [g["model"] for g in good]
     assert got[1]["loss"] == math.inf and "k2" in got[1]["error"]
+
+
+def test_a_point_past_the_time_limit_fails_its_set_and_the_replaced_workers_go_on(tmp_path):
+    """A target whose run outlasts the [run] timeout (a step of 1e-10 s: 4e7 steps) is killed with
+    its worker: that set costs inf with "timeout" in its error, its other target keeps its value,
+    and the same pool, its workers replaced, then evaluates a set as this process does."""
+    from dataclasses import replace
+
+    from systems.studies.fit import Target, _Workers
+
+    study = load(_targets(tmp_path))
+    spec = parse(study, study.fit)
+    loss = Loss(study, spec)
+    first = spec.targets[0]
+    slow = Loss(study, replace(spec, targets=[first, Target({**first.at, "step": 1e-10}, first.value, first.sigma)]))
+    x = [8.0 / math.radians(1.0), math.radians(3.5)]
+    with _Workers(2, 3.0, None) as pool:
+        got = pool.map(slow, [x])[0]
+        again = pool.map(loss, [x])[0]
+    assert got["loss"] == math.inf and "timeout" in got["error"]
+    assert got["model"][0] == loss(x)["model"][0] and math.isnan(got["model"][1])
+    assert again == loss(x)
