@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from systems.memory import trim
+
 _HEADER = re.compile(r"^(?P<name>.*?) \[(?P<unit>[^\]]*)\]$")
 
 
@@ -218,11 +220,13 @@ class Results:
                 w.write_table(pa.Table.from_arrays([pa.array(np.asarray(t, np.float64))]
                                                    + [pa.array(np.asarray(c, np.float64)) for c in cols],
                                                    schema=schema))
+        del w  # the writer holds the file's metadata, a row group's worth per block, until it is freed
         # pyarrow's allocator keeps what the writer freed; what follows a long run's Parquet (the
         # metrics, the plots) then peaks that much higher: the 600 s run 274 -> 263 MB
         release = getattr(pa.default_memory_pool(), "release_unused", None)
         if release is not None:
             release()
+        trim()  # and the C heap's: the writer's metadata and buffers, 21 MB after the 600 s run
         return Path(path)
 
     @classmethod

@@ -216,10 +216,9 @@ def welch_db_of(results, name, ref=1.0, segments=8):
     for _, _, (x,) in results.chunks([name], multiple=hop):
         buf = np.concatenate([rest, x]) if rest.size else x
         m = (len(buf) - nperseg) // hop + 1 if len(buf) >= nperseg else 0  # the whole segments in buf
-        for j in range(0, m, 4):  # four segments at a time: a long run in memory is not copied whole
-            seg = np.lib.stride_tricks.sliding_window_view(buf[j * hop:(min(j + 4, m) + 1) * hop], nperseg)[::hop]
-            seg = seg - seg.mean(axis=1, keepdims=True)  # detrend 'constant', per segment
-            total += (np.abs(np.fft.rfft(seg * window, axis=1)) ** 2).sum(axis=0)
+        for j in range(m):  # a segment at a time: four had cost a long run's plots 8 MB of their peak
+            seg = buf[j * hop:j * hop + nperseg]
+            total += np.abs(np.fft.rfft((seg - seg.mean()) * window)) ** 2  # detrend 'constant'
         count += m
         rest = buf[m * hop:].copy()  # a copy: the block's buffer is reused
     # scaling 'spectrum': the mean square of each bin's component; one-sided: the negative

@@ -17,6 +17,8 @@ window shaded (window="all").
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 from pathlib import Path
 
@@ -31,6 +33,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from systems.analysis.meshes import mesh_impacts  # noqa: E402
 from systems.analysis.metrics import db_reference, welch_db_of  # noqa: E402
 from systems.analysis.sums import Sums  # noqa: E402
+from systems.memory import trim  # noqa: E402
 
 RUN_UP = 0.10  # a reference speed whose range over the window exceeds this fraction of its mean: a run-up
 
@@ -38,7 +41,10 @@ RUN_UP = 0.10  # a reference speed whose range over the window exceeds this frac
 COLUMNS = 2400  # a plot is 810 px wide at 90 dpi: a minimum and a maximum per column is all the eye sees
 
 
-PLAIN = matplotlib.ticker.FuncFormatter(lambda x, _: f"{x:g}")
+def plain():
+    """Tick labels as plain numbers.  A new formatter for each axis: a formatter keeps the axis it
+    was last set on, so one shared by every figure kept the last figure it drew alive."""
+    return matplotlib.ticker.FuncFormatter(lambda x, _: f"{x:g}")
 
 
 def envelope(t, y, columns=None):
@@ -84,7 +90,9 @@ def extremes_of(results, names, columns):
     time and values at them, as numpy's argmin / argmax of the whole run would find them (the
     first of equal values)."""
     n = len(results.time)
-    picked = _Picks(len(names))
+    # at most every row, or the first and last rows and, per name, a minimum and a maximum of
+    # each run (n // k of them, k = n // columns) and of the tail
+    picked = _Picks(len(names), n if n <= 2 * columns else 2 + 2 * len(names) * (n // (n // columns) + 1))
     if n <= 2 * columns:
         for i, t, cols in results.chunks(names):
             picked.add(i, t, cols, np.arange(len(t)))
@@ -123,31 +131,36 @@ def extremes_of(results, names, columns):
 
 
 class _Picks:
-    """Kept samples: their row, time and values, gathered as found, sorted once."""
+    """Kept samples: their row, time and values, in one table of the most there can be, sorted
+    once.  (A list of each block's few picks had cost a long run's phase plot 10 MB, the
+    plots' peak of memory.)"""
 
-    def __init__(self, n_names):
-        self.rows, self.times, self.values = [], [], [[] for _ in range(n_names)]
+    def __init__(self, n_names, most):
+        self.table = np.empty((most, 2 + n_names))  # row, time, each name's value
+        self.n = 0
 
     def add(self, i, t, cols, sel):
         """The block's rows sel (its first row is row i of the run)."""
-        self.rows.append(i + sel)
-        self.times.append(np.asarray(t)[sel])
-        for v, y in zip(self.values, cols):
-            v.append(np.asarray(y)[sel])
+        part = self.table[self.n:self.n + len(sel)]
+        part[:, 0] = i + sel  # rows are below 2**53: exact as floats
+        part[:, 1] = np.asarray(t)[sel]
+        for c, y in enumerate(cols):
+            part[:, 2 + c] = np.asarray(y)[sel]
+        self.n += len(sel)
 
     def extend(self, picks):
         """(row, time, [values]) found across blocks."""
         for row, time, values in picks:
-            self.rows.append(np.array([row]))
-            self.times.append(np.array([time]))
-            for v, x in zip(self.values, values):
-                v.append(np.array([x]))
+            self.table[self.n] = (row, time, *values)
+            self.n += 1
 
     def result(self):
-        if not self.rows:
-            return np.zeros(0), [np.zeros(0) for _ in self.values]
-        _, first = np.unique(np.concatenate(self.rows), return_index=True)
-        return np.concatenate(self.times)[first], [np.concatenate(v)[first] for v in self.values]
+        names = self.table.shape[1] - 2
+        if not self.n:
+            return np.zeros(0), [np.zeros(0) for _ in range(names)]
+        _, first = np.unique(self.table[:self.n, 0], return_index=True)
+        kept = self.table[first]
+        return kept[:, 1].copy(), [kept[:, 2 + c].copy() for c in range(names)]
 
 
 class _Run:
@@ -180,7 +193,7 @@ def envelope_of(results, name, columns=None):
 
 
 LEFT_IN, RIGHT_IN = 1.0, 0.2  # figure margins [in]: the left one holds tick labels and the y label
-PATH_CHUNK = 2000  # vertices per piece Agg rasterizes: a path drawn whole holds a cell per pixel it crosses
+PATH_CHUNK = 500  # vertices per piece Agg rasterizes: a path drawn whole holds a cell per pixel it crosses
 #                    until the end, 300 MB for a long run's phase plot, 10 MB in pieces
 
 
@@ -309,13 +322,13 @@ def spectra(results, names, path, fmax=None, f_ref=None, log=False, title="Power
             ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             # decades as plain numbers (10, 100, 1000 Hz): the default 10^n labels are mathtext,
             # whose parser costs a quarter second of CPU to build in every run that plots
-            ax.xaxis.set_major_formatter(PLAIN)
+            ax.xaxis.set_major_formatter(plain())
         ax.set_ylabel(f"{n}\n[dB re {ref_text}]", fontsize=8)
         ax.grid(alpha=0.3, which="both" if log else "major")
         if f_ref and i == 0:
             top = ax.secondary_xaxis("top", functions=(lambda x: x / f_ref, lambda o: o * f_ref))
             if log:
-                top.xaxis.set_major_formatter(PLAIN)
+                top.xaxis.set_major_formatter(plain())
                 top.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             top.set_xlabel(f"order of the reference shaft ({f_ref:.4g} Hz = {60 * f_ref:.4g} rpm)", fontsize=8)
         data[n] = (fk, lk)
@@ -423,11 +436,46 @@ def reference_frequency(results, system, spec):
     return system.info.get("f_ref"), None, False
 
 
+@contextlib.contextmanager
+def _figures_freed():
+    """Yields free(): what a drawn figure held goes back to the system before the next is drawn.
+    A matplotlib Figure is a web of reference cycles, so only the cycle collector frees it, and
+    it had run rarely enough that a run's figures piled up (the 600 s run's plots held 40 MB more
+    at their end).  A full collection costs ~55 ms in a run's process (157 000 objects, mostly
+    the imported modules'): those are frozen while the figures are drawn, so each collection
+    looks at what was made since (gc.freeze), and handed back to the collector after."""
+    gc.freeze()
+    try:
+        def free():
+            gc.collect()
+            trim()
+        yield free
+    finally:
+        gc.unfreeze()
+
+
 def make_plots(results, system, out: Path, window="steady", spec=None, derived=None) -> dict:
     """The run folder's PNGs from the steady window (window="steady") or from the whole run with the
     window shaded ("all").  spec: the topology's PLOTS; derived(results, system) -> Results with
     the columns a topology plots beside its outputs (e.g. the power split's output acceleration on
     the line of action).  Returns {plot: what it drew}."""
+    with _figures_freed() as free:
+        return dict(_draw(results, system, Path(out), window, spec, derived, _Freeing(free)))
+
+
+class _Freeing(dict):
+    """The plots drawn so far: free() after each is stored (its figure is unreachable by then)."""
+
+    def __init__(self, free):
+        super().__init__()
+        self._free = free
+
+    def __setitem__(self, key, value):
+        super().__setitem__(key, value)
+        self._free()
+
+
+def _draw(results, system, out, window, spec, derived, drawn):
     from systems.results import steady
 
     out = Path(out)
@@ -437,7 +485,6 @@ def make_plots(results, system, out: Path, window="steady", spec=None, derived=N
         results = derived(results, system)
     win = steady(results, system)
     shown, shade = (win, None) if window == "steady" else (results, (float(win.time[0]), float(win.time[-1])))
-    drawn = {}
     title = f"{system.name}: {'the metrics window' if shade is None else 'the whole run'}"
     drawn["time_histories"] = time_histories(shown, spec.get("time", shown.names[:6]), out / "time_histories.png",
                                              title, shade)

@@ -12,7 +12,7 @@ ROOT = REPO
 
 # bottom first; a module may import its own layer's modules and any layer below
 LAYERS = [
-    ("base", ["systems.units", "systems.tables", "systems.results"]),
+    ("base", ["systems.units", "systems.tables", "systems.results", "systems.memory"]),
     ("model", ["systems.model"]),
     ("engines", ["systems.engines"]),
     ("analysis", ["systems.analysis"]),

@@ -145,6 +145,28 @@ def test_the_whole_run_with_the_window_shaded(tmp_path):
         np.testing.assert_allclose(share, res["m46H.F"] / total)
 
 
+def test_drawn_figures_are_freed_before_the_next_and_the_collector_is_handed_back(tmp_path):
+    """A Figure is a web of reference cycles: with the collector off (as if it had not run during
+    the plots, which it had not, often enough), none of make_plots' figures may outlive it, and
+    the objects frozen while they are drawn are the collector's again after."""
+    import gc
+
+    from matplotlib.figure import Figure
+
+    mod = topologies.get("driveline")
+    system = mod.build()
+    res = synthetic(system)
+    gc.collect()
+    gc.disable()
+    try:
+        drawn = make_plots(res, system, tmp_path, "steady", mod.PLOTS)
+        alive = [o for o in gc.get_objects() if isinstance(o, Figure)]
+    finally:
+        gc.enable()
+    assert len(drawn) >= 5 and not alive
+    assert gc.get_freeze_count() == 0
+
+
 def test_long_runs_are_drawn_through_their_envelope_with_every_peak():
     """envelope() against the samples it thins: each column's samples lie between the minimum and the
     maximum drawn for it, a one-sample spike survives, time stays in order, short series stay whole."""
