@@ -16,8 +16,9 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
-from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, grid_table, img, mean, missing, nanmax, nanmin,
-                       plot_lines, rows_where, val, values, verdict)
+from systems.studies.report import (main as report_main, write_report as _write, NAN, UNDECIDED, above, below,
+                                    every, fmt, greater, grid_table, img, mean, mean_span, missing, nanmax,
+                                    nanmin, plot_lines, point, rows_where, span_at, val, values, verdict)
 
 import matplotlib
 
@@ -59,15 +60,19 @@ def fig6a(ctx):
         rows = T.get(name)
         if not rows:
             continue
-        low = nanmax([r[m] for r in rows if r["k1"] <= 0.1 / DEG + 1e-9])
-        means = [mean([r[m] for r in rows_where(rows, gear=float(g))]) for g in GEARS]
-        grows = None if any(math.isnan(x) for x in means) else means[-1] > means[0] and means[4] >= max(means[:4])
-        top = nanmin([r[m] for r in rows if r["gear"] == 5.0 and r["k1"] >= 0.5 / DEG - 1e-9])
-        c = (check(low, lambda v: v < 40), grows, check(top, lambda v: v > 80))
+        small = [r for r in rows if r["k1"] <= 0.1 / DEG + 1e-9]
+        stiff5 = [r for r in rows if r["gear"] == 5.0 and r["k1"] >= 0.5 / DEG - 1e-9]
+        low = nanmax([r[m] for r in small])
+        means = [mean_span(rows_where(rows, gear=float(g)), m) for g in GEARS]
+        # the 5th gear's mean above the 1st's and at least each other gear's: judged on the means' intervals
+        grows = None if any(x is None for x in means) else every(
+            [greater(means[4], means[0])] + [greater(means[4], x) for x in means[1:4]])
+        top = nanmin([r[m] for r in stiff5])
+        c = (below(small, m, 40), grows, above(stiff5, m, 80))
         res[(name, m)] = c
-        yn = lambda ok: "-" if ok is None else ("yes" if ok else "no")  # noqa: E731
+        yn = lambda ok: "-" if ok is None else ("?" if ok is UNDECIDED else "yes" if ok else "no")  # noqa: E731
         lines.append(f"| {label} | {yn(c[0])} (max {fmt(low)}) | {yn(c[1])} (gear means "
-                     f"{', '.join(fmt(x, 2) for x in means)}) | {yn(c[2])} (min {fmt(top)}) |")
+                     f"{', '.join(fmt(x[1], 2) if x else '-' for x in means)}) | {yn(c[2])} (min {fmt(top)}) |")
     table = grid_table(main, "k1", "gear", ri, "k1 [N.m/deg]", xscale=DEG)
     ok = res.get(("fig6a_k1_undamped", "RI_ac"), (None,) * 3)
     sens = ""
@@ -143,14 +148,15 @@ def fig6b(ctx):
                    "RI about the means (95 % band)", "Fig. 6b: k1 = 0.1 N.m/deg, no drag, RI over 1-3 s")
     table = grid_table(rows, "H1", "gear", ri, "H1 [N.m]")
     g = lambda gear, H1, m="RI_ac": val(rows, m, gear=float(gear), H1=H1)  # noqa: E731
-    a = check(g(5, 0.0), lambda v: v > 22)
-    b_vals = [(g(k, 0.1), g(k, 0.0)) for k in GEARS]
-    b = None if any(math.isnan(x) for pair in b_vals for x in pair) else all(x < y for x, y in b_vals)
-    c_vals = [(g(k, h), g(k, 0.0)) for k in (4, 5) for h in (0.3, 0.4)]
-    c = None if any(math.isnan(x) for pair in c_vals for x in pair) else all(x > y for x, y in c_vals)
+    s_ = lambda gear, H1: span_at(rows, "RI_ac", gear=float(gear), H1=H1)  # noqa: E731
+    a = above(rows_where(rows, gear=5.0, H1=0.0), "RI_ac", 22)
+    b = every(greater(s_(k, 0.0), s_(k, 0.1)) for k in GEARS)
+    c = every(greater(s_(k, h), s_(k, 0.0)) for k in (4, 5) for h in (0.3, 0.4))
     H1s = values(rows, "H1")
     best = [min(H1s, key=lambda h: g(k, h)) for k in GEARS] if H1s else []
-    d = (all(0.0 < h < max(H1s) for h in best) if best else None)
+    # an optimum inside (0, max H1) for a gear: its interior minimum below both ends beyond the intervals
+    d = every(every([greater(s_(k, 0.0), s_(k, h)), greater(s_(k, max(H1s)), s_(k, h))])
+              if 0.0 < h < max(H1s) else False for k, h in zip(GEARS, best)) if best else None
     drag, kh = T.get("fig6b_H1_drag"), T.get("fig6b_kh")
     extra = ""
     if drag:
@@ -297,11 +303,16 @@ def fig8(ctx):
         lines.append(f"| {r['theta12'] / DEG:.3g} | {ri(r, 'RI')} | {fmt(r['clutch_dtheta_range_deg_1'] - r['theta12'] / DEG)} | "
                      f"{fmt(r['clutch_dtheta_range_deg_0'] - r['theta12'] / DEG)} | {fmt(r['clutch_fraction_drive'])} | "
                      f"{fmt(r['gear_a_peak_rad_s2'])} |")
-    level = [r["RI"] for r in rows if r["theta12"] < 3.6 * DEG - 1e-9]
-    a = check(mean(level), lambda v: 20 <= v <= 40)
-    r39, r42 = val(rows, "RI", theta12=3.9 * DEG), val(rows, "RI", theta12=4.2 * DEG)
-    b = None if math.isnan(r39) or not rows else r39 >= nanmax([r["RI"] for r in rows]) - 1e-9
-    c = None if math.isnan(r42) or math.isnan(mean(level)) else r42 < mean(level) / 3
+    low_rows = [r for r in rows if r["theta12"] < 3.6 * DEG - 1e-9]
+    level = [r["RI"] for r in low_rows]
+    m_level = mean_span(low_rows, "RI")
+    a = None if m_level is None else every([greater(m_level, point(20.0)), greater(point(40.0), m_level)])
+    r42 = val(rows, "RI", theta12=4.2 * DEG)
+    s39, s42 = span_at(rows, "RI", theta12=3.9 * DEG), span_at(rows, "RI", theta12=4.2 * DEG)
+    # a peak at 3.9 deg: above every other theta12's RI beyond the intervals
+    b = None if s39 is None else every(greater(s39, span_at(rows, "RI", theta12=r["theta12"]))
+                                       for r in rows if abs(r["theta12"] - 3.9 * DEG) > 1e-9)
+    c = None if m_level is None else greater(tuple(x / 3 for x in m_level), s42)
     swing = nanmax([r["clutch_dtheta_range_deg_1"] - r["clutch_dtheta_range_deg_0"] for r in rows])
     sens = T.get("fig8_sensitivity") or []
     st = ""
@@ -421,9 +432,9 @@ def fig10b(ctx):
     p = plot_lines(rows, "width_scale", "RI_ac", "gear", ctx["img"] / "seed004_fig10b.png",
                    "face width / Table 1's", "RI about the means (95 % band)",
                    "Fig. 10b: k1 = 0.1 N.m/deg, H1 = 0.1, no drag, RI over 1-3 s")
-    high = [(val(rows, "RI_ac", gear=float(g), width_scale=w), val(rows, "RI_ac_ci95_1", gear=float(g), width_scale=1.0))
-            for g in (4, 5) for w in (0.7, 0.8)]
-    ok = None if any(math.isnan(x) for pair in high for x in pair) else all(x > hi for x, hi in high)
+    # judged on both points' intervals (the reduced width's and the standard's), not one
+    ok = every(greater(span_at(rows, "RI_ac", gear=float(g), width_scale=w),
+                       span_at(rows, "RI_ac", gear=float(g), width_scale=1.0)) for g in (4, 5) for w in (0.7, 0.8))
     k60 = modified_pair(4, 0.6, 0.0, -20.0)["k_mean"]
     return f"""**Paper (§5.2, §2.3):** "[the width] was reduced to 90, 80 and 70 % of the standard value [...] Lower values
 of w (70 and 80 %) resulted in high RI levels in Fig. 10b for the 4th and 5th gear." And Fig. 3a: "The fourth gear
@@ -436,7 +447,7 @@ pair with 60% of its original width could result in a mesh stiffness reduction f
 
 {grid_table(rows, 'width_scale', 'gear', ri, 'width scale')}
 
-**Verdict:** 4th and 5th gear higher at 70 and 80 % than at 100 % (beyond the 100 % point's interval):
+**Verdict:** 4th and 5th gear higher at 70 and 80 % than at 100 % (each interval above the 100 % point's):
 {verdict(ok)}. Our 4th gear at 60 % width has a mean stiffness of {k60:.3g} N/m, not the paper's 1.8e8: with k_p
 proportional to w and eps falling with eps_beta, eq. (5)-(7) give 0.6 x 2.55e8 less a little; the paper's 1.8e8 (71 %)
 needs a k_p that falls slower than w (Cai's k_p formula, not in the seed). The rattle sees the stiffness only through
@@ -453,9 +464,8 @@ def fig11a(ctx):
     rows = T["fig11a_flywheel"]
     p = plot_lines(rows, "J_flywheel", "RI_ac", "gear", ctx["img"] / "seed004_fig11a.png", "J_flywheel [kg.m2]",
                    "RI about the means (95 % band)", "Fig. 11a: k1 = 0.1 N.m/deg, H1 = 0.1, no drag, RI over 1-3 s")
-    down = [(val(rows, "RI_ac", gear=float(g), J_flywheel=0.1), val(rows, "RI_ac", gear=float(g), J_flywheel=0.05))
-            for g in GEARS]
-    a = None if any(math.isnan(x) for pair in down for x in pair) else all(x < y for x, y in down)
+    a = every(greater(span_at(rows, "RI_ac", gear=float(g), J_flywheel=0.05),
+                      span_at(rows, "RI_ac", gear=float(g), J_flywheel=0.1)) for g in GEARS)
     upper = [val(rows, "RI_ac", gear=float(g), J_flywheel=j) for g in GEARS for j in (0.1, 0.15, 0.2, 0.3)]
     spans = [(nanmax(upper[i:i + 4]) - nanmin(upper[i:i + 4])) / nanmin(upper[i:i + 4]) for i in range(0, 20, 4)]
     flat = None if any(math.isnan(x) for x in spans) else all(x < 0.3 for x in spans)
@@ -487,9 +497,8 @@ def fig11b(ctx):
     p = plot_lines(rows, "J_hub", "RI_ac", "gear", ctx["img"] / "seed004_fig11b.png", "J_hub [kg.m2]",
                    "RI about the means (95 % band)", "Fig. 11b: k1 = 0.1 N.m/deg, H1 = 0.1, no drag, RI over 1-3 s",
                    logx=True)
-    down = [(val(rows, "RI_ac", gear=float(g), J_hub=0.1), val(rows, "RI_ac", gear=float(g), J_hub=0.005))
-            for g in GEARS]
-    a = None if any(math.isnan(x) for pair in down for x in pair) else all(x < y for x, y in down)
+    a = every(greater(span_at(rows, "RI_ac", gear=float(g), J_hub=0.005),
+                      span_at(rows, "RI_ac", gear=float(g), J_hub=0.1)) for g in GEARS)
     return f"""**Paper (§5.3):** "Modifying the clutch hub inertia from values 0.005 to 0.5 kgm² produced reduction on
 RI when the parameter is set to 0.1 kgm². It indicates that, with an inertia equivalent to the secondary mass of
 a dual mass flywheel device, there is significant reduction to all gears tested."
@@ -571,6 +580,13 @@ hysteresis law's pre-slip stiffness k_h = 1e4 N.m/rad (eq. 2 integrated as a Jen
 **Uncertainty.** The rattle is chaotic; every RI has its 95 % interval by batch means over 10 equal parts of its
 window (`systems/analysis/metrics.py`), in brackets. Windows: 1-2 s for Fig. 6a (the 2 s points of issue #11 item 8),
 1-3 s for Figs. 6b, 10, 11, 1-4 s for Fig. 8, the operating point over 8 s for Fig. 7.
+
+**Verdicts are read against the intervals** (`systems/studies/report.py`): a claim **agrees** only where every
+interval lies on its side (a bound, or another point's interval), **disagrees** only where one lies wholly on the
+other side, and is **undecided** where an interval holds both; a mean over points carries the mean of their bounds.
+Batch means are a lower bound on a point's scatter (docs/convergence.md), so an agreement here is the most the
+tables can say. Claims on quantities the tables keep without an interval (a peak acceleration, a clutch angle, the
+spread of a curve) are read on their values, and say so by giving them.
 
 ## Summary
 

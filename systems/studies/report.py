@@ -134,12 +134,97 @@ def mean(xs):
     return sum(xs) / len(xs) if xs else NAN
 
 
+# ---------------------------------------------------------------- verdicts read against the intervals
+#
+# A claim is judged on the points' 95 % intervals, not their values: it agrees only where every
+# interval lies on the claim's side, disagrees only where an interval lies wholly on the other
+# side, and is UNDECIDED where an interval holds both (issue #25: "agree" or "disagree" only
+# when the intervals exclude the other).  The batch-means intervals are themselves a lower bound
+# on a point's scatter (docs/convergence.md), so an agreement read here is the most that can be
+# said, never more.  A metric the tables keep without an interval (a count, a fraction) is its
+# own interval.  None: no data.
+
+UNDECIDED = "undecided"
+
+
 def verdict(ok):
+    if ok is UNDECIDED:
+        return "**undecided** (an interval holds both sides)"
     return "**agrees**" if ok is True else "**disagrees**" if ok is False else "**not decided** (no data)"
 
 
 def check(x, cond):
     return None if not isinstance(x, float) or math.isnan(x) else bool(cond(x))
+
+
+def span(row, y):
+    """(low, value, high) of a row's metric y: its 95 % interval (y_ci95_0, y_ci95_1) around
+    it, or the value three times where the table has no interval; None where y is missing."""
+    v = row.get(y, NAN) if row else NAN
+    if not isinstance(v, float) or math.isnan(v):
+        return None
+    lo, hi = row.get(y + "_ci95_0", NAN), row.get(y + "_ci95_1", NAN)
+    if not (isinstance(lo, float) and isinstance(hi, float)) or math.isnan(lo) or math.isnan(hi):
+        return v, v, v
+    return min(lo, v), v, max(hi, v)
+
+
+def span_at(rows, y, **where):
+    """span() of y in the first row matching where (rows_where), None if there is none."""
+    sel = rows_where(rows, **where)
+    return span(sel[0], y) if sel else None
+
+
+def mean_span(rows, y):
+    """The mean of the rows' y with an interval taken as the mean of their bounds: as if the
+    points' errors went together, wider than independent errors would give (the safe side for
+    a verdict that must exclude)."""
+    spans = [s for s in (span(r, y) for r in rows) if s is not None]
+    if not spans:
+        return None
+    return tuple(sum(s[i] for s in spans) / len(spans) for i in range(3))
+
+
+def point(x):
+    """A number as a span without an interval (None for nan)."""
+    return None if not isinstance(x, float) or math.isnan(x) else (x, x, x)
+
+
+def greater(a, b):
+    """a > b for spans: True where a's interval lies above b's, False where below, else UNDECIDED."""
+    if a is None or b is None:
+        return None
+    if a[0] > b[2]:
+        return True
+    if a[2] < b[0]:
+        return False
+    return UNDECIDED
+
+
+def every(oks):
+    """All of the claims: False if one is, else None if one has no data, UNDECIDED if one is, else True."""
+    oks = list(oks)
+    if not oks or any(o is None for o in oks) and not any(o is False for o in oks):
+        return None
+    if any(o is False for o in oks):
+        return False
+    return UNDECIDED if any(o is UNDECIDED for o in oks) else True
+
+
+def _spans(rows, y):
+    return [s for s in (span(r, y) for r in rows) if s is not None]  # rows without y skipped (nanmax's way)
+
+
+def below(rows, y, bound):
+    """Every row's y below bound (None: no row has y)."""
+    spans = _spans(rows, y)
+    return every(greater(point(float(bound)), s) for s in spans) if spans else None
+
+
+def above(rows, y, bound):
+    """Every row's y above bound (None: no row has y)."""
+    spans = _spans(rows, y)
+    return every(greater(s, point(float(bound))) for s in spans) if spans else None
 
 
 # ---------------------------------------------------------------- plots and markdown
@@ -206,7 +291,7 @@ def missing(ctx, *names):
 
 
 def summary_line(title, body):
-    marks = [s for s in ("**agrees**", "**disagrees**", "**not decided**") if s in body]
+    marks = [s for s in ("**agrees**", "**disagrees**", "**undecided**", "**not decided**") if s in body]
     counts = {m: body.count(m) for m in marks}
     return f"| {title.split(':')[0]} | " + ", ".join(f"{n} {m.strip('*')}" for m, n in counts.items()) + " |"
 

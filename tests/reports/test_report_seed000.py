@@ -55,7 +55,7 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     for head, pngs in ((HEADS[0], ["seed000_fig18.png"]), (HEADS[1], ["seed000_fig19.png", "seed000_fig20.png"])):
         for png in pngs:
             assert f"(img/{png})" in sections[head] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
-        assert "**agrees**" in sections[head] or "**disagrees**" in sections[head]
+        assert any(v in sections[head] for v in ("**agrees**", "**disagrees**", "**undecided**"))
     # the model choices whose studies did not run say which file to run
     assert "no table (`studies/seed000/fig18_ktor_aligned.toml`)" in sections[HEADS[2]]
     with open(data / "fig18_ktor.csv", newline="") as f:

@@ -59,7 +59,7 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     for fig, png in (("Meshing states", "seed001_states.png"), ("Poincare sections", "seed001_poincare.png"),
                      ("Phase diagrams", "seed001_phase.png")):
         assert f"(img/{png})" in sections[fig] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
-        assert "**agrees**" in sections[fig] or "**disagrees**" in sections[fig]
+        assert any(v in sections[fig] for v in ("**agrees**", "**disagrees**", "**undecided**"))
     with open(data / "states.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert [(r["branch"], float(r["f_mesh"])) for r in rows] == [("up", 300.0), ("up", 1400.0), ("down", 1400.0),

@@ -61,7 +61,7 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     assert "No table for `studies/seed003/fig5_support.toml`" in sections["Fig. 5"]
     for fig, png in (("Fig. 3", "seed003_fig3_acc.png"), ("Fig. 4", "seed003_fig4_acc.png")):
         assert f"(img/{png})" in sections[fig] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
-        assert "**agrees**" in sections[fig] or "**disagrees**" in sections[fig]
+        assert any(v in sections[fig] for v in ("**agrees**", "**disagrees**", "**undecided**"))
     with open(data / "fig4_shaft.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 2 and {r["status"] for r in rows} == {"ok"}

@@ -66,7 +66,7 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     # the ones that did carry a plot that exists, a verdict, and the tables' numbers
     for fig, png in (("Fig. 6a", "seed004_fig6a.png"), ("Fig. 8", "seed004_fig8b.png")):
         assert f"(img/{png})" in sections[fig] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
-        assert "**agrees**" in sections[fig] or "**disagrees**" in sections[fig]
+        assert any(v in sections[fig] for v in ("**agrees**", "**disagrees**", "**undecided**"))
     with open(data / "fig6a_k1_undamped.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 2 and {r["status"] for r in rows} == {"ok"}
