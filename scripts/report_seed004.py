@@ -18,7 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 from systems.studies.report import (main as report_main, write_report as _write, NAN, UNDECIDED, above, below,
                                     every, fmt, greater, grid_table, img, mean, mean_span, missing, nanmax,
-                                    nanmin, plot_lines, point, rows_where, span_at, val, values, verdict)
+                                    nanmin, plot_lines, point, rows_where, span_at, val, values, verdict, claim, fit_paragraph)
 
 import matplotlib
 
@@ -55,7 +55,7 @@ def fig6a(ctx):
     claims = ["up to k1 = 0.1: every gear below 40", "mean RI grows from 1st to 5th gear",
               "5th gear above 80 for k1 >= 0.5"]
     lines = ["| reading | " + " | ".join(claims) + " |", "|---|---|---|---|"]
-    res = {}
+    res, nums = {}, {}
     for name, m, label in readings:
         rows = T.get(name)
         if not rows:
@@ -70,11 +70,22 @@ def fig6a(ctx):
         top = nanmin([r[m] for r in stiff5])
         c = (below(small, m, 40), grows, above(stiff5, m, 80))
         res[(name, m)] = c
+        nums[(name, m)] = (low, means, top)
         yn = lambda ok: "-" if ok is None else ("?" if ok is UNDECIDED else "yes" if ok else "no")  # noqa: E731
         lines.append(f"| {label} | {yn(c[0])} (max {fmt(low)}) | {yn(c[1])} (gear means "
                      f"{', '.join(fmt(x[1], 2) if x else '-' for x in means)}) | {yn(c[2])} (min {fmt(top)}) |")
     table = grid_table(main, "k1", "gear", ri, "k1 [N.m/deg]", xscale=DEG)
     ok = res.get(("fig6a_k1_undamped", "RI_ac"), (None,) * 3)
+    low0, means0, top0 = nums.get(("fig6a_k1_undamped", "RI_ac"), (NAN, [], NAN))
+    claim(ctx, "6a", "5th gear RI over 80 for k1 >= 0.5 N.m/deg", ok[2], f"min {fmt(top0)} (RI about the means, H1 = 0)",
+          "", "as printed, eq. (8) keeps the mean acceleration and gives 5x less: the paper's levels are RI about the means")
+    claim(ctx, "6a", "RI grows from 1st to 5th gear", ok[1],
+          "gear means " + ", ".join(fmt(x[1], 2) if x else "-" for x in means0), "",
+          "the gear means' intervals overlap (the 4th's and the 5th's): a longer window would decide")
+    claim(ctx, "6a", "every gear below 40 up to k1 = 0.1 N.m/deg", ok[0], f"max {fmt(low0)}", "a",
+          "no reading of eq. (8) meets this and the 80 above: both need the 5th gear's RI to double between k1 <= 0.1 "
+          "and >= 0.5, where the idle mode stays below the 25 Hz forcing (4.6-17.6 Hz); backlash, gamma, J_shaft and "
+          "the centre distance swept did not (the rest is the start's decay: from rest, H1 = 0)")
     sens = ""
     sm, si = T.get("fig6a_sensitivity_mesh"), T.get("fig6a_sensitivity_inertia")
     if sm:
@@ -166,6 +177,14 @@ def fig6b(ctx):
         extra += ("\nThe hysteresis law's pre-slip stiffness k_h (`fig6b_kh`, 5th gear, no drag):\n\n"
                   + grid_table(kh, "k_h", "H1", ri, "k_h [N.m/rad]", 1.0, "H1") + "\n")
     kh_lo, kh_hi = val(kh or [], "RI_ac", H1=0.4, k_h=1e3), val(kh or [], "RI_ac", H1=0.4, k_h=1e5)
+    claim(ctx, "6b", "H1 = 0 gives the highest RI, the 5th gear over 22", a, f"5th gear {fmt(g(5, 0.0))}")
+    claim(ctx, "6b", "H1 = 0.1 lowers every gear's RI", b,
+          ", ".join(f"{fmt(g(k, 0.1), 3)} < {fmt(g(k, 0.0), 3)}" for k in GEARS))
+    claim(ctx, "6b", "4th and 5th gear at H1 = 0.3 and 0.4 above their H1 = 0 level", c,
+          ", ".join(fmt(g(k, h), 3) for k in (4, 5) for h in (0.3, 0.4)) + f" against {fmt(g(4, 0.0), 3)}, {fmt(g(5, 0.0), 3)}",
+          "c", f"eq. (2) as printed has no stick; our Jenkins form's pre-slip stiffness k_h (not in the seed) sets this "
+               f"level: {fmt(kh_lo, 3)} at k_h = 1e3 to {fmt(kh_hi, 3)} at 1e5 N.m/rad, none reaching the H1 = 0 level")
+    claim(ctx, "6b", "an optimum H1 inside 0-0.4 N.m", d, "smallest RI at H1 = " + ", ".join(f"{h:g}" for h in best))
     return f"""**Paper (§5.1):** "H1 was varied from 0 to 0.4 Nm. The idle stage stiffness was maintained as k1 =
 0.1 Nm/°. For H1 = 0 Nm, all gears presented higher values of RI, specially the 5th pair, with RI higher than 22.
 Including H1 = 0.1 Nm [...] all gears had their RI level reduced [...] Increasing this parameter to 0.3 and 0.4
@@ -243,6 +262,34 @@ def fig7(ctx):
                        f"{fmt(r['clutch_dtheta_t6s_deg'], 3)} deg" for r in near3) or "none of the points tried")
     drift = nanmax([abs(r.get("clutch_dtheta_t8s_deg", NAN) - r.get("clutch_dtheta_t2s_deg", NAN))
                     for r in rows + eq + sens])
+    fit = ctx.get("fits", {}).get("fig7_clutch")
+    fitted = fit_paragraph(ctx, "fig7_clutch", {"H2": "N.m"})
+    if fit:
+        at = ", ".join([f"{k} {fmt(v, 3)}" for k, v in fit["best_given"].items()]
+                       + [f"{k} {fmt(v, 3)} N.m" for k, v in fit["best"].items() if k.startswith("H")])
+        at2 = ", ".join(fmt(t["model"], 4) for t in fit["targets"] if t["metric"] == "clutch_dtheta_t2s_deg")
+        at6 = ", ".join(fmt(t["model"], 4) for t in fit["targets"] if t["metric"] == "clutch_dtheta_t6s_deg")
+        f_two = (f"{at2 or '-'} deg (fitted jointly to {len(fit['targets'])} of Fig. 7's numbers: {at}; chi-square "
+                 f"{fmt(fit['chi2'], 3)})")
+        f_three = f"{at6} deg (the same set)" if at6 else "-"
+        # the targets' worst miss in sigmas: (b) if the fit meets every target within 2 sigma, else (a)
+        worst = max(abs(t["model"] - t["value"]) / t["sigma"] for t in fit["targets"])
+    else:
+        f_two = f_three = "-"
+        worst = NAN
+    fit_says = ("" if not fit else
+                " It does not: a set that keeps 4.16 deg at H1 <= 0.1 keeps about the same point at H1 = 0.4, as the "
+                "arithmetic above says it must (class (a) in the table of claims)." if not (worst <= 2.0) else
+                " It does, every target within 2 sigma (class (b) in the table of claims).")
+    claim(ctx, "7", "Delta-theta about 4.16 deg after 2 s for H1 = 0 and 0.1 N.m", a1,
+          f"{', '.join(fmt(x, 4) for x in a_def)} deg (H2 = 1 N.m)", "b" if a else "",
+          f"the seed gives no H2: with H2 = H1 ({', '.join(fmt(x, 4) for x in a_eq)} deg) it agrees; the drive-stage "
+          "friction, up to H2 - H1/2, holds part of the torque", f_two)
+    claim(ctx, "7", "reduced to 3 deg after 6 s at H1 = 0.4 N.m", b, f"{fmt(val(rows, 'clutch_dtheta_t6s_deg', H1=0.4), 4)} deg",
+          "a" if not (worst <= 2.0) else "b",
+          "no k2, theta12, H2 in their ranges gives this and the 4.16 deg above: more H1 lowers the friction's bound "
+          "H2 - H1/2 and lifts the point; a drift after 2 s needs a slow state, and the slowest is the drag's 0.21 s"
+          if not (worst <= 2.0) else "the fitted clutch meets all three numbers", f_three)
     return f"""**Paper (§5.1):** "Setting the shaft viscous damping (c_s) to 0.5 Nms/rad [...] for H1 equal zero or
 0.1 Nm, the relative displacement between flywheel and clutch hub after 2s of simulation occurs around 4.16°.
 With a higher hysteresis (H1 = 0.4 Nm) it is reduced to 3° after 6s."
@@ -272,6 +319,11 @@ So 3 deg is reachable, but only as a friction-held point reached within the firs
 does the point move by more than {fmt(drift, 2)} deg between 2 and 8 s, while the paper's "reduced to 3° after 6 s"
 reads as a slow drift after 2 s. A slow drift needs a slow state; the driveline's slowest decay is the drag's
 0.21 s, and a held dry friction does not creep.
+
+**Calibrated** (issue #25): the seed leaves the drive stage's k2 and H2 out, and Fig. 8 sweeps theta12; the fit asks
+whether any clutch in their ranges gives Fig. 7's three numbers together.{fit_says}
+
+{fitted or "The fit has not run: `python scripts/report_seed004.py --run` runs `studies/seed004/fits/fig7_clutch.toml`."}
 """
 
 
@@ -324,6 +376,30 @@ def fig8(ctx):
                   f"{fmt(r['clutch_dtheta_range_deg_0'], 4)}-{fmt(r['clutch_dtheta_range_deg_1'], 4)} |" for r in sens))
     k2_30 = mean([r["RI"] for r in sens if abs(r["k2"] - 30 / DEG) < 1e-6])
     k2_3 = mean([r["RI"] for r in sens if abs(r["k2"] - 3 / DEG) < 1e-6])
+    why_a = ("under eq. (1)-(3) with the seed's k1 = 0.1 N.m/deg the idle stage passes at most k1 theta12 = 0.42 N.m of "
+             "the 2 N.m the clutch must pass, so the point sits 0.16 deg into the drive stage for every theta12, and "
+             "the 25 Hz swing (0.016 deg) cannot cross theta12: theta12 only shifts the point")
+    fit8 = ctx.get("fits", {}).get("fig8_level")
+    fitted8 = fit_paragraph(ctx, "fig8_level", {"gamma": "s/m"})
+    if fit8:
+        miss8 = max(abs(t["model"] - t["value"]) / t["sigma"] for t in fit8["targets"])
+        set8 = ", ".join([f"{k} {fmt(v, 3)}" for k, v in fit8["best_given"].items()]
+                         + [f"{k} {fmt(v, 3)} s/m" for k, v in fit8["best"].items() if k == "gamma"])
+        f8 = (", ".join(fmt(t["model"], 3) for t in fit8["targets"]) + f" ({set8}; chi-square {fmt(fit8['chi2'], 3)})")
+        why8 = (f"the level is k2's and gamma's, neither in the seed: the fitted set meets RI 30 within {fmt(miss8, 2)} "
+                "sigma" if miss8 <= 2.0 else
+                f"no k2 and gamma in their ranges give RI 30 here (worst target {fmt(miss8, 2)} sigma off)")
+    else:
+        f8, miss8 = "-", NAN
+        why8 = (f"the level is k2's (not in the seed): RI {fmt(k2_3)} at k2 = 3 and {fmt(k2_30)} at 30 N.m/deg, so ~30 "
+                "lies between 10 and 30 N.m/deg (a sweep; the fit has not run)")
+    claim(ctx, "8", "RI near 30 for theta12 below 3.6 deg", a, f"mean {fmt(mean(level))}",
+          "b" if not (miss8 > 2.0) else "a", why8, f8)
+    claim(ctx, "8", "a peak of RI at theta12 = 3.9 deg", b, f"{fmt(val(rows, 'RI', theta12=3.9 * DEG))}", "a", why_a)
+    claim(ctx, "8", "very low RI at theta12 = 4.2 deg", c, fmt(r42), "a", why_a)
+    claim(ctx, "8", "the clutch on k2 only below 3.6 deg, on both at 3.9, on k1 only at 4.2", False,
+          f"in the drive stage {fmt(100 * nanmin([r['clutch_fraction_drive'] for r in rows]), 3)} % of the time at least", "a",
+          "the idle stage alone would need k1 >= 2/4.2 = 0.48 N.m/deg")
     return f"""**Paper (§5.1):** "The transition angle (theta12) was varied from 1 to 4.2° for c_s = 0.5 Nms/rad and
 H1 = H2 = 0 Nm. [...] The rattle index value remains nearby 30 for simulations within the interval 1° < theta12 <
 3.6° (Figure 8b), when the clutch works with k2 only (Figure 8a). RI grows as theta12 is increased, achieving a peak
@@ -355,6 +431,11 @@ by k2 (the clutch mode at sqrt(k2 (1/J_fly + 1/J_down))/(2 pi) = 45.7 Hz for k2 
 RI {fmt(k2_3)} at k2 = 3 N.m/deg and {fmt(k2_30)} at 30 (mean over theta12 and gamma); the paper's ~30 lies
 between, so its level is reachable with k2 between 10 and 30 N.m/deg, but its shape is not, under eq. (1)-(3).
 {st}
+
+**Calibrated** (issue #25): the level below 3.6 deg, with the drive stage's k2 and the mesh's gamma free (neither is
+in the seed); the shape (the peak at 3.9 deg, the fall at 4.2) is the arithmetic's above, whatever they are.
+
+{fitted8 or "The fit has not run: `python scripts/report_seed004.py --run` runs `studies/seed004/fits/fig8_level.toml`."}
 """
 
 
@@ -369,6 +450,9 @@ def fig9(ctx):
     r = r[0]
     both = 0.0 < r["clutch_fraction_drive"] < 1.0
     peak = r["gear_a_peak_rad_s2"]
+    claim(ctx, "9", "impacts give the unloaded gear over 5000 rad/s^2", peak > 5000, f"peak {fmt(peak, 4)} rad/s^2 (no interval)")
+    claim(ctx, "9", "the clutch works on both stages at theta12 = 3.9 deg", both,
+          f"in the drive stage {fmt(100 * r['clutch_fraction_drive'], 3)} % of the time", "a", "Fig. 8's arithmetic")
     return f"""**Paper (§5.1, Fig. 9, time histories at theta12 = 3.9°):** "the clutch works on both idle and drive
 stages (Figure 9a) [...] every time the drive stage is used, there is a peak of relative acceleration [...] impacts
 cause accelerations over 5000 rad/s² on the unloaded gear (Figure 9d)."
@@ -404,6 +488,8 @@ def fig10a(ctx):
                    "Fig. 10a: k1 = 0.1 N.m/deg, H1 = 0.1, no drag, RI over 1-3 s", xscale=1 / DEG)
     within, between = _gear_spread(rows, "helix_shift")
     ok = None if math.isnan(within) else between > within
+    claim(ctx, "10a", "the gear matters more than the helix angle", ok,
+          f"gears' means span {fmt(between)}, a gear over the helix {fmt(within)} (no interval)")
     return f"""**Paper (§5.2):** "all gears had their standard helix angle (Table 1) increased by 2° and reduced by 3°.
 [...] it is not possible to identify any kind of pattern on Fig. 10a. The results show much more influence of the
 chosen gear pair on the RI level than its helix angle."
@@ -436,6 +522,10 @@ def fig10b(ctx):
     ok = every(greater(span_at(rows, "RI_ac", gear=float(g), width_scale=w),
                        span_at(rows, "RI_ac", gear=float(g), width_scale=1.0)) for g in (4, 5) for w in (0.7, 0.8))
     k60 = modified_pair(4, 0.6, 0.0, -20.0)["k_mean"]
+    claim(ctx, "10b", "4th and 5th gear higher at 70 and 80 % width than at 100 %", ok,
+          ", ".join(fmt(val(rows, "RI_ac", gear=float(g), width_scale=w), 3) for g in (4, 5) for w in (0.7, 0.8, 1.0)),
+          "c", f"Cai's k_p against width is not in the seed (ours is proportional to w: 4th gear at 60 % {k60:.3g} "
+               "N/m, the paper's Fig. 3a 1.8e8); the rattle sees the stiffness only through the contact time")
     return f"""**Paper (§5.2, §2.3):** "[the width] was reduced to 90, 80 and 70 % of the standard value [...] Lower values
 of w (70 and 80 %) resulted in high RI levels in Fig. 10b for the 4th and 5th gear." And Fig. 3a: "The fourth gear
 pair with 60% of its original width could result in a mesh stiffness reduction from 2.54e8 N/m [...] to 1.8e8 N/m".
@@ -469,6 +559,13 @@ def fig11a(ctx):
     upper = [val(rows, "RI_ac", gear=float(g), J_flywheel=j) for g in GEARS for j in (0.1, 0.15, 0.2, 0.3)]
     spans = [(nanmax(upper[i:i + 4]) - nanmin(upper[i:i + 4])) / nanmin(upper[i:i + 4]) for i in range(0, 20, 4)]
     flat = None if any(math.isnan(x) for x in spans) else all(x < 0.3 for x in spans)
+    why11 = ("RI's denominator, the flywheel's 25 Hz acceleration, falls as 1/J_flywheel while the hub is forced by the "
+             "clutch's friction +-H1/2, which does not depend on it: under the seed's model the ratio rises with J_flywheel")
+    claim(ctx, "11a", "RI lower at J_flywheel = 0.1 than at 0.05 kg.m^2 for every gear", a,
+          ", ".join(f"{fmt(val(rows, 'RI_ac', gear=float(g), J_flywheel=0.1), 3)} vs {fmt(val(rows, 'RI_ac', gear=float(g), J_flywheel=0.05), 3)}" for g in GEARS),
+          "a", why11)
+    claim(ctx, "11a", "no change of RI above 0.1 kg.m^2", flat,
+          "relative spreads " + ", ".join(fmt(x, 2) for x in spans) + " (no interval)", "a", why11)
     return f"""**Paper (§5.3):** "The flywheel inertia was varied from 0.05 to 0.3 kgm² [...] the RI value is reduced
 for all gears when its inertia is increased from 0.05 to 0.1 kgm² but, for greater values, there is no significant
 change on the system response."
@@ -499,6 +596,10 @@ def fig11b(ctx):
                    logx=True)
     a = every(greater(span_at(rows, "RI_ac", gear=float(g), J_hub=0.005),
                       span_at(rows, "RI_ac", gear=float(g), J_hub=0.1)) for g in GEARS)
+    claim(ctx, "11b", "RI lower at J_hub = 0.1 than at 0.005 kg.m^2 for every gear", a,
+          ", ".join(f"{fmt(val(rows, 'RI_ac', gear=float(g), J_hub=0.1), 3)} vs {fmt(val(rows, 'RI_ac', gear=float(g), J_hub=0.005), 3)}" for g in GEARS),
+          "a", "without drag the clutch passes T_mean J_down/J_total, 1.0 N.m at 0.1 kg.m^2, more than the idle stage's "
+               "0.4 N.m: the clutch runs on k2 and a 17 Hz mode near the 25 Hz forcing drives the hub harder")
     return f"""**Paper (§5.3):** "Modifying the clutch hub inertia from values 0.005 to 0.5 kgm² produced reduction on
 RI when the parameter is set to 0.1 kgm². It indicates that, with an inertia equivalent to the secondary mass of
 a dual mass flywheel device, there is significant reduction to all gears tested."

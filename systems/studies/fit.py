@@ -282,6 +282,12 @@ def run_fit(study: Study, out: Path, workers=None, fmu_dir=None, progress=True) 
                   "ci95": None if covariance is None else [v - 1.96 * covariance["sd"][i], v + 1.96 * covariance["sd"][i]]}
                  for i, (f, v) in enumerate(zip(spec.free, best_x))],
         "covariance": covariance,
+        # each slice's grid and loss (null: a set that could not run): a chaotic metric's loss is
+        # jagged, and a grid point away from the best within chi-square + 3.84 says the slice's
+        # interval, found by bisection about the best, is not the whole story
+        "slices": {name: {"x": [float(v) for v in grid],
+                          "loss": [float(v) if math.isfinite(v) else None for v in losses]}
+                   for name, (grid, losses) in slices.items()},
         "search": {"method": "scipy.optimize.differential_evolution", "seed": spec.seed, "maxiter": spec.maxiter,
                    "popsize": spec.popsize, "generations": int(result.nit), "evaluations": len(book.known),
                    "reused": book.reused, "message": str(result.message)},
@@ -488,15 +494,27 @@ def _plots(out, spec, summary, slices):
     fig.savefig(out / "fit.png", dpi=110)
     plt.close(fig)
     fig, axes = plt.subplots(1, len(slices), figsize=(4 * len(slices), 3.5), squeeze=False)
+    free = {f.name: f for f in spec.free}
     for ax, (name, (grid, losses)) in zip(axes[0], slices.items()):
-        ax.plot(grid, losses, "o-", ms=3)
-        ax.axhline(summary["chi2"] + CHI2_95_1, color="0.5", ls="--", lw=0.8, label="best + 3.84 (95 %)")
-        ax.axvline(summary["best"][name], color="C3", lw=0.8)
-        ax.set_xlabel(f"{name} [SI]")
+        unit = free[name].unit
+        scale = UNITS[unit] if unit else 1.0  # drawn in the unit the fit file gives the range in
+        x, losses = np.asarray(grid) / scale, np.asarray(losses, float)
+        ok = np.isfinite(losses)
+        level = summary["chi2"] + CHI2_95_1
+        ax.plot(x[ok], losses[ok], "o-", ms=3)
+        finite = losses[ok]
+        # chi-square over decades when it spans them (a loss with a floor: log about its smallest)
+        if finite.size and finite.min() > 0 and finite.max() > 10 * finite.min():
+            ax.set_yscale("log")
+        top = finite.max() if finite.size else level
+        if not ok.all():  # a set that could not be run (its error in evals.jsonl) costs inf: marked at the top
+            ax.plot(x[~ok], np.full((~ok).sum(), top), "x", color="C3", label="not run (a named error)")
+        ax.axhline(level, color="0.5", ls="--", lw=0.8, label="best + 3.84 (95 %)")
+        ax.axvline(summary["best"][name] / scale, color="C3", lw=0.8)
+        ax.set_xlabel(f"{name} [{unit or 'SI'}]")
         ax.set_ylabel("chi-square")
-        ax.set_yscale("symlog", linthresh=1.0)
         ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
+        ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     fig.savefig(out / "slices.png", dpi=110)
     plt.close(fig)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import shutil
 import time
 from pathlib import Path
@@ -50,6 +51,7 @@ def run_studies(studies_dir: Path, data_dir: Path, workers: int, out_root: Path 
                 (data_dir / f"{path.stem}.artefacts.json").write_text(json.dumps(keep, separators=(",", ":")) + "\n")
         timing[path.stem] = {"wall_s": round(wall, 2), "points": len(res.rows), "workers": workers,
                              "ran": res.ran, "reused": res.reused, "counts": dict(res.counts)}
+    timing.update(run_fits(studies_dir / "fits", data_dir, workers, out_root))
     old = data_dir / "timing.json"
     kept = json.loads(old.read_text()) if old.exists() else {}
     for stem, t in timing.items():
@@ -117,6 +119,93 @@ def fmt(x, nd=3):
     if not isinstance(x, float) or math.isnan(x):
         return "-"
     return f"{x:.{nd}g}"
+
+
+def run_fits(fits_dir: Path, data_dir: Path, workers: int, out_root: Path | None = None) -> dict:
+    """Run every fit file of fits_dir (a study file with a [fit] table; resumable: a rerun takes
+    the evaluations it has) and copy its fit.json, fit.png and slices.png to
+    data_dir/fits/<stem>.*, where load_fits reads them.  Returns their timing, as run_studies'."""
+    from systems.studies import load
+    from systems.studies.fit import run_fit
+    from systems.studies.study import default_out
+
+    timing = {}
+    for path in sorted(fits_dir.glob("*.toml")) if fits_dir.is_dir() else []:
+        study = load(path)
+        out = (out_root / "fits" / study.name) if out_root else default_out(study).parent.parent / "fits" / study.name
+        t0 = time.perf_counter()
+        summary = run_fit(study, out, workers=workers, progress=False)
+        keep = data_dir / "fits"
+        keep.mkdir(parents=True, exist_ok=True)
+        for name in ("fit.json", "fit.png", "slices.png"):
+            if (out / name).exists():
+                shutil.copyfile(out / name, keep / f"{path.stem}.{name}")
+        search = summary["search"]
+        # reused: the evaluations the search asked for again and took from evals.jsonl (a rerun's timing is not kept)
+        timing[f"fits/{path.stem}"] = {"wall_s": round(time.perf_counter() - t0, 2), "points": search["evaluations"],
+                                       "workers": workers, "reused": search["reused"]}
+    return timing
+
+
+def load_fits(data_dir: Path) -> dict:
+    """stem -> the fit.json a report's fit left in data_dir/fits/ (run_fits)."""
+    return {p.name[:-len(".fit.json")]: json.loads(p.read_text())
+            for p in sorted((data_dir / "fits").glob("*.fit.json"))}
+
+
+def fit_paragraph(ctx, stem, si_units=None) -> str:
+    """The markdown of a report's fit: each free parameter's best value, range and source and
+    whether the targets pin it (its 95 % slice), the targets against the model at the best set,
+    the chi-square and the worst miss; '' where the fit has not run.  A free parameter is shown
+    in the unit its fit file gives it, else in SI with si_units' name for it."""
+    f = ctx.get("fits", {}).get(stem)
+    if not f:
+        return ""
+    given = f.get("best_given", {})
+    lines = ["| free parameter | best | range | 95 % slice (chi-square + 3.84) | range's source |", "|---|---|---|---|---|"]
+    loose_jagged = []
+    for p in f["free"]:
+        name, unit = p["name"], p.get("unit") or (si_units or {}).get(p["name"], "(SI)")
+        scale = (f["best"][name] / given[name]) if name in given and given[name] else 1.0
+        best = f"{fmt(f['best'][name] / scale, 4)} {unit}"
+        lo, hi = p["slice_ci95"]
+        sl = (f"[{'the range' + chr(39) + 's bottom' if lo is None else fmt(lo / scale, 4)}, "
+              f"{'the range' + chr(39) + 's top' if hi is None else fmt(hi / scale, 4)}]")
+        grid = (f.get("slices") or {}).get(name)
+        if grid:  # a jagged loss (a chaotic metric): grid points outside the interval that are within it too
+            level = f["chi2"] + 3.84
+            inside = [x for x, v in zip(grid["x"], grid["loss"]) if v is not None and v <= level]
+            away = [x for x in inside if (lo is not None and x < lo) or (hi is not None and x > hi)]
+            if away:
+                sl += (f"; but the slice's grid is within it also at {', '.join(fmt(x / scale, 3) for x in away)}: "
+                       f"the loss is jagged, {name} is not pinned over {fmt(min(inside) / scale, 3)}-"
+                       f"{fmt(max(inside) / scale, 3)}")
+                loose_jagged.append(name)
+        lines.append(f"| {name} | {best} | {fmt(p['range'][0] / scale, 4)}-{fmt(p['range'][1] / scale, 4)} {unit} | "
+                     f"{sl} | {p['source']} |")
+    targets = ["| target (at) | metric | read | sigma | model at the best set |", "|---|---|---|---|---|"]
+    for t in f["targets"]:
+        at = ", ".join(f"{k} = {v:g}" for k, v in t["at"].items()) or "-"
+        targets.append(f"| {at} | `{t['metric']}` | {fmt(t['value'], 4)} | {fmt(t['sigma'], 2)} | {fmt(t['model'], 4)} |")
+    per = f", {fmt(f['chi2_per_dof'], 3)} per degree of freedom" if f.get("chi2_per_dof") is not None else \
+        f" with {len(f['targets'])} targets for {len(f['free'])} free parameters (no degree of freedom left)"
+    s = f["search"]
+    img_note = ""
+    for kind in ("fit.png", "slices.png"):  # drawn by the fit, linked where run_fits keeps them
+        src = ctx["data"] / "fits" / f"{stem}.{kind}" if "data" in ctx else None
+        if src is not None and src.exists():
+            rel = Path(os.path.relpath(src, ctx["out"].parent)).as_posix()
+            img_note += f"![{stem} {kind[:-4]}]({rel})\n"
+    worst = max(f["targets"], key=lambda t: abs(t["model"] - t["value"]) / t["sigma"])
+    miss = abs(worst["model"] - worst["value"]) / worst["sigma"]
+    loose = [p["name"] for p in f["free"] if None in p["slice_ci95"] or p["name"] in loose_jagged]
+    tail = (f" The worst target is missed by {fmt(miss, 3)} sigma ({fmt(worst['model'], 4)} against "
+            f"{fmt(worst['value'], 4)} at {', '.join(f'{k} = {v:g}' for k, v in worst['at'].items()) or 'the base point'})"
+            + (f"; {', '.join(loose)} not pinned by the targets (a slice reaches its range's end, or its "
+                 "loss is jagged)" if loose else "") + ".")
+    return (f"Fitted (`{ctx.get('studies', 'studies')}/fits/{stem}.toml`, {s['method']} seeded {s['seed']}, "
+            f"{s['evaluations']} evaluations; loss {f['loss']}):\n\n" + "\n".join(lines) + "\n\n"
+            + "\n".join(targets) + f"\n\nchi-square {fmt(f['chi2'], 4)}{per}.{tail}\n\n" + img_note)
 
 
 def nanmax(xs):
@@ -290,6 +379,42 @@ def missing(ctx, *names):
     return None
 
 
+CLASSES = {
+    "a": "(a) the paper contradicts its own equations or parameters",
+    "b": "(b) the paper leaves a value out, and a value it leaves out explains the figure",
+    "c": "(c) a model gap",
+}
+
+
+def claim(ctx, figure, text, ok, ours, cls="", why="", fitted="-"):
+    """Records one of the paper's claims for the report's table of claims (issue #25 item 4):
+    what the paper says, ours at the defaults, ours at the fitted set ('-': no fit), the verdict
+    (verdict()'s True/False/UNDECIDED/None) and, where it does not agree, its class (CLASSES'
+    key) and why in a line (the figure's section has the arithmetic).  Returns verdict(ok)."""
+    if cls and cls not in CLASSES:
+        raise ValueError(f"claim {text!r}: class {cls!r}; known: {', '.join(CLASSES)}")
+    ctx.setdefault("claims", []).append({"figure": figure, "claim": text, "ok": ok, "ours": ours,
+                                         "fitted": fitted, "class": cls, "why": why})
+    return verdict(ok)
+
+
+def claims_table(ctx) -> str:
+    """The table of every claim recorded by claim(), '' where none was."""
+    rows = ctx.get("claims") or []
+    if not rows:
+        return ""
+    word = {True: "agrees", False: "disagrees", UNDECIDED: "undecided", None: "no data"}
+    out = ["| figure | the paper's claim | ours at the defaults | at the fitted set | verdict | class | why |",
+           "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| {r['figure']} | {r['claim']} | {r['ours']} | {r['fitted']} | {word[r['ok']]} | "
+                   f"{r['class'] and '(' + r['class'] + ')' or '-'} | {r['why'] or '-'} |")
+    legend = "; ".join(CLASSES.values())
+    return ("\n## Every claim, judged\n\nEach claim of the paper that this report judges, as its figure's section "
+            f"judges it (the section has the numbers and the arithmetic). Classes of what does not agree: {legend}; "
+            "'-' where the claim agrees.\n\n" + "\n".join(out) + "\n")
+
+
 def summary_line(title, body):
     marks = [s for s in ("**agrees**", "**disagrees**", "**undecided**", "**not decided**") if s in body]
     counts = {m: body.count(m) for m in marks}
@@ -303,11 +428,12 @@ def write_report(figures, header, data_dir: Path, out: Path, img_dir: Path, stud
     img_dir.mkdir(parents=True, exist_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     timing_file = data_dir / "timing.json"
-    ctx = {"tables": load_tables(data_dir), "img": img_dir, "out": out, "studies": studies, "command": command,
+    ctx = {"tables": load_tables(data_dir), "fits": load_fits(data_dir), "data": data_dir,
+           "img": img_dir, "out": out, "studies": studies, "command": command,
            "timing": json.loads(timing_file.read_text()) if timing_file.exists() else {}, **(extra or {})}
     sections = [(title, fn(ctx)) for title, fn in figures]
     text = header + "\n".join(summary_line(t, b) for t, b in sections
-                              if not any(u in t for u in unsummarised)) + "\n"
+                              if not any(u in t for u in unsummarised)) + "\n" + claims_table(ctx)
     for title, body in sections:
         text += f"\n## {title}\n\n{body.strip()}\n"
     out.write_text(text)

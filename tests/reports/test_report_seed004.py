@@ -77,6 +77,69 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     assert "peak gear acceleration" in sections["Fig. 9"]
 
 
+TINY_FIT = {
+    "fig7_operating_point": """
+name = "tiny_fig7"
+topology = "driveline"
+engine = "compiled"
+[fixed]
+c_s = 0.5
+gear = 5
+[sweep]
+H1 = [0.0, 0.4]
+[run]
+stop = 2.0
+settle = 1.0
+[metrics]
+keep = ["clutch_dtheta_t2s_deg", "clutch_dtheta_t6s_deg", "RI", "RI_ci95"]
+""",
+    "fits/fig7_clutch": """
+name = "tiny_fig7_fit"
+topology = "driveline"
+engine = "compiled"
+[fixed]
+c_s = 0.5
+gear = 5
+[run]
+stop = 2.0
+settle = 1.0
+[fit]
+metric = "clutch_dtheta_t2s_deg"
+seed = 1
+maxiter = 1
+popsize = 2
+slice_points = 3
+[[fit.free]]
+name = "H2"
+range = [0.0, 2.0]
+source = "a test's range"
+[[fit.target]]
+at = {H1 = 0.0}
+value = 4.16
+sigma = 0.02
+""",
+}
+
+
+@pytest.mark.slow
+def test_the_reports_fit_is_run_and_its_set_reaches_the_table_of_claims(tmp_path):
+    """--run also runs studies/<seed>/fits/ (systems.studies.report.run_fits); the Fig. 7 section
+    prints the fit the fit.json holds, and the table of claims carries its set and a class."""
+    import json
+
+    text, data = run_report("seed004", TINY_FIT, tmp_path)
+    fit = json.loads((data / "fits" / "fig7_clutch.fit.json").read_text())
+    section = text.split("## Fig. 7")[1].split("## Fig. 8")[0]
+    assert "Fitted (`studies/seed004/fits/fig7_clutch.toml`" in section
+    model = fit["targets"][0]["model"]
+    assert f"| H1 = 0 | `clutch_dtheta_t2s_deg` | 4.16 | 0.02 | {model:.4g} |" in section
+    assert "![fig7_clutch slices](../data/fits/fig7_clutch.slices.png)" in section
+    assert (data / "fits" / "fig7_clutch.slices.png").stat().st_size > 1000
+    claims = text.split("## Every claim, judged")[1].split("\n## ")[0]
+    row = next(r for r in claims.splitlines() if r.startswith("| 7 | Delta-theta about 4.16 deg"))
+    assert "fitted jointly to 1 of Fig. 7's numbers" in row and ("| (a) |" in row or "| (b) |" in row or "| - |" in row)
+
+
 @pytest.mark.parametrize("gear", [1, 2, 3, 4, 5])
 def test_modified_pair_closed_forms(gear):
     pair = seed004_pair(gear)

@@ -14,7 +14,8 @@ def run_report(seed: str, tiny: dict, tmp_path):
     tmp_path/studies; (the report's text, the data folder it wrote its tables to)."""
     studies = tmp_path / "studies"
     studies.mkdir()
-    for stem, text in tiny.items():
+    for stem, text in tiny.items():  # a stem "fits/x": a fit file, which the report runs with run_fits
+        (studies / f"{stem}.toml").parent.mkdir(parents=True, exist_ok=True)
         (studies / f"{stem}.toml").write_text(text)
     data, out = tmp_path / "data", tmp_path / "doc" / f"{seed}.md"
     subprocess.run([sys.executable, str(REPO / "scripts" / f"report_{seed}.py"), "--run", "--studies", str(studies),
