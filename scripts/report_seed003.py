@@ -49,11 +49,11 @@ def campbell_crossings(data_dir: Path, write=False):
 
 def spread(rows, x, y, group):
     """The largest relative spread of y over the groups at one x: (max - min) / min."""
-    worst = 0.0
+    worst = NAN  # no x with two groups: nothing to compare
     for xv in values(rows, x):
         ys = [r[y] for r in rows_where(rows, **{x: xv})]
         if len(ys) > 1 and min(ys) > 0:
-            worst = max(worst, (max(ys) - min(ys)) / min(ys))
+            worst = max(0.0 if math.isnan(worst) else worst, (max(ys) - min(ys)) / min(ys))
     return worst
 
 
@@ -64,7 +64,11 @@ def plot_groups(rows, x, y, group, path, xlabel, ylabel, title, xscale=1.0, gsca
         ax.axvline(xv, color="0.6", lw=0.6, ls=":")
     for g in values(rows, group):
         sel = sorted(rows_where(rows, **{group: g}), key=lambda r: r[x])
-        ax.plot([r[x] * xscale for r in sel], [r[y] for r in sel], "o-", ms=3, label=f"{gname} {g * gscale:g}")
+        line, = ax.plot([r[x] * xscale for r in sel], [r[y] for r in sel], "o-", ms=3, label=f"{gname} {g * gscale:g}")
+        bad = [r for r in sel if not is_settled(r, y)]  # drawn open: not a result (issue #25 item 3)
+        ax.plot([r[x] * xscale for r in bad], [r[y] for r in bad], "o", ms=7, mfc="none", mec=line.get_color())
+    if any(not is_settled(r, y) for r in rows):
+        ax.plot([], [], "o", ms=7, mfc="none", mec="0.4", label=f"unsettled (window halves > {100 * STEADY:g} % apart)")
     if logx:
         ax.set_xscale("log")
     if logy:
@@ -88,8 +92,12 @@ def table(rows, x, group, cols, xname, xscale=1.0, gscale=1.0, gname=""):
         cells = []
         for g in gs:
             sel = rows_where(rows, **{x: xv, group: g})
-            cells += [fmt(sel[0].get(k, NAN)) if sel else "-" for _, k in cols]
+            # an unsettled point's numbers in brackets: shown, not a result
+            cells += [("-" if not sel else fmt(sel[0].get(k, NAN)) if is_settled(sel[0], k) else f"({fmt(sel[0].get(k, NAN))})")
+                      for _, k in cols]
         out.append(f"| {fmt(xv * xscale, 4)} | " + " | ".join(cells) + " |")
+    if any(not is_settled(r, k) for r in rows for _, k in cols):
+        out.append(f"\n(in brackets: unsettled, the RMS of the window's halves more than {100 * STEADY:g} % apart)")
     return "\n".join(out)
 
 
@@ -101,11 +109,37 @@ def missing(ctx, *names):
     return None
 
 
+def drift_key(metric):
+    """The settling check of an RMS metric: rms_output_X_drift for rms_output_X_m(_s2)."""
+    for unit in ("_m_s2", "_m"):
+        if metric.endswith(unit):
+            return metric[:-len(unit)] + "_drift"
+    return None
+
+
+def is_settled(r, metric=None):
+    """A point whose window's halves give the metric's RMS (every kept RMS: metric None) within
+    STEADY of each other; a metric without the check counts as settled (Fig. 3's sensitivity
+    keeps none)."""
+    keys = [drift_key(metric)] if metric else [k for k in r if k.endswith("_drift")]
+    return not any(isinstance(r.get(k), float) and r[k] > STEADY for k in keys if k)
+
+
+def settled(rows, metric):
+    """The rows a verdict on metric may read (issue #25 item 3: no verdict from an unsettled point)."""
+    return [r for r in rows if is_settled(r, metric)]
+
+
 def steady_note(rows):
-    d = nanmax([r.get("rms_output_acceleration_drift", NAN) for r in rows])
-    n_bad = sum(1 for r in rows if r.get("rms_output_acceleration_drift", 0.0) > STEADY)
-    return (f"Steady state: each point's RMS over the two halves of its window differ by at most {fmt(100 * d, 2)} % "
-            f"(acceleration; {n_bad} of {len(rows)} points above {100 * STEADY:g} %).")
+    keys = sorted({k for r in rows for k in r if k.endswith("_drift")})
+    parts = []
+    for k in keys:
+        d = nanmax([r.get(k, NAN) for r in rows])
+        n_bad = sum(1 for r in rows if isinstance(r.get(k), float) and r[k] > STEADY)
+        parts.append(f"{k[len('rms_output_'):-len('_drift')].replace('_', ' ')} at most {fmt(100 * d, 2)} % "
+                     f"({n_bad} of {len(rows)} points above {100 * STEADY:g} %)")
+    return ("Steady state, the RMS over the two halves of each point's window: " + "; ".join(parts)
+            + ". An unsettled point is drawn open and its number bracketed: it is not a result." if parts else "")
 
 
 # ---------------------------------------------------------------- the figures
@@ -122,6 +156,10 @@ def fig3(ctx):
     p2 = plot_groups(rows, "speed_rpm", DISP, "b0", ctx["img"] / "seed003_fig3_disp.png", "HP input speed [rpm]",
                      "RMS output displacement [m]", "Fig. 3: output displacement rb6 (theta6 - mean motion)",
                      gscale=1e3, gname="b0 [mm]", vlines=cross)
+    all_rows, rows = rows, settled(rows, ACC)  # the claims are on the acceleration: its settled points
+    if not rows:
+        return (f"**Ours** (`studies/seed003/fig3_speed.toml`): {steady_note(all_rows)} Campbell crossings computed."
+                f"\n\n{img(ctx, p1)}\n\n* Every claim -> {verdict(None, 'no point is settled: run longer')}.\n")
     b_lo = min(values(rows, "b0"))
     ours = peaks(rows_where(rows, b0=b_lo), "speed_rpm", ACC)
     hit = [pk for pk in PAPER_PEAKS if any(abs(pk - o[0]) <= PEAK_TOL for o in ours)]
@@ -136,7 +174,7 @@ def fig3(ctx):
 curves for b0 = 0.3, 0.8 and 1.3 mm are nearly the same.
 
 **Ours** (`studies/seed003/fig3_speed.toml`: 51 speeds x 3 b0, 0.4 s each, metrics over 0.2-0.4 s; the default
-power split with the time-varying mesh stiffness k_ripple = 0.1). {steady_note(rows)}
+power split with the time-varying mesh stiffness k_ripple = 0.1). {steady_note(all_rows)}
 
 {img(ctx, p1)}
 
@@ -189,6 +227,11 @@ def fig4(ctx):
     p2 = plot_groups(rows, "k_s", DISP, "b0", ctx["img"] / "seed003_fig4_disp.png", "linkage-shaft stiffness k_s [N.m/rad]",
                      "RMS output displacement [m]", "Fig. 4 (3000 rpm)", gscale=1e3, gname="b0 [mm]", logx=True)
     out = []
+    all_rows, rows = rows, settled(rows, ACC)  # the verdicts (all on the acceleration) read its settled points
+    if not rows:
+        return (f"**Ours** (`studies/seed003/fig4_shaft.toml`): {steady_note(all_rows)}\n\n{img(ctx, p1)}\n\n"
+                + table(all_rows, "k_s", "b0", [("a", ACC), ("d", DISP)], "k_s [N.m/rad]", gscale=1e3, gname="b0 [mm]")
+                + f"\n\n* Every claim -> {verdict(None, 'no point is settled: run longer')}.\n")
     for b in values(rows, "b0"):
         sel = sorted(rows_where(rows, b0=b), key=lambda r: r["k_s"])
         best = min(sel, key=lambda r: r[ACC])
@@ -201,20 +244,20 @@ def fig4(ctx):
     hi = [r for r in rows if r["k_s"] > 3.1e6]
     s_hi = spread(hi, "k_s", ACC, "b0")
     s_lo = spread([r for r in rows if r["k_s"] <= 3.1e6], "k_s", ACC, "b0")
-    small_larger = check(s_hi, lambda v: v > 0.05) and all(
-        rows_where(hi, k_s=k, b0=lo)[0][ACC] >= rows_where(hi, k_s=k, b0=max(values(rows, "b0")))[0][ACC]
-        for k in values(hi, "k_s"))
+    top = max(values(rows, "b0"))
+    pairs = [(rows_where(hi, k_s=k, b0=lo), rows_where(hi, k_s=k, b0=top)) for k in values(hi, "k_s")]
+    small_larger = check(s_hi, lambda v: v > 0.05) and all(a[0][ACC] >= b[0][ACC] for a, b in pairs if a and b)
     return f"""**The paper** (§4.2): the response falls, then rises with k_s; the minimum is at 5e5 N.m/rad. Below 3.1e6
 backlash has little effect; above it a smaller backlash gives a larger response. The speed is not given.
 
-**Ours** (`studies/seed003/fig4_shaft.toml`: 15 stiffnesses 1e5-1e7 x 3 b0 at 3000 rpm, 0.6 s each, metrics over
-0.3-0.6 s). {steady_note(rows)}
+**Ours** (`studies/seed003/fig4_shaft.toml`: 15 stiffnesses 1e5-1e7 x 3 b0 at 3000 rpm, 1.2 s each, metrics over
+0.6-1.2 s). {steady_note(all_rows)} The verdicts below, all on the acceleration, read its settled points only.
 
 {img(ctx, p1)}
 
 {img(ctx, p2)}
 
-{table(rows, "k_s", "b0", [("a", ACC), ("d", DISP)], "k_s [N.m/rad]", gscale=1e3, gname="b0 [mm]")}
+{table(all_rows, "k_s", "b0", [("a", ACC), ("d", DISP)], "k_s [N.m/rad]", gscale=1e3, gname="b0 [mm]")}
 
 (a: RMS output acceleration [m/s²], d: RMS output displacement [m].) Smallest acceleration:
 {'; '.join(f'b0 = {b * 1e3:g} mm at k_s = {fmt(k)} ({fmt(a)} m/s², {"inside" if i else "at the end of"} the range)' for b, k, a, i in out)}.
@@ -247,45 +290,58 @@ def fig5(ctx):
                         logx=True)
         body.append(img(ctx, p) + "\n\n" + table(sel, "k_b6", "b0", [("d", LD), ("a", LA)], "k_b6 [N/m]", gscale=1e3,
                                                   gname="b0 [mm]"))
+    # each claim reads only the points settled in its own signal (issue #25 item 3): the lateral
+    # displacement of a slow mode of gear 6 settles long after the acceleration
+    still = lambda r, what: r.get(f"rms_output_lateral_{what}_drift", 0.0) <= STEADY  # noqa: E731
+    ok_d, ok_a = [r for r in rows if still(r, "displacement")], [r for r in rows if still(r, "acceleration")]
     ks = values(rows, "k_b6")
     lo = min(values(rows, "b0"))
-    d90 = [rows_where(rows, dpsi_II=math.pi / 2, b0=lo, k_b6=k) for k in (ks[0], ks[-1])]
+    ends = lambda tab, dpsi: [rows_where(tab, dpsi_II=dpsi, b0=lo, k_b6=k) for k in (ks[0], ks[-1])]  # noqa: E731
+    d90, a90, a60 = ends(ok_d, math.pi / 2), ends(ok_a, math.pi / 2), ends(ok_a, math.pi / 3)
     ratio = d90[0][0][LD] / d90[1][0][LD] if all(d90) else NAN
-    acc = [d[0][LA] for d in d90] if all(d90) else [NAN, NAN]
-    d60 = [rows_where(rows, dpsi_II=math.pi / 3, b0=lo, k_b6=k) for k in (ks[0], ks[-1])]
-    r60 = d60[0][0][LD] / d60[1][0][LD] if all(d60) else NAN
-    a60 = [d[0][LA] for d in d60] if all(d60) else [NAN, NAN]
-    drift60 = nanmax([r.get("rms_output_acceleration_drift", NAN) for r in rows_where(rows, dpsi_II=math.pi / 3)])
-    s_b = nanmax([spread(rows_where(rows, dpsi_II=d), "k_b6", LD, "b0") for d in values(rows, "dpsi_II")])
+    d90s = sorted(rows_where(ok_d, dpsi_II=math.pi / 2, b0=lo), key=lambda r: r["k_b6"])  # the settled part of the range
+    ratio_s = d90s[0][LD] / d90s[-1][LD] if len(d90s) > 1 else NAN
+    k_s0 = d90s[0]["k_b6"] if d90s else NAN
+    acc90 = [d[0][LA] for d in a90] if all(a90) else [NAN, NAN]
+    acc60 = [d[0][LA] for d in a60] if all(a60) else [NAN, NAN]
+    s_a = nanmax([spread(rows_where(ok_a, dpsi_II=d), "k_b6", LA, "b0") for d in values(rows, "dpsi_II")])
+    s_d = nanmax([spread(rows_where(ok_d, dpsi_II=d), "k_b6", LD, "b0") for d in values(rows, "dpsi_II")])
+    unsettled_d = len(rows) - len(ok_d)
+    # the paper's 0.3 -> 0.1 m/s^2 in either layout (the seed's lost Fig. 1 would say which)
+    falls = (None if not (all(a90) and all(a60)) else
+             any(0.15 < a[0] < 0.6 and 0.05 < a[1] < 0.2 for a in (acc90, acc60)))
     return f"""**The paper** (§4.3): as the output-shaft support stiffness rises from 1e8 to 1e9 N/m, the RMS acceleration
 falls 0.3 -> 0.1 m/s² ("changes less"), the RMS displacement 24 mm -> 0.03 mm, most of it between 1e8 and 2e8;
 backlash has little effect.
 
 **Ours** (`studies/seed003/fig5_support.toml`: the lateral variant `lateral = 1`, every gear body on bearings in x
-and y, eq. 5's projection and the mesh forces along the lines of action, components/lateral.py; 3000 rpm, 0.3 s
-each, metrics over 0.15-0.3 s; two layouts of the II-stage pinions around gear 6, which seed 003's lost Fig. 1
-would fix). {steady_note(rows)}
+and y, eq. 5's projection and the mesh forces along the lines of action, components/lateral.py; 3000 rpm, 8 s
+each, metrics over 7-8 s; two layouts of the II-stage pinions around gear 6, which seed 003's lost Fig. 1
+would fix). {steady_note(rows)} Each claim below reads only the points settled in its own signal: the acceleration
+is settled at every point, the lateral displacement at {len(ok_d)} of {len(rows)}.
 
-{chr(10).join(body)}
+{(chr(10) * 2).join(body)}
 
-With the four pinions 90 deg apart, gear 6's lateral RMS displacement falls by x{fmt(ratio)} from 1e8 to 1e9 N/m
-(acceleration {fmt(acc[0])} -> {fmt(acc[1])} m/s²): the four forces cancel on gear 6, which hardly moves. With
-the pinions 60 deg apart (b0 = {lo * 1e3:g} mm) it falls by x{fmt(r60)} ({fmt(d60[0][0][LD] if all(d60) else NAN)} ->
-{fmt(d60[1][0][LD] if all(d60) else NAN)} m) and the acceleration {fmt(a60[0])} -> {fmt(a60[1])} m/s², the paper's trend and
-order of the acceleration, but these points are not all settled (drift up to {fmt(100 * drift60, 2)} %: gear 6 on a
-soft support rings at 13 Hz with zeta_b = 0.05 for about 0.24 s, longer than the 0.15 s window) and depend on b0.
-The largest spread over b0 within one layout is {fmt(100 * s_b, 2)} %.
+The acceleration of gear 6 is flat over the whole range: {fmt(acc90[0], 3)} -> {fmt(acc90[1], 3)} m/s² with the
+pinions 90 deg apart (their forces cancel on gear 6), {fmt(acc60[0], 3)} -> {fmt(acc60[1], 3)} m/s² 60 deg apart, the
+II-stage mesh's forced response, which a support far softer than the mesh does not change. (Over 0.15-0.3 s, the
+window these studies had until issue #25, the 60 deg points fell from 1.17 to 0.21 m/s²: the paper's trend, but
+it was the start's decay.) The lateral displacement is not settled at {unsettled_d} of the {len(rows)} points even
+after 7 s (its window halves up to {fmt(100 * nanmax([r.get("rms_output_lateral_displacement_drift", NAN) for r in rows]), 3)} % apart): a slow motion of
+gear 6 on its bearings outlasts the run, so its RMS is not a result there. Where it is settled (90 deg, the stiffer
+supports) it falls by x{fmt(ratio_s)} from {fmt(k_s0, 3)} N/m to 1e9 N/m.
 
-* Backlash has little effect -> {verdict(check(s_b, lambda v: v < 0.1))}.
-* Displacement falls strongly with the support stiffness (the paper: x800) -> {verdict(check(ratio, lambda v: v > 100))}.
-* Acceleration 0.3 -> 0.1 m/s² -> {verdict(check(acc[0], lambda v: 0.15 < v < 0.6) and check(acc[1], lambda v: 0.05 < v < 0.2))}.
+* Backlash has little effect -> {verdict(None if math.isnan(s_a) else bool(s_a < 0.1 and (math.isnan(s_d) or s_d < 0.1)))}
+  (largest spread over b0 at one k_b6: {fmt(100 * s_a, 2)} % of the acceleration, {fmt(100 * s_d, 2)} % of the settled displacements).
+* Displacement falls strongly with the support stiffness (the paper: x800) -> {verdict(check(ratio, lambda v: v > 100), "the displacement at the softest supports is unsettled")}.
+* Acceleration 0.3 -> 0.1 m/s² (in either layout) -> {verdict(falls)}.
 
 **Why.** A quasi-static support responds as 1/k (x10 over the range), and a resonance of gear 6 on its support
 (sqrt(k_b6 / m6) / 2 pi = {math.sqrt(1e8 / 14850) / (2 * math.pi):.0f}-{math.sqrt(1e9 / 14850) / (2 * math.pi):.0f} Hz with m6 = 14 850 kg) lies far below the mesh frequencies (I stage
 {32 * 3000 / 60:.0f} Hz, II stage {30 * 3000 * 32 / 138 / 60:.0f} Hz at 3000 rpm), so no x800 drop is reachable with a
-linear bearing; 24 mm RMS also exceeds any gear's motion (docs/seed003_powersplit.md, garbled point 12: probably um).
-How much gear 6 moves at all depends on the layout: with the pinions 90 deg apart their static and in-phase
-dynamic forces cancel on gear 6.
+linear bearing, and the mesh-frequency acceleration does not see the support; 24 mm RMS also exceeds any gear's
+motion (docs/seed003_powersplit.md, garbled point 12: probably um). How much gear 6 moves at all depends on the
+layout: with the pinions 90 deg apart their static and in-phase dynamic forces cancel on gear 6.
 """
 
 

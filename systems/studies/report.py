@@ -236,10 +236,11 @@ def mean(xs):
 UNDECIDED = "undecided"
 
 
-def verdict(ok):
+def verdict(ok, none="no data"):
+    """none: why a claim without an answer has none (no data; the points it needs are unsettled)."""
     if ok is UNDECIDED:
         return "**undecided** (an interval holds both sides)"
-    return "**agrees**" if ok is True else "**disagrees**" if ok is False else "**not decided** (no data)"
+    return "**agrees**" if ok is True else "**disagrees**" if ok is False else f"**not decided** ({none})"
 
 
 def check(x, cond):

@@ -313,10 +313,16 @@ def metrics(results, system) -> dict:
         ax, ay = r["b6.ax"] - r["b6.ax"].mean(), r["b6.ay"] - r["b6.ay"].mean()
         out["rms_output_lateral_displacement_m"] = float(np.sqrt(np.mean(dx**2 + dy**2)))
         out["rms_output_lateral_acceleration_m_s2"] = float(np.sqrt(np.mean(ax**2 + ay**2)))
-    # steady state: the RMS over the window's two halves (|change| / mean; small once settled)
+    # steady state: the RMS over the window's two halves (|change| / mean; small once settled).  The
+    # lateral ones apart: a slow lateral mode's decay shows in the displacement long after the
+    # acceleration, which the mesh frequencies dominate, has settled (seed 003 Fig. 5)
     half = t >= 0.5 * (t[0] + t[-1]) if len(t) else t
-    for key, sig in (("acceleration", rb6 * r["out.a"]), ("displacement", rb6 * (phi - trend))):
-        a, b = rms(sig[~half] - sig[~half].mean()), rms(sig[half] - sig[half].mean())
+    signals = [("acceleration", (rb6 * r["out.a"],)), ("displacement", (rb6 * (phi - trend),))]
+    if "b6.x" in r:
+        signals += [("lateral_acceleration", (r["b6.ax"], r["b6.ay"])), ("lateral_displacement", (r["b6.x"], r["b6.y"]))]
+    for key, sigs in signals:
+        a, b = (rms(sigs[0][part] - sigs[0][part].mean()) if len(sigs) == 1 else  # x and y: the radial RMS
+                float(np.sqrt(sum(rms(s[part] - s[part].mean()) ** 2 for s in sigs))) for part in (~half, half))
         out[f"rms_output_{key}_drift"] = float(abs(b - a) / (0.5 * (a + b))) if a + b > 0 else 0.0
     for name in r.names:
         if name.endswith(".x") and system.blocks[name[:-2]].type == "GearMesh":

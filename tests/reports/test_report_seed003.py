@@ -52,6 +52,18 @@ def test_peaks_of_a_known_curve():
     assert peaks(rows, "x", "y") == [(1.0, 3.0), (6.0, 5.0)]  # the 2 % bump at x = 4 is no peak
 
 
+def test_a_claim_reads_only_the_points_settled_in_its_own_signal():
+    from scripts.report_seed003 import is_settled, settled
+
+    acc, disp = "rms_output_acceleration_m_s2", "rms_output_lateral_displacement_m"
+    rows = [{"k": 1.0, "rms_output_acceleration_drift": 0.01, "rms_output_lateral_displacement_drift": 0.4},
+            {"k": 2.0, "rms_output_acceleration_drift": 0.2, "rms_output_lateral_displacement_drift": 0.0},
+            {"k": 3.0}]  # no check kept: settled
+    assert [r["k"] for r in settled(rows, acc)] == [1.0, 3.0]
+    assert [r["k"] for r in settled(rows, disp)] == [2.0, 3.0]
+    assert not is_settled(rows[0]) and not is_settled(rows[1]) and is_settled(rows[2])  # every signal
+
+
 @pytest.mark.slow
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     text, data = run_report("seed003", TINY, tmp_path)
@@ -61,7 +73,8 @@ def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     assert "No table for `studies/seed003/fig5_support.toml`" in sections["Fig. 5"]
     for fig, png in (("Fig. 3", "seed003_fig3_acc.png"), ("Fig. 4", "seed003_fig4_acc.png")):
         assert f"(img/{png})" in sections[fig] and (tmp_path / "doc" / "img" / png).stat().st_size > 1000
-        assert any(v in sections[fig] for v in ("**agrees**", "**disagrees**", "**undecided**"))
+        # a verdict, or none where the tiny run's points are unsettled (no verdict from an unsettled point)
+        assert any(v in sections[fig] for v in ("**agrees**", "**disagrees**", "**undecided**", "**not decided**"))
     with open(data / "fig4_shaft.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 2 and {r["status"] for r in rows} == {"ok"}
