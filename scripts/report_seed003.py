@@ -170,6 +170,7 @@ def fig3(ctx):
                                                 sorted(lo, key=lambda r: r["speed_rpm"])[1:]))
     slope = math.log(at[6000.0] / at[1000.0]) / math.log(6.0) if at[1000.0] > 0 else NAN
     sens = sens_fig3(ctx)
+    lateral, found = fig3_lateral(ctx, cross)
     return f"""**The paper** (§4.1): three main resonance peaks at 2100, 2600 and 4300 rpm, the largest at 4300; the
 curves for b0 = 0.3, 0.8 and 1.3 mm are nearly the same.
 
@@ -187,7 +188,8 @@ orders (dotted): {', '.join(f'{x:.0f}' for x in sorted(cross))} rpm.
 
 * Backlash has little effect: the largest spread over b0 at one speed is {fmt(100 * s_acc, 2)} % of the
   acceleration -> {verdict(check(s_acc, lambda v: v < 0.1))}.
-* Peaks near 2100 / 2600 / 4300 rpm: {len(hit)} of 3 found -> {verdict(len(hit) == 3)}.
+* Peaks near 2100 / 2600 / 4300 rpm, in this torsional model: {len(hit)} of 3 found -> {verdict(len(hit) == 3)}.
+* The same in the paper's lateral-torsional model (below): {'-' if found is None else f"{len(found)} of 3 found ({', '.join(f'{x:.0f}' for x in sorted(found)) or 'none'})"} -> {verdict(None if found is None else len(found) == 3, "fig3_lateral.toml has not run")}.
 
 **Why the peaks are missing.** The crossings sit near the paper's peaks ({', '.join(f'{x:.0f}' for x in sorted(cross))} rpm
 against 2100 / 2600 / 4300), so the model has modes where the paper has resonances, but the output gear (J6 = 1.1e4
@@ -197,7 +199,53 @@ response, which grows with the square of the mesh frequency times the TE amplitu
 The time-varying stiffness adds parametric excitation but no peak: {sens}
 Reaching the paper's figure needs either a lighter output gear (the seed gives no inertia) or a response taken
 on a body that moves in those modes; the seed names neither.
-"""
+
+{lateral}"""
+
+
+def resonances(rows, x, y, prominence=0.3):
+    """The resonance peaks of y(x): local maxima whose topographic prominence (scipy.signal's: the
+    height above the higher of the lowest points between the peak and a higher one on each side)
+    is at least `prominence` of their height.  peaks() asks a point to stand 5 % above both
+    neighbours, which misses a resonance whose top falls between two grid speeds."""
+    import numpy as np
+    from scipy.signal import find_peaks
+
+    sel = sorted(rows, key=lambda r: r[x])
+    ys = np.array([r[y] for r in sel])
+    if ys.size < 3:
+        return []
+    idx, props = find_peaks(ys, prominence=0.0)
+    return [(sel[i][x], float(ys[i])) for i, p in zip(idx, props["prominences"]) if p >= prominence * ys[i]]
+
+
+def fig3_lateral(ctx, cross):
+    """Fig. 3 in the paper's lateral-torsional model (fig3_lateral.toml): (markdown, the paper's peaks
+    it finds) or ("", None) where that study has not run."""
+    lat = ctx["tables"].get("fig3_lateral")
+    if not lat:
+        return "", None
+    p = plot_groups(lat, "speed_rpm", ACC, "dpsi_II", ctx["img"] / "seed003_fig3_lateral.png", "HP input speed [rpm]",
+                    "RMS output acceleration [m/s²]", "Fig. 3, lateral-torsional model, b0 = 0.3 mm (dotted: the "
+                    "torsional crossings)", gscale=180 / math.pi, gname="pinions apart [deg]",
+                    vlines=cross)
+    found, lines = set(), []
+    for d in values(lat, "dpsi_II"):
+        ok = settled(rows_where(lat, dpsi_II=d), ACC)
+        res = resonances(ok, "speed_rpm", ACC)
+        found |= {pk for pk in PAPER_PEAKS if any(abs(pk - r[0]) <= PEAK_TOL for r in res)}
+        lines.append(f"pinions {d * 180 / math.pi:.0f} deg apart ({len(ok)} of {len(rows_where(lat, dpsi_II=d))} points "
+                     f"settled): " + (", ".join(f"{x:.0f} rpm ({fmt(v, 3)} m/s²)" for x, v in res) or "none"))
+    text = (f"**In the paper's own model** (`studies/seed003/fig3_lateral.toml`: `lateral = 1`, b0 = 0.3 mm, both "
+            f"layouts of the II-stage pinions, 4 s per point, metrics over 3-4 s). {steady_note(lat)}\n\n"
+            f"{img(ctx, p)}\n\nResonances (prominence at least 30 % of the peak, settled points): "
+            + "; ".join(lines) + ". "
+            + (f"So the lateral-torsional model has the paper's {', '.join(f'{x:.0f}' for x in sorted(found))} rpm "
+               "peak, which the torsional model does not show" if found else "Neither layout has a peak of the paper's")
+            + ("; " + ", ".join(f"{x:.0f}" for x in PAPER_PEAKS if x not in found) + " rpm not found in it (which of the "
+               "seed's missing values would give them, its lost Fig. 1 among them, is not known)" if len(found) < 3 else "")
+            + ". Why the bearings make the output take part in that mode is not worked out here.\n")
+    return text, found
 
 
 def sens_fig3(ctx):

@@ -52,6 +52,20 @@ def test_peaks_of_a_known_curve():
     assert peaks(rows, "x", "y") == [(1.0, 3.0), (6.0, 5.0)]  # the 2 % bump at x = 4 is no peak
 
 
+def test_resonances_find_a_top_between_two_grid_points_and_not_a_ramp():
+    """A damped resonance sampled so that its top falls between two points (neither is 5 % above
+    the other: peaks() misses it), on a rising ramp that has no peak."""
+    from scripts.report_seed003 import resonances
+
+    xs = [1000.0 + 100.0 * i for i in range(51)]
+    f0, zeta = 2650.0, 0.03  # |H| of a one-degree-of-freedom oscillator, plus a rising ramp
+    ys = [1.0 / (((1 - (x / f0) ** 2) ** 2 + (2 * zeta * x / f0) ** 2) ** 0.5) + 1e-3 * x for x in xs]
+    rows = [{"x": x, "y": y} for x, y in zip(xs, ys)]
+    found = resonances(rows, "x", "y")
+    assert [x for x, _ in found] in ([2600.0], [2700.0]) and peaks(rows, "x", "y") == []
+    assert resonances([{"x": x, "y": 1e-3 * x} for x in xs], "x", "y") == []
+
+
 def test_a_claim_reads_only_the_points_settled_in_its_own_signal():
     from scripts.report_seed003 import is_settled, settled
 
