@@ -17,7 +17,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
-from systems.studies.report import (main as report_main, peaks, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,
+from systems.studies.report import (claim, main as report_main, peaks, write_report as _write, NAN, check, fmt, img, mean, nanmax, rows_where,
                            values, verdict)
 
 import matplotlib
@@ -187,9 +187,9 @@ RMS acceleration at 1000 / 4300 / 6000 rpm: {fmt(at[1000.0])} / {fmt(at[4300.0])
 orders (dotted): {', '.join(f'{x:.0f}' for x in sorted(cross))} rpm.
 
 * Backlash has little effect: the largest spread over b0 at one speed is {fmt(100 * s_acc, 2)} % of the
-  acceleration -> {verdict(check(s_acc, lambda v: v < 0.1))}.
-* Peaks near 2100 / 2600 / 4300 rpm, in this torsional model: {len(hit)} of 3 found -> {verdict(len(hit) == 3)}.
-* The same in the paper's lateral-torsional model (below): {'-' if found is None else f"{len(found)} of 3 found ({', '.join(f'{x:.0f}' for x in sorted(found)) or 'none'})"} -> {verdict(None if found is None else len(found) == 3, "fig3_lateral.toml has not run")}.
+  acceleration -> {claim(ctx, "3", "the curves for b0 = 0.3, 0.8 and 1.3 mm nearly the same", check(s_acc, lambda v: v < 0.1), f"largest spread {fmt(100 * s_acc, 2)} %")}.
+* Peaks near 2100 / 2600 / 4300 rpm, in this torsional model: {len(hit)} of 3 found -> {claim(ctx, "3", "resonance peaks at 2100, 2600 and 4300 rpm (the torsional model)", len(hit) == 3, f"{len(hit)} of 3; monotonic, n^{fmt(slope, 2)}", "c", "the paper's model is lateral-torsional: closed by fig3_lateral.toml (next row)")}.
+* The same in the paper's lateral-torsional model (below): {'-' if found is None else f"{len(found)} of 3 found ({', '.join(f'{x:.0f}' for x in sorted(found)) or 'none'})"} -> {claim(ctx, "3", "resonance peaks at 2100, 2600 and 4300 rpm (the lateral-torsional model)", None if found is None else len(found) == 3, "-" if found is None else f"{len(found)} of 3 ({', '.join(f'{x:.0f}' for x in sorted(found)) or 'none'})", "?", "the 2600 rpm peak is there; which of the values the seed leaves out (the output inertia, its lost Fig. 1's layout) would give 2100 and 4300 is not known", none="fig3_lateral.toml has not run")}.
 
 **Why the peaks are missing.** The crossings sit near the paper's peaks ({', '.join(f'{x:.0f}' for x in sorted(cross))} rpm
 against 2100 / 2600 / 4300), so the model has modes where the paper has resonances, but the output gear (J6 = 1.1e4
@@ -310,9 +310,9 @@ backlash has little effect; above it a smaller backlash gives a larger response.
 (a: RMS output acceleration [m/s²], d: RMS output displacement [m].) Smallest acceleration:
 {'; '.join(f'b0 = {b * 1e3:g} mm at k_s = {fmt(k)} ({fmt(a)} m/s², {"inside" if i else "at the end of"} the range)' for b, k, a, i in out)}.
 
-* Minimum near 5e5 N.m/rad -> {verdict(near)}.
-* Backlash matters little below 3.1e6 (largest spread {fmt(100 * s_lo, 2)} %) -> {verdict(check(s_lo, lambda v: v < 0.1))}.
-* Above 3.1e6 the smaller backlash gives the larger response (spread {fmt(100 * s_hi, 2)} %) -> {verdict(small_larger)}.
+* Minimum near 5e5 N.m/rad -> {claim(ctx, "4", "the response's minimum at k_s = 5e5 N.m/rad", near, f"at {fmt(kmin, 3)} N.m/rad (3000 rpm)", "?", "the seed gives no speed for Fig. 4, and the anti-resonance's k_s = J4 (2 pi f)^2 moves with it: a fit over the speed would say whether one puts it at 5e5 (b)")}.
+* Backlash matters little below 3.1e6 (largest spread {fmt(100 * s_lo, 2)} %) -> {claim(ctx, "4", "backlash matters little below k_s = 3.1e6", check(s_lo, lambda v: v < 0.1), f"spread {fmt(100 * s_lo, 2)} %")}.
+* Above 3.1e6 the smaller backlash gives the larger response (spread {fmt(100 * s_hi, 2)} %) -> {claim(ctx, "4", "above 3.1e6 the smaller backlash gives the larger response", small_larger, f"spread {fmt(100 * s_hi, 2)} %", "a", "a backlash of 0.3-1.3 mm against static deflections of 12-18 um is never reached at these amplitudes: no contact loss, so no b0 dependence")}.
 
 **Why.** With the output gear 200 times heavier than a branch, the linkage shaft sets the branch mode
 f_II = sqrt(k_s / J4) / 2 pi; an anti-resonance of the output appears where that mode meets the excitation
@@ -379,10 +379,10 @@ after 7 s (its window halves up to {fmt(100 * nanmax([r.get("rms_output_lateral_
 gear 6 on its bearings outlasts the run, so its RMS is not a result there. Where it is settled (90 deg, the stiffer
 supports) it falls by x{fmt(ratio_s)} from {fmt(k_s0, 3)} N/m to 1e9 N/m.
 
-* Backlash has little effect -> {verdict(None if math.isnan(s_a) else bool(s_a < 0.1 and (math.isnan(s_d) or s_d < 0.1)))}
+* Backlash has little effect -> {claim(ctx, "5", "backlash has little effect", None if math.isnan(s_a) else bool(s_a < 0.1 and (math.isnan(s_d) or s_d < 0.1)), f"spread {fmt(100 * s_a, 2)} % (acceleration)")}
   (largest spread over b0 at one k_b6: {fmt(100 * s_a, 2)} % of the acceleration, {fmt(100 * s_d, 2)} % of the settled displacements).
-* Displacement falls strongly with the support stiffness (the paper: x800) -> {verdict(check(ratio, lambda v: v > 100), "the displacement at the softest supports is unsettled")}.
-* Acceleration 0.3 -> 0.1 m/s² (in either layout) -> {verdict(falls)}.
+* Displacement falls strongly with the support stiffness (the paper: x800) -> {claim(ctx, "5", "the RMS displacement falls x800 from k_b6 = 1e8 to 1e9 N/m", check(ratio, lambda v: v > 100), f"x{fmt(ratio_s)} over the settled {fmt(k_s0, 3)}-1e9 N/m", "a", "a linear support responds as 1/k (x10 over the range) and its resonance (13-41 Hz) lies far below the mesh frequencies; 24 mm RMS is no gear's motion (probably um)", none="the displacement at the softest supports is unsettled")}.
+* Acceleration 0.3 -> 0.1 m/s² (in either layout) -> {claim(ctx, "5", "the RMS acceleration falls 0.3 -> 0.1 m/s^2", falls, f"{fmt(acc60[0], 3)} -> {fmt(acc60[1], 3)} (60 deg), {fmt(acc90[0], 3)} -> {fmt(acc90[1], 3)} (90 deg)", "a", "the mesh-frequency response does not see a support whose resonance is 10-100 times lower; over the old 0.15-0.3 s window it fell, the start's decay")}.
 
 **Why.** A quasi-static support responds as 1/k (x10 over the range), and a resonance of gear 6 on its support
 (sqrt(k_b6 / m6) / 2 pi = {math.sqrt(1e8 / 14850) / (2 * math.pi):.0f}-{math.sqrt(1e9 / 14850) / (2 * math.pi):.0f} Hz with m6 = 14 850 kg) lies far below the mesh frequencies (I stage

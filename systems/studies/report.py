@@ -384,10 +384,11 @@ CLASSES = {
     "a": "(a) the paper contradicts its own equations or parameters",
     "b": "(b) the paper leaves a value out, and a value it leaves out explains the figure",
     "c": "(c) a model gap",
+    "?": "(?) not classified yet: neither a fit nor the arithmetic decides it",
 }
 
 
-def claim(ctx, figure, text, ok, ours, cls="", why="", fitted="-"):
+def claim(ctx, figure, text, ok, ours, cls="", why="", fitted="-", none="no data"):
     """Records one of the paper's claims for the report's table of claims (issue #25 item 4):
     what the paper says, ours at the defaults, ours at the fitted set ('-': no fit), the verdict
     (verdict()'s True/False/UNDECIDED/None) and, where it does not agree, its class (CLASSES'
@@ -396,7 +397,7 @@ def claim(ctx, figure, text, ok, ours, cls="", why="", fitted="-"):
         raise ValueError(f"claim {text!r}: class {cls!r}; known: {', '.join(CLASSES)}")
     ctx.setdefault("claims", []).append({"figure": figure, "claim": text, "ok": ok, "ours": ours,
                                          "fitted": fitted, "class": cls, "why": why})
-    return verdict(ok)
+    return verdict(ok, none)
 
 
 def claims_table(ctx) -> str:
@@ -404,7 +405,7 @@ def claims_table(ctx) -> str:
     rows = ctx.get("claims") or []
     if not rows:
         return ""
-    word = {True: "agrees", False: "disagrees", UNDECIDED: "undecided", None: "no data"}
+    word = {True: "agrees", False: "disagrees", UNDECIDED: "undecided", None: "not decided"}
     out = ["| figure | the paper's claim | ours at the defaults | at the fitted set | verdict | class | why |",
            "|---|---|---|---|---|---|---|"]
     for r in rows:
