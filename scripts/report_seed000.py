@@ -247,6 +247,7 @@ def fig19_20(ctx):
     odte5 = rows_where(rows, Tpre=1e5 * NMM, reverse=0.0, friction=0.0)
     ours5 = odte5[0]["ODTE_x1_m"] if odte5 else NAN
     F_load = T2 / rb2
+    loads = load_variants(T)
     return f"""**Paper (§5.3):** "when preload is less than a certain value, about 2E+04 N·mm, the changes of ODTE and RDTE
 are not significant, but when exceeding that range, the ODTE and RDTE increase rapidly [Fig. 19, with friction; the
 text says 'Figure 18', a slip]. Figure 20 shows the ODTE and RDTE without friction for Tpre in [1, 1E+05] N·mm. The ODTE
@@ -289,7 +290,37 @@ would follow from the same arithmetic if its load torque were about 100 times ou
 or its mesh stiffness variation 100 times smaller; Table 1 and Appendix A are lost. What friction adds here is small: at
 the held speed the friction force mu F (|mu| <= 0.08) acts across the line of action and moves x only through the
 moment arms.
-"""
+{loads}"""
+
+
+def load_variants(T) -> str:
+    """Figs. 19-20 under other loads, which section 5.3 does not give (issue #25): no load
+    (fig19_20_Tpre_unloaded) and 50 times Fig. 11's (fig19_20_Tpre_T2); '' where neither has run."""
+    parts = []
+    for stem, label in (("fig19_20_Tpre_unloaded", "no load (T2 = 0)"), ("fig19_20_Tpre_T2", "T2 = 1e4 N.mm, 50 times Fig. 11's")):
+        rows = T.get(stem)
+        if not rows:
+            continue
+        cells = []
+        for fr in (1.0, 0.0):
+            for d in ("x1", "x2"):
+                xs, ys = series(rows, "Tpre", f"ODTE_{d}_m", friction=fr)
+                if not ys:
+                    continue
+                xs = [v / NMM for v in xs]
+                low = [y for xv, y in zip(xs, ys) if xv <= 3.2e3]
+                cells.append(f"{d} {'with' if fr else 'without'} friction {fmt(ys[0] * UM, 3)} -> "
+                             f"{fmt(ys[-1] * UM, 3)} um (up to 3.2e3 N.mm within x{fmt(ratio(max(low), min(low)), 3)})")
+        parts.append(f"* {label} (`studies/seed000/{stem}.toml`, positive rotation): " + "; ".join(cells) + ".")
+    if not parts:
+        return ""
+    return ("\n**Under other loads** (section 5.3 gives none for Figs. 18-20; the runs above take Fig. 11's 200 N.mm), "
+            "ODTE from Tpre = 1 to 1e5 N.mm:\n\n" + "\n".join(parts) + "\n\nWithout a load the ODTE grows in "
+            "proportion to Tpre over the whole range (the preload's force through the varying mesh stiffness, as the "
+            "arithmetic above says), so nothing is flat. With a load 50 times Fig. 11's, x1 stays within a factor of about "
+            "1.5 up to 3.2e3 N.mm and rises steeply above 1e4, the shape of Fig. 19 for g1g2; x2 does not stay flat, and "
+            "friction changes neither by more than about 10 %, so Fig. 20's 'without friction basically unchanged' and "
+            "'friction is the reason' are not reached under any load tried.\n")
 
 
 # ---------------------------------------------------------------- the model choices
