@@ -15,7 +15,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
-from systems.studies.report import (main as report_main, write_report as _write, NAN, check, fmt, img, missing, rows_where, values, verdict)
+from systems.studies.report import (claim, main as report_main, write_report as _write, NAN, check, fmt, img, missing, rows_where, values)
 from systems.topologies.antibacklash import flank_rdte, reference_geometry as geometry
 
 import matplotlib
@@ -169,11 +169,11 @@ Without friction (beside, for the effect of friction):
 
 {dte_table(rows, "ktor", 1 / NMM, "ktor [N.mm/rad]", 0.0, b)}
 
-**Verdict:** ODTE of x1 and x2 fall from 1e3 to 1e9 N.mm/rad in both directions: {verdict(fall)} (ODTE(1e9)/ODTE(1e3)
+**Verdict:** ODTE of x1 and x2 fall from 1e3 to 1e9 N.mm/rad in both directions: {claim(ctx, "18", "ODTE of g1g2 and g1g3 fall as ktor rises from 1e3 to 1e9 N.mm/rad", fall, "ODTE(1e9)/ODTE(1e3) " + ", ".join(fmt(num[(n, d)][1], 2) for _, n in DIRS for d in ("x1", "x2")))} (ODTE(1e9)/ODTE(1e3)
 = {', '.join(f"{d} {n} {fmt(num[(n, d)][1], 2)}" for _, n in DIRS for d in ("x1", "x2"))}); RDTE from the flank falls:
-{verdict(rdte_fall)}; the plateau from 2.6e6 N.mm/rad on: {verdict(plateau_ok)} (from where every later ODTE of x1, x2 stays
+{claim(ctx, "18", "RDTE of g1g2 and g1g3 fall likewise", rdte_fall, "falls")}; the plateau from 2.6e6 N.mm/rad on: {claim(ctx, "18", "ODTE and RDTE constant from ktor = 2.6e6 N.mm/rad on", plateau_ok, "from " + fmt(max(onsets), 2) + " N.mm/rad", "?", "the plateau begins where ktor ~ k rb2^2 (4e7 N.mm/rad with our chosen gear; the seed's gear table is lost): a module of about 0.25 mm, or a mesh 15 times softer, would put it at 2.6e6 (arithmetic, not run)")} (from where every later ODTE of x1, x2 stays
 within 30 % of its value at 1e9: {', '.join(f"{d} {n} {fmt(num[(n, d)][0], 2)}" for _, n in DIRS for d in ("x1", "x2"))}
-N.mm/rad); ODTE of xtor the exception (not falling): {verdict(xtor_ok)} (ODTE(1e9)/ODTE(1e3) = {fmt(xtor_ratio, 2)}, it
+N.mm/rad); ODTE of xtor the exception (not falling): {claim(ctx, "18", "ODTE of g2g3 (xtor) the exception: it does not fall", xtor_ok, "ODTE(1e9)/ODTE(1e3) " + fmt(xtor_ratio, 2), "a", "the spring carries at most what the meshes push: ODTE(xtor) <= (k rb2^2 / ktor) ODTE(x), so it must fall as 1/ktor; the paper offers no mechanism")} (ODTE(1e9)/ODTE(1e3) = {fmt(xtor_ratio, 2)}, it
 falls most). Friction changes these ratios by at most {fmt(100 * fr_effect, 2)} % at the held speed.
 
 **Why the plateau starts near 1e8, not 2.6e6.** The spring acts on the line of action as kx = ktor/rb2² (seed 000
@@ -263,11 +263,11 @@ and RDTE basically unchanged. Thus, friction is the reason." (ktor = 1e5 N.mm/ra
 
 {dte_table(rows, "Tpre", 1 / NMM, "Tpre [N.mm]", 0.0, b)}
 
-**Verdict:** Fig. 19, flat below 2e4 N.mm (ODTE of x1, x2 within a factor 1.5 up to 1e4): {verdict(flat19)} (the
+**Verdict:** Fig. 19, flat below 2e4 N.mm (ODTE of x1, x2 within a factor 1.5 up to 1e4): {claim(ctx, "19", "ODTE and RDTE hardly change below Tpre = 2e4 N.mm (with friction)", flat19, "x" + fmt(max(fr[n][d]['flat_low'] for n in fr for d in ('x1', 'x2')), 3) + " over Tpre <= 1e4 (T2 = 200 N.mm)", "?", "section 5.3 gives no load: under 1e4 N.mm (50 x Fig. 11's) g1g2's ODTE stays within x1.5 up to 3.2e3 and rises above, Fig. 19's shape, but g1g3's does not (below): (b) for g1g2 only, not fitted")} (the
 largest ratio over Tpre <= 1e4: {fmt(max(fr[n][d]['flat_low'] for n in fr for d in ('x1', 'x2')), 3)}); Fig. 19, rising
-rapidly above (more than 2x from 1e4 to 1e5): {verdict(rise19)}; Fig. 20, basically unchanged without friction (within
-1.5x over the range): {verdict(flat20)} (ratio max/min up to {fmt(max(nf[n][d]['range'] for n in nf for d in ('x1', 'x2')), 3)});
-friction the cause (ODTE at 1e5 N.mm with friction over without, more than 1.5): {verdict(cause_ok)} (ratios
+rapidly above (more than 2x from 1e4 to 1e5): {claim(ctx, "19", "ODTE and RDTE rise rapidly above 2e4 N.mm", rise19, "x" + fmt(min(fr[n][d]['top'] for n in fr for d in ('x1', 'x2')), 3) + " at least from 1e4 to 1e5")}; Fig. 20, basically unchanged without friction (within
+1.5x over the range): {claim(ctx, "20", "without friction ODTE and RDTE basically unchanged over Tpre = 1-1e5 N.mm", flat20, "max/min up to " + fmt(max(nf[n][d]['range'] for n in nf for d in ('x1', 'x2')), 3), "a", "under a steady preload force F the mesh's stiffness change gives ODTE = D sqrt(p (1 - p)), D = F (1/k_s - 1/k_d): it grows with Tpre without friction, under every load tried (0, 200 and 1e4 N.mm)")} (ratio max/min up to {fmt(max(nf[n][d]['range'] for n in nf for d in ('x1', 'x2')), 3)});
+friction the cause (ODTE at 1e5 N.mm with friction over without, more than 1.5): {claim(ctx, "20", "friction is the reason ODTE rises with Tpre", cause_ok, "with/without friction at 1e5 N.mm: " + ", ".join(fmt(c, 3) for c in cause[:3]), "c", "the Dowson friction of the paper's Appendix B is lost; ours (mu = kappa v_slide / v_roll, clipped at 0.08) moves x only through moment arms; the rise needs no friction (row above)")} (ratios
 {', '.join(fmt(c, 3) for c in cause)} for x1, x2, xtor, positive then reverse). ODTE first exceeds 1.5x its value at 1 N.mm at
 Tpre = {', '.join(fmt(v, 2) for v in rises)} N.mm (x1, x2 with friction positive, reverse; then without friction).
 
