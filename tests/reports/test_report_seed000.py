@@ -50,7 +50,7 @@ HEADS = ["Fig. 18: RDTE and ODTE against the spring stiffness ktor",
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     text, data = run_report("seed000", TINY, tmp_path)
     heads = re.findall(r"^## (.*)$", text, flags=re.M)
-    assert heads == ["Summary"] + HEADS
+    assert heads == ["Summary", "Every claim, judged"] + HEADS
     sections = dict(zip(heads, re.split(r"^## .*$", text, flags=re.M)[1:]))
     for head, pngs in ((HEADS[0], ["seed000_fig18.png"]), (HEADS[1], ["seed000_fig19.png", "seed000_fig20.png"])):
         for png in pngs:
