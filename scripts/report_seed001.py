@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt
 from systems.topologies.internal_pair import E_MODULUS as E, NU, pereira, seed_geometry as geometry
 from systems.topologies.internal_pair import WIDTH, Z_P
 from systems.studies.report import (main as report_main,  # the helpers every report shares
-    NAN, check, fmt, img, missing, nanmax, nanmin, rows_where, values, verdict)
+    NAN, check, claim, fmt, img, missing, nanmax, nanmin, rows_where, values)
 
 STATES = (("share_drive_double", "+2 double tooth, drive", "tab:blue"),
           ("share_drive_single", "+1 single tooth, drive", "tab:cyan"),
@@ -87,7 +87,7 @@ with the seed's ce = 0.8. Where the printed equations cannot hold, the arithmeti
   The printed second branch 0.151 D + 1.15 jumps at the boundary ({Y_lo:.4f} from the first branch, {Y_hi_lit:.4f}
   from it), while 0.0151 D + 1.151 joins it ({Y_hi:.4f}); the copy also writes the boundary as 0.34954 and 0.3954 mm,
   leaving a gap. **Eq. (1) against eq. (6):** (1) has x^n with n = {n:.3f}, (6) is linear in x (F = K_i x + c_i x_dot):
-  they agree only for n = 1. We take the linear form (eq. 6), as the seed's multi-state model does. {verdict(ok_eq)} (printed form).
+  they agree only for n = 1. We take the linear form (eq. 6), as the seed's multi-state model does. {claim(ctx, "eq. 1-6", "the contact law as printed (eq. 1, 4, 5 and 6)", ok_eq, "x^" + fmt(n_lit, 2) + " as printed", "a", "eq. (5)'s exponents are garbled (a force law x^" + fmt(n_lit, 2) + "), its second branch jumps at the boundary, and eq. (1)'s x^n and eq. (6)'s linear force agree only for n = 1")} (printed form).
 * **The stiffness K_i of eq. (6)** with D = {D} mm (half of a 100 um backlash), E* = {Es / 1e9:.1f} GPa: (a D + b)/D =
   {(a * D + b) / D:.3f}, so K = {(a * D + b) / D:.3f} x L x E* = **{K_width:.3g} N/m** with L the face width (the length of
   the contact line, which Pereira's L is), or {K_centre:.3g} N/m with L = the centre distance {g['a'] * 1e3:.1f} mm as
@@ -311,14 +311,14 @@ down, each point from the previous one's end state; 400 mesh periods per point, 
 
 * Surface meshing only (single and double tooth, no separation, no back contact) on the up sweep up to
   **{fmt(f_surf_end, 4)} Hz**, with the double-tooth share of the contact {fmt(nanmin(dbl))}-{fmt(nanmax(dbl))} =
-  eps_m - 1 = {eps - 1:.3f} (the pair's geometry, above): {verdict(a1)} with "single-tooth and double-tooth surface
+  eps_m - 1 = {eps - 1:.3f} (the pair's geometry, above): {claim(ctx, "states", "single- and double-tooth surface meshing at low frequency", a1, "up to " + fmt(f_surf_end, 4) + " Hz")} with "single-tooth and double-tooth surface
   meshing occurs".
 * Back-side contact of single and double teeth (states -1 and -2 each above 1 % of the time) from
   {fmt(f_back_up, 4)} / {fmt(f_back2_up, 4)} Hz up (largest back share {fmt(nanmax([back(r) for r in rows]))}, at
-  {fmt(max(rows, key=back)['f_mesh'], 4)} Hz): {verdict(a2)} with back meshing of single and double teeth as the
+  {fmt(max(rows, key=back)['f_mesh'], 4)} Hz): {claim(ctx, "states", "back meshing of single and double teeth as the frequency rises", a2, "from " + fmt(f_back_up, 4) + " / " + fmt(f_back2_up, 4) + " Hz", "c", "our -1/-2 states are labelled from the drive-side zone (the back-flank geometry is refused for internal gears) and D(tau) is constant: seed 001's back single/double distinction is not modelled (item 5)")} with back meshing of single and double teeth as the
   frequency rises.
 * Every point with back contact has a reversed mesh force (F_min < 0, down to {fmt(1e-3 * nanmin([r['F_min_N'] for r in rows]))} kN):
-  {verdict(a3)} with "the sudden directional change of the dynamic meshing force leads to" back meshing (in our
+  {claim(ctx, "states", "a reversal of the mesh force leads to back meshing", a3, "every point with back contact has F_min < 0")} with "the sudden directional change of the dynamic meshing force leads to" back meshing (in our
   model the reversal *is* the back contact: F < 0 only on the back flank).
 * **Jumps** (the continuation): swept up, separation begins between {fmt(j_up[0], 4)} and {fmt(j_up[1], 4)} Hz; swept
   down, the impacting motion persists down to {fmt(j_dn[0], 4)} Hz and the pair returns to steady contact at
@@ -364,9 +364,9 @@ and the five maps, every section point of both sweeps split by the state the pai
 {img(ctx, p5)}
 
 * All five states are met at the section ({', '.join(f'{c:+d}: {counts.get(c, 0)}' for c in (2, 1, 0, -1, -2))}
-  points): {verdict(a_five)} with five Poincare maps, one per state.
+  points): {claim(ctx, "Poincare", "five Poincare maps, one per meshing state", a_five, ", ".join(f"{c:+d}: {counts.get(c, 0)}" for c in (2, 1, 0, -1, -2)) + " points", "c", "our -1/-2 states are labelled from the drive-side zone (the back-flank geometry is refused for internal gears) and D(tau) is constant: seed 001's back single/double distinction is not modelled (item 5)")} with five Poincare maps, one per state.
 * Period-1 motions (the section a single point, spread below 1 % of b/2) that separate every period: {len(p1_sep)} of
-  the {len(p1)} period-1 points, e.g. {listed or 'none'}: {verdict(a_sep)} with "even if the system shows a stable
+  the {len(p1)} period-1 points, e.g. {listed or 'none'}: {claim(ctx, "Poincare", "dismeshing even in a stable (period-1) meshing state", a_sep, f"{len(p1_sep)} of {len(p1)} period-1 points separate")} with "even if the system shows a stable
   meshing state, dismeshing still occurs". Of the other points, {', '.join(f'{n} period-{p:.0f}' for p, n in n_per.items()) or 'none periodic with period 2-8'}
   (the section repeats after that many mesh periods, to 1e-3 b/2) and {n_none} without a period up to 8
   (quasi-periodic or chaotic; their section spreads over the `poincare_spread_over_half_b` column above).
@@ -399,7 +399,7 @@ top: (x, x_dot) with the section in red and the flanks dashed; bottom: the mesh 
 {chr(10).join(lines)}
 
 Where the force reverses ({', '.join(f"{r['f_mesh']:.0f} Hz" for r in rev) or 'nowhere'}) the pair is on its back
-flank part of the time, after crossing the whole backlash in free flight: {verdict(a)} with the reversal of the
+flank part of the time, after crossing the whole backlash in free flight: {claim(ctx, "phase", "the mesh force's reversal is the way into back meshing", a, ", ".join(f"{r['f_mesh']:.0f} Hz" for r in rev) or "no reversal")} with the reversal of the
 meshing force as the way into back meshing. At the lowest frequency the orbit is a point-like loop on the drive
 flank (quasi-static), at the highest a period-1 loop that leaves the drive flank every period.
 """
@@ -432,7 +432,7 @@ from the static deflection): the lowest frequency with separation, and with back
 
 {chr(10).join(lines)}
 
-Separation begins at a higher frequency the heavier the load (inf: not within 2200 Hz): {verdict(a)}. The closed form
+Separation begins at a higher frequency the heavier the load (inf: not within 2200 Hz): {claim(ctx, "load", "separation begins at a higher frequency the heavier the load", a, "onsets rise with the load")}. The closed form
 beside it (the linear response reaching the static deflection) says why: the deflection grows with the load, so the
 TE needs a larger dynamic amplification to open the contact.
 """

@@ -413,8 +413,8 @@ def claims_table(ctx) -> str:
                    f"{r['class'] and '(' + r['class'] + ')' or '-'} | {r['why'] or '-'} |")
     legend = "; ".join(CLASSES.values())
     return ("\n## Every claim, judged\n\nEach claim of the paper that this report judges, as its figure's section "
-            f"judges it (the section has the numbers and the arithmetic). Classes of what does not agree: {legend}; "
-            "'-' where the claim agrees.\n\n" + "\n".join(out) + "\n")
+            f"judges it (the section has the numbers and the arithmetic). Classes of what does not agree (or of what "
+            f"qualifies an agreement): {legend}; '-' where the claim agrees and nothing qualifies it.\n\n" + "\n".join(out) + "\n")
 
 
 def summary_line(title, body):

@@ -51,9 +51,9 @@ def involute_internal_contact_ratio(m=5e-3, zp=21, zg=84, alpha=0.35):
 def test_report_runs_a_tiny_study_and_writes_a_section_per_figure(tmp_path):
     text, data = run_report("seed001", TINY, tmp_path)
     heads = re.findall(r"^## (.*)$", text, flags=re.M)
-    assert heads[0] == "Summary"
-    assert [next((h for h in HEADS if t.startswith(h)), t) for t in heads[1:]] == HEADS
-    sections = dict(zip(HEADS, re.split(r"^## .*$", text, flags=re.M)[2:]))
+    assert heads[:2] == ["Summary", "Every claim, judged"]
+    assert [next((h for h in HEADS if t.startswith(h)), t) for t in heads[2:]] == HEADS
+    sections = dict(zip(HEADS, re.split(r"^## .*$", text, flags=re.M)[3:]))
     for fig in ("Load and speed",):
         assert "No table for `studies/seed001/load.toml`" in sections[fig]
     for fig, png in (("Meshing states", "seed001_states.png"), ("Poincare sections", "seed001_poincare.png"),
