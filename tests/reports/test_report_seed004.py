@@ -88,10 +88,10 @@ gear = 5
 [sweep]
 H1 = [0.0, 0.4]
 [run]
-stop = 2.0
-settle = 1.0
+stop = 1.0
+settle = 0.5
 [metrics]
-keep = ["clutch_dtheta_t2s_deg", "clutch_dtheta_t6s_deg", "RI", "RI_ci95"]
+keep = ["clutch_dtheta_t1s_deg", "clutch_dtheta_t2s_deg", "clutch_dtheta_t6s_deg", "RI", "RI_ci95"]
 """,
     "fits/fig7_clutch": """
 name = "tiny_fig7_fit"
@@ -101,10 +101,10 @@ engine = "compiled"
 c_s = 0.5
 gear = 5
 [run]
-stop = 2.0
-settle = 1.0
+stop = 1.0
+settle = 0.5
 [fit]
-metric = "clutch_dtheta_t2s_deg"
+metric = "clutch_dtheta_t1s_deg"
 seed = 1
 maxiter = 1
 popsize = 2
@@ -132,7 +132,7 @@ def test_the_reports_fit_is_run_and_its_set_reaches_the_table_of_claims(tmp_path
     section = text.split("## Fig. 7")[1].split("## Fig. 8")[0]
     assert "Fitted (`studies/seed004/fits/fig7_clutch.toml`" in section
     model = fit["targets"][0]["model"]
-    assert f"| H1 = 0 | `clutch_dtheta_t2s_deg` | 4.16 | 0.02 | {model:.4g} |" in section
+    assert f"| H1 = 0 | `clutch_dtheta_t1s_deg` | 4.16 | 0.02 | {model:.4g} |" in section
     assert "![fig7_clutch slices](../data/fits/fig7_clutch.slices.png)" in section
     assert (data / "fits" / "fig7_clutch.slices.png").stat().st_size > 1000
     claims = text.split("## Every claim, judged")[1].split("\n## ")[0]
