@@ -158,7 +158,8 @@ def fig3(ctx):
                      gscale=1e3, gname="b0 [mm]", vlines=cross)
     all_rows, rows = rows, settled(rows, ACC)  # the claims are on the acceleration: its settled points
     if not rows:
-        return (f"**Ours** (`studies/seed003/fig3_speed.toml`): {steady_note(all_rows)} Campbell crossings computed."
+        return (f"**Ours** (`studies/seed003/fig3_speed.toml`): {steady_note(all_rows)} Campbell crossings of the "
+                f"linearised modes with the mesh orders (dotted): {', '.join(f'{x:.0f}' for x in sorted(cross))} rpm."
                 f"\n\n{img(ctx, p1)}\n\n* Every claim -> {verdict(None, 'no point is settled: run longer')}.\n")
     b_lo = min(values(rows, "b0"))
     ours = peaks(rows_where(rows, b0=b_lo), "speed_rpm", ACC)
