@@ -459,23 +459,16 @@ def make_plots(results, system, out: Path, window="steady", spec=None, derived=N
     window shaded ("all").  spec: the topology's PLOTS; derived(results, system) -> Results with
     the columns a topology plots beside its outputs (e.g. the power split's output acceleration on
     the line of action).  Returns {plot: what it drew}."""
+    drawn = {}
     with _figures_freed() as free:
-        return dict(_draw(results, system, Path(out), window, spec, derived, _Freeing(free)))
+        for plot, what in _draw(results, system, Path(out), window, spec, derived):
+            drawn[plot] = what
+            free()  # the figure that drew it is unreachable by now
+    return drawn
 
 
-class _Freeing(dict):
-    """The plots drawn so far: free() after each is stored (its figure is unreachable by then)."""
-
-    def __init__(self, free):
-        super().__init__()
-        self._free = free
-
-    def __setitem__(self, key, value):
-        super().__setitem__(key, value)
-        self._free()
-
-
-def _draw(results, system, out, window, spec, derived, drawn):
+def _draw(results, system, out, window, spec, derived):
+    """(plot, what it drew) for each PNG of the run folder, one at a time."""
     from systems.results import steady
 
     out = Path(out)
@@ -486,27 +479,26 @@ def _draw(results, system, out, window, spec, derived, drawn):
     win = steady(results, system)
     shown, shade = (win, None) if window == "steady" else (results, (float(win.time[0]), float(win.time[-1])))
     title = f"{system.name}: {'the metrics window' if shade is None else 'the whole run'}"
-    drawn["time_histories"] = time_histories(shown, spec.get("time", shown.names[:6]), out / "time_histories.png",
-                                             title, shade)
+    yield "time_histories", time_histories(shown, spec.get("time", shown.names[:6]), out / "time_histories.png",
+                                           title, shade)
     if spec.get("dte"):
         meshes = gear_meshes(system, spec["dte"])
         others = [n for n in spec["dte"] if n not in dict(meshes)]
-        drawn["dte"] = dte(shown, meshes, out / "dte.png", others, shade)
+        yield "dte", dte(shown, meshes, out / "dte.png", others, shade)
     if spec.get("phase"):
         x, v = spec["phase"]
         b = dict(gear_meshes(system, [x])).get(x)
-        drawn["phase"] = phase(shown, x, v, out / "phase.png", b)
+        yield "phase", phase(shown, x, v, out / "phase.png", b)
     f_ref, speed, run_up = reference_frequency(win, system, spec)
     if spec.get("spectrum"):
-        drawn["spectrum"] = spectra(win, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"),
-                                    f_ref=None if run_up else f_ref, log=spec.get("log_frequency", False))
+        yield "spectrum", spectra(win, spec["spectrum"], out / "spectrum.png", fmax=spec.get("fmax"),
+                                  f_ref=None if run_up else f_ref, log=spec.get("log_frequency", False))
         if run_up:
-            drawn["spectrogram"] = spectrogram(win, spec["spectrum"][0], out / "spectrogram.png", speed,
-                                               spec.get("orders", ()), fmax=spec.get("fmax"))
+            yield "spectrogram", spectrogram(win, spec["spectrum"][0], out / "spectrogram.png", speed,
+                                             spec.get("orders", ()), fmax=spec.get("fmax"))
     meshes = [(n[:-2], b) for n, b in gear_meshes(system, [r for r in results.names if r.endswith(".x")])
               if f"{n[:-2]}.x_dot" in results]
     if meshes:
-        drawn["impacts"] = impact_plot(shown, meshes, out / "impacts.png")
+        yield "impacts", impact_plot(shown, meshes, out / "impacts.png")
     if spec.get("sharing"):
-        drawn["load_sharing"] = load_sharing(shown, spec["sharing"], out / "load_sharing.png")
-    return drawn
+        yield "load_sharing", load_sharing(shown, spec["sharing"], out / "load_sharing.png")

@@ -317,12 +317,14 @@ def metrics(results, system) -> dict:
     # lateral ones apart: a slow lateral mode's decay shows in the displacement long after the
     # acceleration, which the mesh frequencies dominate, has settled (seed 003 Fig. 5)
     half = t >= 0.5 * (t[0] + t[-1]) if len(t) else t
+    def about_mean(sigs, part):  # the RMS about the mean over part: of one signal, or radial (x and y)
+        return float(np.sqrt(sum(rms(s[part] - s[part].mean()) ** 2 for s in sigs)))
+
     signals = [("acceleration", (rb6 * r["out.a"],)), ("displacement", (rb6 * (phi - trend),))]
     if "b6.x" in r:
         signals += [("lateral_acceleration", (r["b6.ax"], r["b6.ay"])), ("lateral_displacement", (r["b6.x"], r["b6.y"]))]
     for key, sigs in signals:
-        a, b = (rms(sigs[0][part] - sigs[0][part].mean()) if len(sigs) == 1 else  # x and y: the radial RMS
-                float(np.sqrt(sum(rms(s[part] - s[part].mean()) ** 2 for s in sigs))) for part in (~half, half))
+        a, b = about_mean(sigs, ~half), about_mean(sigs, half)
         out[f"rms_output_{key}_drift"] = float(abs(b - a) / (0.5 * (a + b))) if a + b > 0 else 0.0
     for name in r.names:
         if name.endswith(".x") and system.blocks[name[:-2]].type == "GearMesh":
